@@ -1,0 +1,14 @@
+#!/usr/bin/env bash
+# Run a command inside the project's environment: the venv, the colcon install space and the
+# loopback DDS defaults. Usage: tools/with_env.sh CMD [ARGS...]
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
+export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-$(( ( $$ % 100 ) + 1 ))}"
+export PATH="$ROOT/.venv/bin:$PATH" VIRTUAL_ENV="$ROOT/.venv"
+set +u
+# shellcheck disable=SC1091
+source "$ROOT/install/setup.bash"
+set -u
+cd "$ROOT"
+exec "$@"
