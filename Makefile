@@ -23,6 +23,7 @@ lint: bootstrap
 	@$(RUN) python -m pytest test/test_lint.py $(PYTEST_ARGS)
 
 bench: bootstrap
+	@$(RUN) python -m plume_sim.bench
 	@$(RUN) python -m plume_bringup.bench
 
 eval: bootstrap

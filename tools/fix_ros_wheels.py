@@ -33,7 +33,8 @@ def main(venv: str) -> int:
         if new != text:
             path.write_text(new, errors='surrogateescape')
             changed += 1
-    print(f'[fix_ros_wheels] rewrote build-machine paths in {changed} CMake files', file=sys.stderr)
+    print(f'[fix_ros_wheels] rewrote build-machine paths in {changed} CMake files',
+          file=sys.stderr)
     return 0
 
 
