@@ -1,0 +1,349 @@
+"""Mission files: load, validate and resolve (ROS-free).
+
+A mission YAML in ``config/missions/`` names the scenario, the robots, their platform, role,
+start pose and sensor-driver flavours, the formation and the controller parameter files. Every
+problem is reported as a :class:`MissionError` naming the file and the field (for example
+``config/missions/x.yaml: mission.robots[2].drivers.wind: unknown flavour 'hw'``); the launcher
+turns it into a non-zero exit *before* anything starts.
+
+Schema (units: m, rad, s)::
+
+    mission:
+      name: tunnel_rectangle5          # str, required
+      description: "..."               # str
+      seed: 1                          # int >= 0
+      duration: 200.0                  # s, sim-time timeout (> 0)
+      world:
+        scenario: wind_tunnel          # plume_sim scenario name, required
+        time_step: 0.032               # s, world step
+        real_time_factor: 0.0          # 0 = as fast as the slowest subscriber allows
+        overrides: {}                  # scenario parameters (see plume_sim.core.scenarios)
+      formation: formations/rectangle5.yaml   # path relative to config/ (tracers only)
+      params: [params/tracer_tunnel.yaml]     # ROS 2 parameter files relative to config/
+      end: {source_declared: true, reach_source_x: true}
+      record: {enabled: true, segment_duration: 30.0, storage: mcap}
+      robots:
+        - name: k1                     # ROS namespace, [a-z][a-z0-9_]*
+          platform: khepera4           # khepera3 | khepera4 | flyer | medusa | unicycle
+          role: tracer                 # tracer | follower | leader | marine_leader | passive
+          start: {x: 1.0, y: 1.9, z: 0.0, yaw: 0.0}
+          drivers: {wind: sim, odour: sim, range_bearing: sim}   # sim | serial per sensor
+          hardware: {odour: {port: /dev/ttyUSB0, baud: 115200}}  # serial flavour settings
+          params: {}                   # per-robot ROS parameter overrides
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import os
+import pathlib
+import re
+from typing import Any, Dict, List, Mapping, Optional
+
+import yaml
+
+PLATFORMS = ('khepera3', 'khepera4', 'flyer', 'medusa', 'unicycle')
+ROLES = ('tracer', 'follower', 'leader', 'marine_leader', 'passive')
+FLAVOURS = ('sim', 'serial')
+SENSORS = ('wind', 'odour', 'range_bearing', 'salinity', 'modem', 'gps_compass', 'base')
+NAME_PATTERN = re.compile(r'^[a-z][a-z0-9_]*$')
+
+MISSION_KEYS = {'name', 'description', 'seed', 'duration', 'world', 'formation', 'params',
+                'end', 'record', 'robots', 'leaders', 'thesis'}
+WORLD_KEYS = {'scenario', 'time_step', 'real_time_factor', 'overrides'}
+END_KEYS = {'source_declared', 'reach_source_x', 'success_radius'}
+RECORD_KEYS = {'enabled', 'segment_duration', 'storage', 'topics'}
+ROBOT_KEYS = {'name', 'platform', 'role', 'start', 'drivers', 'hardware', 'params'}
+START_KEYS = {'x', 'y', 'z', 'yaw'}
+HARDWARE_KEYS = {'port', 'baud', 'calibration_file', 'i2c_bus'}
+
+
+class MissionError(ValueError):
+    """A mission file is malformed; the message names the file and the field."""
+
+
+@dataclasses.dataclass
+class RobotSpec:
+    """One robot of a mission."""
+
+    name: str
+    platform: str
+    role: str
+    start: Dict[str, float]
+    drivers: Dict[str, str]
+    hardware: Dict[str, Dict[str, Any]]
+    params: Dict[str, Any]
+
+
+@dataclasses.dataclass
+class Mission:
+    """A validated mission."""
+
+    path: pathlib.Path
+    name: str
+    description: str
+    seed: int
+    duration: float
+    world: Dict[str, Any]
+    formation: Optional[pathlib.Path]
+    params: List[pathlib.Path]
+    end: Dict[str, Any]
+    record: Dict[str, Any]
+    robots: List[RobotSpec]
+    raw: Dict[str, Any]
+
+    def robot(self, name: str) -> RobotSpec:
+        """Return the robot called ``name`` or raise :class:`MissionError`."""
+        for robot in self.robots:
+            if robot.name == name:
+                return robot
+        raise MissionError(f'{self.path}: --robot {name}: no such robot in mission.robots '
+                           f'(have: {", ".join(r.name for r in self.robots)})')
+
+    def as_world_config(self) -> Dict[str, Any]:
+        """Return the mission dict in the form the world node and headless runners read."""
+        return copy.deepcopy(self.raw)
+
+
+def config_root() -> pathlib.Path:
+    """Return the workspace ``config/`` directory (``PLUME_CONFIG_DIR`` overrides)."""
+    env = os.environ.get('PLUME_CONFIG_DIR')
+    if env:
+        return pathlib.Path(env)
+    here = pathlib.Path(__file__).resolve()
+    for parent in here.parents:
+        if (parent / 'config' / 'missions').is_dir():
+            return parent / 'config'
+    return pathlib.Path.cwd() / 'config'
+
+
+def _fail(path, field: str, problem: str) -> None:
+    raise MissionError(f'{path}: {field}: {problem}')
+
+
+def _check_keys(path, field: str, mapping: Any, allowed: set, required: set = frozenset()):
+    if not isinstance(mapping, Mapping):
+        _fail(path, field, f'expected a mapping, got {type(mapping).__name__}')
+    for key in mapping:
+        if key not in allowed:
+            close = [a for a in sorted(allowed) if _similar(str(key), a)]
+            hint = f' (did you mean {close[0]!r}?)' if close else ''
+            _fail(path, f'{field}.{key}', f'unknown field{hint}; allowed: {", ".join(sorted(allowed))}')
+    for key in required:
+        if key not in mapping:
+            _fail(path, f'{field}.{key}', 'required field is missing')
+
+
+def _similar(a: str, b: str) -> bool:
+    """Return True for names one edit apart or equal ignoring case/underscores."""
+    if a.replace('_', '').lower() == b.replace('_', '').lower():
+        return True
+    if abs(len(a) - len(b)) > 1:
+        return False
+    previous = list(range(len(b) + 1))
+    for i, ca in enumerate(a, 1):
+        current = [i]
+        for j, cb in enumerate(b, 1):
+            current.append(min(previous[j] + 1, current[j - 1] + 1, previous[j - 1] + (ca != cb)))
+        previous = current
+    return previous[-1] <= 1
+
+
+def _number(path, field: str, value: Any, minimum: Optional[float] = None,
+            strictly: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        _fail(path, field, f'expected a number, got {value!r}')
+    value = float(value)
+    if minimum is not None and (value < minimum or (strictly and value == minimum)):
+        _fail(path, field, f'must be {">" if strictly else ">="} {minimum}, got {value}')
+    return value
+
+
+def load_mission(path, config_dir: Optional[pathlib.Path] = None,
+                 check_ports: bool = True) -> Mission:
+    """Load and validate a mission YAML.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        Mission file (absolute, or relative to the working directory or to ``config/missions``).
+    config_dir : pathlib.Path, optional
+        Root for relative ``formation`` and ``params`` paths (default :func:`config_root`).
+    check_ports : bool
+        Open every serial port a ``serial`` driver names, to fail before anything starts.
+
+    Raises
+    ------
+    MissionError
+        On any malformed, unknown or inconsistent field, naming the file and the field.
+    """
+    config_dir = pathlib.Path(config_dir) if config_dir else config_root()
+    path = pathlib.Path(path)
+    if not path.exists() and (config_dir / 'missions' / path).exists():
+        path = config_dir / 'missions' / path
+    if not path.exists() and (config_dir / 'missions' / f'{path}.yaml').exists():
+        path = config_dir / 'missions' / f'{path}.yaml'
+    try:
+        document = yaml.safe_load(path.read_text())
+    except OSError as error:
+        raise MissionError(f'{path}: cannot read mission file: {error.strerror}') from error
+    except yaml.YAMLError as error:
+        raise MissionError(f'{path}: not valid YAML: {error}') from error
+    if not isinstance(document, Mapping) or 'mission' not in document:
+        _fail(path, 'mission', 'top-level key "mission" is missing')
+    raw = document['mission']
+    _check_keys(path, 'mission', raw, MISSION_KEYS, {'name', 'world', 'robots'})
+    name = raw['name']
+    if not isinstance(name, str) or not NAME_PATTERN.match(name):
+        _fail(path, 'mission.name', f'expected a lower-case identifier, got {name!r}')
+    seed = raw.get('seed', 0)
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        _fail(path, 'mission.seed', f'expected a non-negative integer, got {seed!r}')
+    duration = _number(path, 'mission.duration', raw.get('duration', 300.0), 0.0, strictly=True)
+
+    world = raw['world']
+    _check_keys(path, 'mission.world', world, WORLD_KEYS, {'scenario'})
+    if not isinstance(world['scenario'], str):
+        _fail(path, 'mission.world.scenario', 'expected a scenario name')
+    _number(path, 'mission.world.time_step', world.get('time_step', 0.032), 0.0, strictly=True)
+    _number(path, 'mission.world.real_time_factor', world.get('real_time_factor', 0.0), 0.0)
+    if not isinstance(world.get('overrides', {}), Mapping):
+        _fail(path, 'mission.world.overrides', 'expected a mapping')
+
+    end = dict(raw.get('end', {}) or {})
+    _check_keys(path, 'mission.end', end, END_KEYS)
+    record = {'enabled': True, 'segment_duration': 30.0, 'storage': 'mcap', 'topics': 'all'}
+    record.update(raw.get('record', {}) or {})
+    _check_keys(path, 'mission.record', record, RECORD_KEYS)
+    _number(path, 'mission.record.segment_duration', record['segment_duration'], 0.0, True)
+    if record['storage'] not in ('mcap', 'sqlite3'):
+        _fail(path, 'mission.record.storage', f"expected 'mcap' or 'sqlite3', got {record['storage']!r}")
+
+    formation = None
+    if raw.get('formation') is not None:
+        formation = _resolve_file(path, 'mission.formation', raw['formation'], config_dir)
+    params_field = raw.get('params', []) or []
+    if isinstance(params_field, str):
+        params_field = [params_field]
+    params = [_resolve_file(path, f'mission.params[{i}]', p, config_dir)
+              for i, p in enumerate(params_field)]
+    for i, param_file in enumerate(params):
+        _check_param_file(path, f'mission.params[{i}]', param_file)
+
+    robots_raw = raw['robots']
+    if not isinstance(robots_raw, list) or not robots_raw:
+        _fail(path, 'mission.robots', 'expected a non-empty list of robots')
+    robots = [_robot(path, i, r) for i, r in enumerate(robots_raw)]
+    names = [r.name for r in robots]
+    duplicates = sorted({n for n in names if names.count(n) > 1})
+    if duplicates:
+        _fail(path, 'mission.robots', f'duplicate robot names: {", ".join(duplicates)}')
+    if formation is not None:
+        _check_formation(path, formation, [r.name for r in robots if r.role in
+                                          ('tracer', 'marine_leader', 'follower')])
+    if check_ports:
+        for i, robot in enumerate(robots):
+            for sensor, flavour in robot.drivers.items():
+                if flavour == 'serial':
+                    _check_port(path, f'mission.robots[{i}].hardware.{sensor}.port',
+                                robot.hardware.get(sensor, {}).get('port'))
+    return Mission(path=path, name=name, description=str(raw.get('description', '')),
+                   seed=seed, duration=duration, world=dict(world), formation=formation,
+                   params=params, end=end, record=record, robots=robots, raw=dict(raw))
+
+
+def _resolve_file(path, field: str, value: Any, config_dir: pathlib.Path) -> pathlib.Path:
+    if not isinstance(value, str):
+        _fail(path, field, f'expected a file path, got {value!r}')
+    candidate = pathlib.Path(value)
+    for option in (candidate, config_dir / candidate, path.parent / candidate):
+        if option.is_file():
+            return option.resolve()
+    _fail(path, field, f'file {value!r} not found (looked in {config_dir} and {path.parent})')
+
+
+def _check_param_file(path, field: str, param_file: pathlib.Path) -> None:
+    try:
+        data = yaml.safe_load(param_file.read_text())
+    except yaml.YAMLError as error:
+        _fail(path, field, f'{param_file} is not valid YAML: {error}')
+    if not isinstance(data, Mapping) or not all(
+            isinstance(v, Mapping) and 'ros__parameters' in v for v in data.values()):
+        _fail(path, field, f'{param_file} is not a ROS 2 parameter file '
+                           '(expected <node or /**>: {ros__parameters: {...}})')
+
+
+def _robot(path, index: int, raw: Any) -> RobotSpec:
+    field = f'mission.robots[{index}]'
+    _check_keys(path, field, raw, ROBOT_KEYS, {'name', 'platform', 'role'})
+    name = raw['name']
+    if not isinstance(name, str) or not NAME_PATTERN.match(name):
+        _fail(path, f'{field}.name', f'expected a lower-case identifier, got {name!r}')
+    if raw['platform'] not in PLATFORMS:
+        _fail(path, f'{field}.platform',
+              f'unknown platform {raw["platform"]!r}; expected one of {", ".join(PLATFORMS)}')
+    if raw['role'] not in ROLES:
+        _fail(path, f'{field}.role',
+              f'unknown role {raw["role"]!r}; expected one of {", ".join(ROLES)}')
+    start = {'x': 0.0, 'y': 0.0, 'z': 0.0, 'yaw': 0.0}
+    start_raw = raw.get('start', {}) or {}
+    _check_keys(path, f'{field}.start', start_raw, START_KEYS)
+    for key, value in start_raw.items():
+        start[key] = _number(path, f'{field}.start.{key}', value)
+    drivers = dict(raw.get('drivers', {}) or {})
+    _check_keys(path, f'{field}.drivers', drivers, set(SENSORS))
+    for sensor, flavour in drivers.items():
+        if flavour not in FLAVOURS:
+            _fail(path, f'{field}.drivers.{sensor}',
+                  f"unknown flavour {flavour!r}; expected 'sim' or 'serial'")
+    hardware = dict(raw.get('hardware', {}) or {})
+    _check_keys(path, f'{field}.hardware', hardware, set(SENSORS))
+    for sensor, settings in hardware.items():
+        _check_keys(path, f'{field}.hardware.{sensor}', settings, HARDWARE_KEYS)
+        if 'baud' in settings and (not isinstance(settings['baud'], int) or settings['baud'] <= 0):
+            _fail(path, f'{field}.hardware.{sensor}.baud',
+                  f'expected a positive integer, got {settings["baud"]!r}')
+    params = dict(raw.get('params', {}) or {})
+    return RobotSpec(name=name, platform=raw['platform'], role=raw['role'], start=start,
+                     drivers=drivers, hardware=hardware, params=params)
+
+
+def _check_formation(path, formation: pathlib.Path, robot_names: List[str]) -> None:
+    try:
+        data = yaml.safe_load(formation.read_text())
+    except yaml.YAMLError as error:
+        _fail(path, 'mission.formation', f'{formation} is not valid YAML: {error}')
+    if not isinstance(data, Mapping):
+        _fail(path, 'mission.formation', f'{formation}: expected a mapping')
+    body = data.get('formation', data)
+    members = body.get('robots') or body.get('members') or body.get('nodes')
+    edges = body.get('edges', []) or []
+    known = set(robot_names)
+    if isinstance(members, list) and members and all(isinstance(m, str) for m in members):
+        known_members = set(members)
+        missing = sorted(set(robot_names) - known_members) if robot_names else []
+        if missing and len(members) == len(robot_names):
+            _fail(path, 'mission.formation', f'{formation}: robots {missing} are not members')
+        known = known_members
+    for i, edge in enumerate(edges):
+        if not isinstance(edge, (list, tuple)) or len(edge) != 2:
+            _fail(path, f'mission.formation.edges[{i}]', f'{formation}: expected a pair')
+        for end in edge:
+            if isinstance(end, str) and end not in known:
+                _fail(path, f'mission.formation.edges[{i}]',
+                      f'{formation}: edge names unknown robot {end!r}')
+            if isinstance(end, int) and not 0 <= end < max(len(known), 1):
+                _fail(path, f'mission.formation.edges[{i}]',
+                      f'{formation}: edge index {end} outside 0..{len(known) - 1}')
+
+
+def _check_port(path, field: str, port: Any) -> None:
+    if not isinstance(port, str) or not port:
+        _fail(path, field, 'a serial driver needs a port (device path or pyserial URL)')
+    try:
+        import serial
+        handle = serial.serial_for_url(port, do_not_open=False, timeout=0)
+        handle.close()
+    except Exception as error:  # noqa: BLE001 - any failure to open is reported the same way
+        _fail(path, field, f'cannot open serial port {port!r}: {error}')

@@ -1,0 +1,240 @@
+"""Mission recorder: every topic to rosbag2 bags written with ``rosbags`` (MCAP + zstd chunks).
+
+The recorder discovers topics as they appear, subscribes with raw CDR (no deserialisation) and
+a QoS matched to the publishers (best effort if any publisher is best effort, transient local
+if all are), and writes rosbag2 *segments*: ``<bag_dir>/segment_0000``, ``segment_0001``, ...
+each a complete rosbag2 bag (metadata.yaml + one ``.mcap``) closed every
+``segment_duration`` seconds of steady (wall) time. So:
+
+* SIGINT/SIGTERM (rclpy turns them into KeyboardInterrupt/ExternalShutdownException) closes the
+  open segment: nothing is lost (shared/facts/bag-recording.md §2: never let the exception pass
+  through ``with Writer``; we use ``open()`` … ``finally: close()``).
+* SIGKILL loses at most the open segment; :func:`salvage_segment` recovers its complete
+  chunks afterwards with ``mcap``'s stream reader.
+
+Timestamps are the recorder's ROS clock at reception (sim time under ``use_sim_time``).
+All segments are read together with ``rosbags.highlevel.AnyReader([seg0, seg1, ...])``
+(see :func:`segment_paths`).
+"""
+
+from __future__ import annotations
+
+import pathlib
+import sys
+from typing import Dict, List, Optional, Tuple
+
+import rclpy
+from rclpy.clock import Clock, ClockType
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+SKIPPED_TOPICS = ('/parameter_events',)
+
+
+def build_typestore(extra_packages: Tuple[str, ...] = ('plume_msgs',)):
+    """Return a Jazzy typestore with our custom packages' ``.msg`` definitions registered."""
+    from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
+    store = get_typestore(Stores.ROS2_JAZZY)
+    types = {}
+    for package in extra_packages:
+        try:
+            share = pathlib.Path(get_package_share_directory(package))
+        except PackageNotFoundError:
+            continue
+        for msg_file in sorted((share / 'msg').glob('*.msg')):
+            types.update(get_types_from_msg(msg_file.read_text(),
+                                            f'{package}/msg/{msg_file.stem}'))
+    store.register(types)
+    return store
+
+
+def message_class(type_name: str):
+    """Import the rclpy class for ``pkg/msg/Type``."""
+    package, _, name = type_name.split('/')
+    module = __import__(f'{package}.msg', fromlist=[name])
+    return getattr(module, name)
+
+
+def segment_paths(bag_dir) -> List[pathlib.Path]:
+    """Return the complete segments (folders with metadata.yaml) of a recording, in order."""
+    bag_dir = pathlib.Path(bag_dir)
+    if (bag_dir / 'metadata.yaml').exists():
+        return [bag_dir]
+    return sorted(p.parent for p in bag_dir.glob('segment_*/metadata.yaml'))
+
+
+def salvage_segment(segment_dir) -> Optional[pathlib.Path]:
+    """Recover the complete chunks of a segment whose recorder was killed.
+
+    Reads the footer-less ``.mcap`` with ``mcap``'s stream reader until the first truncated
+    record and rewrites what it read into ``<segment>_salvaged`` as a normal rosbag2 bag.
+    Returns the new path, or None if nothing could be recovered.
+    """
+    from mcap.exceptions import McapError
+    from mcap.records import Channel, Message, Schema
+    from mcap.stream_reader import StreamReader
+    segment_dir = pathlib.Path(segment_dir)
+    files = sorted(segment_dir.glob('*.mcap'))
+    if not files:
+        return None
+    schemas: Dict[int, Schema] = {}
+    channels: Dict[int, Channel] = {}
+    messages = []
+    try:
+        with open(files[0], 'rb') as stream:
+            for record in StreamReader(stream, skip_magic=False).records:
+                if isinstance(record, Schema):
+                    schemas[record.id] = record
+                elif isinstance(record, Channel):
+                    channels[record.id] = record
+                elif isinstance(record, Message):
+                    messages.append((record.channel_id, record.log_time, record.data))
+    except (McapError, EOFError, ValueError, OSError):
+        pass  # the truncated tail ends the stream; keep what was complete
+    if not messages:
+        return None
+    out = segment_dir.with_name(segment_dir.name + '_salvaged')
+    store = build_typestore()
+    writer = Writer(out, version=9, storage_plugin=StoragePlugin.MCAP)
+    writer.open()
+    try:
+        connections = {}
+        for channel_id, channel in channels.items():
+            schema = schemas[channel.schema_id]
+            connections[channel_id] = writer.add_connection(
+                channel.topic, schema.name, typestore=store)
+        for channel_id, log_time, data in messages:
+            writer.write(connections[channel_id], log_time, data)
+    finally:
+        writer.close()
+    return out
+
+
+def _matched_qos(publishers) -> QoSProfile:
+    reliable = all(p.qos_profile.reliability == ReliabilityPolicy.RELIABLE for p in publishers)
+    latched = publishers and all(
+        p.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in publishers)
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST, depth=100,
+        reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
+
+
+class Recorder(Node):
+    """Records every discovered topic into rosbag2 MCAP segments (see module docstring)."""
+
+    def __init__(self) -> None:
+        super().__init__('recorder')
+        self.bag_dir = pathlib.Path(
+            self.declare_parameter('bag_path', 'bags/recording').value)
+        self.segment_duration = float(self.declare_parameter('segment_duration', 30.0).value)
+        self.storage = self.declare_parameter('storage', 'mcap').value
+        self.discovery_period = float(self.declare_parameter('discovery_period', 0.5).value)
+        if self.segment_duration <= 0.0:
+            raise ValueError(f'parameter segment_duration must be > 0 s, '
+                             f'got {self.segment_duration}')
+        if self.storage not in ('mcap', 'sqlite3'):
+            raise ValueError(f"parameter storage must be 'mcap' or 'sqlite3', got {self.storage!r}")
+        self.bag_dir.mkdir(parents=True, exist_ok=True)
+        self.typestore = build_typestore()
+        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._topics: Dict[str, str] = {}
+        self._subscriptions_by_topic = {}
+        self._writer: Optional[Writer] = None
+        self._connections = {}
+        self._segment_index = -1
+        self._segment_started = None
+        self.message_count = 0
+        self._open_segment()
+        self._discover()
+        self.create_timer(self.discovery_period, self._discover,
+                          clock=self._steady)
+        self.create_timer(1.0, self._maybe_rotate, clock=self._steady)
+
+    # -- segments ----------------------------------------------------------------------------
+    def _open_segment(self) -> None:
+        self._segment_index += 1
+        path = self.bag_dir / f'segment_{self._segment_index:04d}'
+        plugin = StoragePlugin.MCAP if self.storage == 'mcap' else StoragePlugin.SQLITE3
+        writer = Writer(path, version=9, storage_plugin=plugin)
+        if plugin == StoragePlugin.MCAP:
+            writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
+        writer.open()
+        self._writer = writer
+        self._connections = {}
+        for topic, type_name in self._topics.items():
+            self._add_connection(topic, type_name)
+        self._segment_started = self._steady.now()
+
+    def _close_segment(self) -> None:
+        if self._writer is not None:
+            self._writer.close()
+            self._writer = None
+
+    def _maybe_rotate(self) -> None:
+        elapsed = (self._steady.now() - self._segment_started).nanoseconds * 1e-9
+        if elapsed >= self.segment_duration:
+            self._close_segment()
+            self._open_segment()
+
+    def _add_connection(self, topic: str, type_name: str) -> None:
+        try:
+            self._connections[topic] = self._writer.add_connection(
+                topic, type_name, typestore=self.typestore)
+        except Exception as error:  # noqa: BLE001 - unknown types are reported, not fatal
+            self.get_logger().warning(f'not recording {topic} ({type_name}): {error}')
+
+    # -- discovery ---------------------------------------------------------------------------
+    def _discover(self) -> None:
+        for topic, types in self.get_topic_names_and_types():
+            if topic in self._topics or topic in SKIPPED_TOPICS or not types:
+                continue
+            type_name = types[0]
+            try:
+                cls = message_class(type_name)
+            except (ImportError, AttributeError, ValueError):
+                self.get_logger().warning(f'cannot import {type_name}; not recording {topic}')
+                self._topics[topic] = type_name
+                continue
+            qos = _matched_qos(self.get_publishers_info_by_topic(topic))
+            self._topics[topic] = type_name
+            self._add_connection(topic, type_name)
+            self._subscriptions_by_topic[topic] = self.create_subscription(
+                cls, topic, lambda data, t=topic: self._on_message(t, data), qos, raw=True)
+
+    def _on_message(self, topic: str, data: bytes) -> None:
+        connection = self._connections.get(topic)
+        if connection is None or self._writer is None:
+            return
+        self._writer.write(connection, self.get_clock().now().nanoseconds, data)
+        self.message_count += 1
+
+    def close(self) -> None:
+        """Close the open segment (idempotent)."""
+        self._close_segment()
+
+
+def main(args=None) -> int:
+    """Run the recorder until SIGINT/SIGTERM, then close the open segment."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = Recorder()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.close()
+            print(f'[recorder] recorded {node.message_count} messages in '
+                  f'{node._segment_index + 1} segments to {node.bag_dir}', file=sys.stderr)
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
