@@ -1,0 +1,337 @@
+"""``plume-launch``: run a mission in the ROS graph, or one robot's nodes on a vehicle.
+
+Given a mission file it starts, each as its own child process (own process group, killed with
+the launcher even if the launcher itself is killed: ``PR_SET_PDEATHSIG``):
+
+* the world (``plume_sim.world_node``) — simulation only, not with ``--robot``;
+* the recorder (``plume_bringup.recorder``) — unless ``--no-record``;
+* one *robot host* per robot (``plume_bringup.robot_host``) running that robot's driver and
+  controller nodes in one executor under the robot's namespace, with ``use_sim_time``, the
+  mission's parameter files and a generated per-robot parameter file.
+
+While running it prints progress (sim time, real-time factor, formation centroid's distance to
+the source, tracer modes) and ends when the mission ends (source declared, timeout in sim time,
+centroid past the source), on Ctrl-C/SIGTERM, or when a child dies (its log tail is printed and
+the exit code is 3). DDS defaults to loopback (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``)
+unless ``--discovery-range SUBNET`` is given for a real fleet.
+"""
+
+from __future__ import annotations
+
+import argparse
+import ctypes
+import datetime
+import json
+import math
+import os
+import pathlib
+import random
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from typing import Dict, List, Optional
+
+import yaml
+
+from plume_bringup.mission import Mission, MissionError, RobotSpec, load_mission
+from plume_bringup.nodes_registry import nodes_for_robot
+
+EXIT_OK = 0
+EXIT_CONFIG = 2
+EXIT_CHILD_DIED = 3
+EXIT_INTERRUPTED = 130
+
+
+def _pdeathsig():
+    """Child pre-exec hook: new session, and SIGINT when the launcher dies (no orphans)."""
+    os.setsid()
+    try:
+        libc = ctypes.CDLL('libc.so.6', use_errno=True)
+        libc.prctl(1, signal.SIGINT)  # PR_SET_PDEATHSIG = 1
+    except OSError:
+        pass
+
+
+class Child:
+    """A started child process with its log file."""
+
+    def __init__(self, name: str, args: List[str], env: Dict[str, str], log_dir: pathlib.Path):
+        self.name = name
+        self.args = args
+        self.log_path = log_dir / f'{name}.log'
+        self._log = open(self.log_path, 'wb')
+        self.proc = subprocess.Popen([sys.executable, *args], env=env, stdout=self._log,
+                                     stderr=subprocess.STDOUT, preexec_fn=_pdeathsig)
+
+    def alive(self) -> bool:
+        """Return True while the process runs."""
+        return self.proc.poll() is None
+
+    def tail(self, lines: int = 25) -> str:
+        """Return the last ``lines`` lines of the child's log."""
+        self._log.flush()
+        try:
+            text = self.log_path.read_text(errors='replace').splitlines()
+        except OSError:
+            return ''
+        return '\n'.join(text[-lines:])
+
+    def interrupt(self) -> None:
+        """Send SIGINT to the child's process group."""
+        if self.alive():
+            try:
+                os.killpg(self.proc.pid, signal.SIGINT)
+            except ProcessLookupError:
+                pass
+
+    def wait(self, timeout: float) -> Optional[int]:
+        """Wait up to ``timeout`` s; then SIGKILL the group. Return the exit code."""
+        try:
+            return self.proc.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            try:
+                os.killpg(self.proc.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+            return self.proc.wait(timeout=5.0)
+        finally:
+            self._log.close()
+
+
+def robot_parameters(mission: Mission, robot: RobotSpec, seed: int) -> Dict:
+    """Return the generated ROS parameter file content for one robot (all its nodes)."""
+    tracers = [r.name for r in mission.robots if r.role in ('tracer', 'marine_leader')]
+    params = {
+        'robot_id': robot.name,
+        'platform': robot.platform,
+        'role': robot.role,
+        'seed': seed + 1000 * (1 + mission.robots.index(robot)),
+        'team': [r.name for r in mission.robots],
+        'tracers': tracers or [''],
+        'mission_file': str(mission.path),
+        'start_x': robot.start['x'], 'start_y': robot.start['y'],
+        'start_z': robot.start['z'], 'start_yaw': robot.start['yaw'],
+    }
+    if mission.formation is not None:
+        params['formation_file'] = str(mission.formation)
+    for sensor, settings in robot.hardware.items():
+        for key, value in settings.items():
+            params[f'{sensor}_{key}'] = value
+    params.update(robot.params)
+    return {'/**': {'ros__parameters': params}}
+
+
+def build_environment(args) -> Dict[str, str]:
+    """Return the children's environment: DDS range and domain, unbuffered Python."""
+    env = dict(os.environ)
+    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = args.discovery_range or env.get(
+        'ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    if args.domain_id is not None:
+        env['ROS_DOMAIN_ID'] = str(args.domain_id)
+    elif 'ROS_DOMAIN_ID' not in env:
+        env['ROS_DOMAIN_ID'] = str(random.SystemRandom().randint(1, 100))
+    env['PYTHONUNBUFFERED'] = '1'
+    env['RCUTILS_COLORIZED_OUTPUT'] = '0'
+    return env
+
+
+def parse_driver_overrides(values: List[str]) -> Dict[str, str]:
+    """Parse ``--driver SENSOR=FLAVOUR`` options."""
+    overrides = {}
+    for value in values or []:
+        if '=' not in value:
+            raise MissionError(f'--driver {value}: expected SENSOR=sim|serial')
+        sensor, flavour = value.split('=', 1)
+        overrides[sensor.strip()] = flavour.strip()
+    return overrides
+
+
+def make_run_dir(base: pathlib.Path, mission: Mission, seed: int) -> pathlib.Path:
+    """Create and return ``<base>/<mission>_<UTC time>_s<seed>`` (unique)."""
+    stamp = datetime.datetime.now(datetime.timezone.utc).strftime('%Y%m%dT%H%M%S')
+    run = base / f'{mission.name}_{stamp}_s{seed}'
+    suffix = 1
+    while run.exists():
+        run = base / f'{mission.name}_{stamp}_s{seed}_{suffix}'
+        suffix += 1
+    (run / 'logs').mkdir(parents=True)
+    (run / 'params').mkdir()
+    return run
+
+
+def start_children(mission: Mission, args, env: Dict[str, str], run_dir: pathlib.Path,
+                   seed: int, robots: List[RobotSpec]) -> List[Child]:
+    """Start world, recorder and robot hosts; return them in start order."""
+    children: List[Child] = []
+    logs = run_dir / 'logs'
+    rtf = args.real_time_factor if args.real_time_factor is not None else float(
+        mission.world.get('real_time_factor', 0.0))
+    if not args.robot:
+        children.append(Child('world', [
+            '-m', 'plume_sim.world_node', '--ros-args',
+            '-p', f'mission_file:={mission.path}', '-p', f'seed:={seed}',
+            '-p', f'time_step:={float(mission.world.get("time_step", 0.032))}',
+            '-p', f'real_time_factor:={float(rtf)}'], env, logs))
+    if mission.record.get('enabled', True) and not args.no_record:
+        children.append(Child('recorder', [
+            '-m', 'plume_bringup.recorder', '--ros-args',
+            '-p', f'bag_path:={run_dir / "bag"}',
+            '-p', f'segment_duration:={float(mission.record["segment_duration"])}',
+            '-p', f'storage:={mission.record["storage"]}',
+            '-p', f'use_sim_time:={"false" if args.robot else "true"}'], env, logs))
+    for robot in robots:
+        param_file = run_dir / 'params' / f'{robot.name}.yaml'
+        param_file.write_text(yaml.safe_dump(robot_parameters(mission, robot, seed)))
+        node_specs = nodes_for_robot(robot)
+        ros_args = ['--ros-args', '-r', f'__ns:=/{robot.name}',
+                    '-p', f'use_sim_time:={"false" if args.robot else "true"}']
+        for shared in mission.params:
+            ros_args += ['--params-file', str(shared)]
+        ros_args += ['--params-file', str(param_file)]
+        children.append(Child(f'robot_{robot.name}', [
+            '-m', 'plume_bringup.robot_host', '--nodes', ','.join(node_specs), *ros_args],
+            env, logs))
+    return children
+
+
+def stop_children(children: List[Child], timeout: float = 15.0) -> Dict[str, Optional[int]]:
+    """Stop robots and world first, the recorder last, so the bag sees the end."""
+    codes = {}
+    order = [c for c in children if c.name != 'recorder'] + \
+        [c for c in children if c.name == 'recorder']
+    for group in ([c for c in order if c.name != 'recorder'],
+                  [c for c in order if c.name == 'recorder']):
+        for child in group:
+            child.interrupt()
+        for child in group:
+            codes[child.name] = child.wait(timeout)
+    return codes
+
+
+def main(argv=None) -> int:
+    """Entry point of ``plume-launch``."""
+    parser = argparse.ArgumentParser(prog='plume-launch', description=__doc__.split('\n\n')[0])
+    parser.add_argument('mission', help='mission YAML (path, or name in config/missions)')
+    parser.add_argument('--robot', help='start only this robot\'s nodes (on a vehicle)')
+    parser.add_argument('--driver', action='append', default=[], metavar='SENSOR=FLAVOUR',
+                        help='override a driver flavour for the started robots (sim|serial)')
+    parser.add_argument('--seed', type=int, help='override mission.seed')
+    parser.add_argument('--duration', type=float, help='s, override mission.duration')
+    parser.add_argument('--real-time-factor', type=float,
+                        help='world speed: 1 = real time, 0 = as fast as possible')
+    parser.add_argument('--bag-dir', default='bags', help='folder for run directories')
+    parser.add_argument('--no-record', action='store_true', help='do not start the recorder')
+    parser.add_argument('--domain-id', type=int, help='ROS_DOMAIN_ID for the children')
+    parser.add_argument('--discovery-range', choices=['LOCALHOST', 'SUBNET', 'SYSTEM_DEFAULT'],
+                        help='ROS_AUTOMATIC_DISCOVERY_RANGE (default LOCALHOST)')
+    parser.add_argument('--progress-period', type=float, default=2.0,
+                        help='s (wall), progress line period; 0 disables')
+    parser.add_argument('--startup-timeout', type=float, default=60.0,
+                        help='s (wall), time allowed until /clock ticks')
+    parser.add_argument('--json', help='write the summary as JSON to this file')
+    args = parser.parse_args(argv)
+
+    try:
+        overrides = parse_driver_overrides(args.driver)
+        mission = load_mission(args.mission, check_ports=False)
+        robots = [mission.robot(args.robot)] if args.robot else list(mission.robots)
+        for robot in robots:
+            robot.drivers.update(overrides)
+        # Re-validate with the overrides applied (ports are opened only for started robots).
+        from plume_bringup.mission import _check_port
+        for robot in robots:
+            for sensor, flavour in robot.drivers.items():
+                if flavour not in ('sim', 'serial'):
+                    raise MissionError(f'--driver {sensor}={flavour}: unknown flavour')
+                if flavour == 'serial':
+                    index = mission.robots.index(robot)
+                    _check_port(mission.path, f'mission.robots[{index}].hardware.{sensor}.port',
+                                robot.hardware.get(sensor, {}).get('port'))
+            nodes_for_robot(robot)
+    except MissionError as error:
+        print(f'plume-launch: error: {error}', file=sys.stderr)
+        return EXIT_CONFIG
+    seed = mission.seed if args.seed is None else args.seed
+    duration = mission.duration if args.duration is None else args.duration
+    env = build_environment(args)
+    run_dir = make_run_dir(pathlib.Path(args.bag_dir), mission, seed)
+    shutil.copy(mission.path, run_dir / 'mission.yaml')
+    print(f'plume-launch: mission {mission.name} seed {seed} -> {run_dir} '
+          f'(ROS_DOMAIN_ID={env["ROS_DOMAIN_ID"]}, '
+          f'discovery {env["ROS_AUTOMATIC_DISCOVERY_RANGE"]})', flush=True)
+
+    interrupted = {'flag': False}
+
+    def _on_signal(signum, frame):
+        interrupted['flag'] = True
+
+    previous = {s: signal.signal(s, _on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    children = start_children(mission, args, env, run_dir, seed, robots)
+    from plume_bringup.monitor import MissionMonitor
+    monitor = MissionMonitor(mission, robots, env, duration,
+                             simulated=not args.robot)
+    reason, code = 'running', EXIT_OK
+    wall_start = time.monotonic()
+    last_progress = wall_start
+    try:
+        while True:
+            monitor.spin_once(0.1)
+            dead = [c for c in children if not c.alive()]
+            if dead:
+                child = dead[0]
+                reason, code = f'child {child.name} exited with {child.proc.returncode}', \
+                    EXIT_CHILD_DIED
+                print(f'plume-launch: {reason}; last lines of {child.log_path}:\n'
+                      f'{child.tail()}', file=sys.stderr, flush=True)
+                break
+            if interrupted['flag']:
+                reason, code = 'interrupted', EXIT_INTERRUPTED
+                break
+            if not monitor.started and time.monotonic() - wall_start > args.startup_timeout \
+                    and not args.robot:
+                reason, code = f'no /clock within {args.startup_timeout} s', EXIT_CHILD_DIED
+                break
+            end = monitor.end_reason(mission.end)
+            if end:
+                reason = end
+                break
+            now = time.monotonic()
+            if args.progress_period > 0 and now - last_progress >= args.progress_period:
+                last_progress = now
+                print(monitor.progress_line(now - wall_start), flush=True)
+    finally:
+        codes = stop_children(children)
+        summary = monitor.summary(reason, time.monotonic() - wall_start)
+        monitor.close()
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+    summary['run_dir'] = str(run_dir)
+    summary['bag'] = str(run_dir / 'bag')
+    summary['exit_codes'] = codes
+    (run_dir / 'summary.json').write_text(json.dumps(summary, indent=2, default=_jsonable))
+    if args.json:
+        pathlib.Path(args.json).write_text(json.dumps(summary, indent=2, default=_jsonable))
+    print(f'plume-launch: finished ({reason}) after {summary["sim_time"]:.1f} s sim time, '
+          f'{summary["wall_time"]:.1f} s wall (RTF {summary["real_time_factor"]:.1f})')
+    for key in ('centroid_distance_to_source', 'final_crosswind_error', 'modes'):
+        if key in summary:
+            print(f'  {key}: {summary[key]}')
+    print(f'  bag: {run_dir / "bag"}')
+    bad = {k: v for k, v in codes.items() if v not in (0, None, -2, 130, -signal.SIGINT)}
+    if bad and code == EXIT_OK:
+        print(f'plume-launch: children exited with errors: {bad}', file=sys.stderr)
+    return code
+
+
+def _jsonable(value):
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if hasattr(value, 'tolist'):
+        return value.tolist()
+    return str(value)
+
+
+if __name__ == '__main__':
+    sys.exit(main())
