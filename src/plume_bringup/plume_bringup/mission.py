@@ -129,7 +129,8 @@ def _check_keys(path, field: str, mapping: Any, allowed: set, required: set = fr
         if key not in allowed:
             close = [a for a in sorted(allowed) if _similar(str(key), a)]
             hint = f' (did you mean {close[0]!r}?)' if close else ''
-            _fail(path, f'{field}.{key}', f'unknown field{hint}; allowed: {", ".join(sorted(allowed))}')
+            _fail(path, f'{field}.{key}',
+                  f'unknown field{hint}; allowed: {", ".join(sorted(allowed))}')
     for key in required:
         if key not in mapping:
             _fail(path, f'{field}.{key}', 'required field is missing')
@@ -218,7 +219,8 @@ def load_mission(path, config_dir: Optional[pathlib.Path] = None,
     _check_keys(path, 'mission.record', record, RECORD_KEYS)
     _number(path, 'mission.record.segment_duration', record['segment_duration'], 0.0, True)
     if record['storage'] not in ('mcap', 'sqlite3'):
-        _fail(path, 'mission.record.storage', f"expected 'mcap' or 'sqlite3', got {record['storage']!r}")
+        _fail(path, 'mission.record.storage',
+              f"expected 'mcap' or 'sqlite3', got {record['storage']!r}")
 
     formation = None
     if raw.get('formation') is not None:
@@ -240,8 +242,8 @@ def load_mission(path, config_dir: Optional[pathlib.Path] = None,
     if duplicates:
         _fail(path, 'mission.robots', f'duplicate robot names: {", ".join(duplicates)}')
     if formation is not None:
-        _check_formation(path, formation, [r.name for r in robots if r.role in
-                                          ('tracer', 'marine_leader', 'follower')])
+        members = [r.name for r in robots if r.role in ('tracer', 'marine_leader', 'follower')]
+        _check_formation(path, formation, members)
     if check_ports:
         for i, robot in enumerate(robots):
             for sensor, flavour in robot.drivers.items():

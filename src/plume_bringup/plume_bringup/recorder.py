@@ -137,7 +137,8 @@ class Recorder(Node):
             raise ValueError(f'parameter segment_duration must be > 0 s, '
                              f'got {self.segment_duration}')
         if self.storage not in ('mcap', 'sqlite3'):
-            raise ValueError(f"parameter storage must be 'mcap' or 'sqlite3', got {self.storage!r}")
+            raise ValueError(
+                f"parameter storage must be 'mcap' or 'sqlite3', got {self.storage!r}")
         self.bag_dir.mkdir(parents=True, exist_ok=True)
         self.typestore = build_typestore()
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
