@@ -1,0 +1,126 @@
+"""Sensing filters of the tracer (17.1.1): wind-direction Kalman filter and odour max filter."""
+
+from __future__ import annotations
+
+import collections
+import math
+from typing import Deque, Optional, Tuple
+
+from formation_control.core.behaviours import wrap_angle
+
+
+class WindKalmanFilter:
+    """Scalar Kalman filter of the wind direction in the robot frame, (17.1)-(17.2).
+
+    Process model ``theta_k = theta_{k-1} - (delta_r - delta_l) / l + w_k`` and observation
+    ``z_k = theta_k + n_k``; angles are wrapped to (-pi, pi] and the innovation is wrapped so
+    the estimate crosses +-pi smoothly.
+
+    Deviation: (17.1) prints the odometry input as ``+[1/l, -1/l][delta_r, delta_l]``. A
+    counter-clockwise rotation of the robot by ``(delta_r - delta_l) / l`` turns a fixed
+    world direction *clockwise* in the robot frame, so the physically consistent input has a
+    minus sign; we use it (the thesis' sign is right only for a clockwise-positive angle).
+
+    Parameters
+    ----------
+    axle_length : float
+        l, distance between the wheels, m (Khepera III: 0.0884 m).
+    process_variance : float
+        Variance of w_k per second of elapsed time, rad^2/s.
+    measurement_variance : float
+        Variance of n_k, rad^2 (used when a reading carries no variance of its own).
+    initial_variance : float
+        Variance of the first estimate, rad^2.
+    """
+
+    def __init__(self, axle_length: float, process_variance: float,
+                 measurement_variance: float, initial_variance: float = math.pi ** 2) -> None:
+        if axle_length <= 0.0:
+            raise ValueError(f'axle_length must be > 0 m, got {axle_length}')
+        if process_variance < 0.0 or measurement_variance <= 0.0:
+            raise ValueError('wind filter variances must be process >= 0, measurement > 0')
+        self.axle_length = float(axle_length)
+        self.process_variance = float(process_variance)
+        self.measurement_variance = float(measurement_variance)
+        self.initial_variance = float(initial_variance)
+        self.estimate: Optional[float] = None
+        self.variance = self.initial_variance
+
+    def predict(self, right_increment: float, left_increment: float, dt: float) -> None:
+        """Propagate with the wheel increments since the last prediction, (17.1).
+
+        Parameters
+        ----------
+        right_increment, left_increment : float
+            delta_r, delta_l: travel of the right and left wheels, m.
+        dt : float
+            Elapsed time, s (scales the process noise).
+        """
+        if self.estimate is None:
+            return
+        rotation = (right_increment - left_increment) / self.axle_length
+        self.estimate = wrap_angle(self.estimate - rotation)  # (17.1), sign see class doc
+        self.variance += self.process_variance * max(dt, 0.0)
+
+    def update(self, measured_direction: float,
+               measurement_variance: Optional[float] = None) -> float:
+        """Correct with one wind-direction observation z_k, (17.2).
+
+        Parameters
+        ----------
+        measured_direction : float
+            z_k, direction the wind comes from in the robot frame, rad.
+        measurement_variance : float, optional
+            Variance of this reading, rad^2 (default: the filter's).
+
+        Returns
+        -------
+        float
+            The new estimate theta_k, rad.
+        """
+        r = self.measurement_variance if not measurement_variance else measurement_variance
+        if self.estimate is None:
+            self.estimate = wrap_angle(measured_direction)
+            self.variance = r
+            return self.estimate
+        innovation = wrap_angle(measured_direction - self.estimate)  # (17.2) z_k - theta_k
+        gain = self.variance / (self.variance + r)
+        self.estimate = wrap_angle(self.estimate + gain * innovation)
+        self.variance = (1.0 - gain) * self.variance
+        return self.estimate
+
+
+class SlidingMaxFilter:
+    """Maximum of the last N odour samples (17.1.1), or of the samples in a time window (24.1).
+
+    Parameters
+    ----------
+    samples : int
+        N, number of most recent samples kept (Webots 50, tunnel 5). Ignored when
+        ``window`` is positive.
+    window : float
+        Window length in s (marine: 4 s); 0 selects the sample-count form.
+    """
+
+    def __init__(self, samples: int = 5, window: float = 0.0) -> None:
+        if window <= 0.0 and samples < 1:
+            raise ValueError(f'max filter needs samples >= 1 or window > 0, got {samples}')
+        self.samples = int(samples)
+        self.window = float(window)
+        maxlen = None if self.window > 0.0 else self.samples
+        self._buffer: Deque[Tuple[float, float]] = collections.deque(maxlen=maxlen)
+
+    def update(self, value: float, t: float) -> float:
+        """Add one sample taken at ``t`` (s) and return the current maximum."""
+        self._buffer.append((float(t), float(value)))
+        if self.window > 0.0:
+            while self._buffer and self._buffer[0][0] <= t - self.window:
+                self._buffer.popleft()
+        return self.value
+
+    @property
+    def value(self) -> float:
+        """Current maximum (0 before the first sample)."""
+        if not self._buffer:
+            return 0.0
+        return max(v for _, v in self._buffer)

@@ -1,0 +1,211 @@
+"""Formation specification: robots, wind-frame biases and the static graph (17.1.2, 17.2.3).
+
+A formation is pure data: the ordered robot ids, each robot's bias in the wind frame
+(upwind b_uw, crosswind b_cw, optionally vertical b_z, in metres before scaling) and the
+undirected static edge set E. The same object classifies robots as left / centre / right,
+front / back and top / bottom for the odour means of 17.1.1, 19.2 and 20.1.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Dict, FrozenSet, List, Mapping, Sequence, Tuple
+
+import numpy as np
+
+#: Tolerance (m) under which a bias counts as on the centre line.
+CENTRE_TOLERANCE = 1e-9
+
+
+@dataclasses.dataclass(frozen=True)
+class Formation:
+    """A formation shape and its static graph.
+
+    Parameters
+    ----------
+    name : str
+        Formation name, e.g. ``rectangle5``.
+    robot_ids : tuple of str
+        Robots in formation order (position i is robot i+1 of the thesis).
+    upwind_bias : tuple of float
+        b_uw per robot, m (upwind positive).
+    crosswind_bias : tuple of float
+        b_cw per robot, m (left of the upwind direction positive).
+    vertical_bias : tuple of float
+        b_z per robot, m (0 for ground robots; all zero in 2D).
+    edges : frozenset of tuple of str
+        Static undirected edges, each a sorted pair of robot ids.
+    follower_id : str
+        Robot whose odour arrives only relayed by a leader (marine follower, 24.2); ``''``.
+    """
+
+    name: str
+    robot_ids: Tuple[str, ...]
+    upwind_bias: Tuple[float, ...]
+    crosswind_bias: Tuple[float, ...]
+    vertical_bias: Tuple[float, ...]
+    edges: FrozenSet[Tuple[str, str]]
+    follower_id: str = ''
+
+    @classmethod
+    def from_dict(cls, spec: Mapping, where: str = 'formation') -> 'Formation':
+        """Build and validate a formation from a plain mapping (parsed YAML).
+
+        Parameters
+        ----------
+        spec : mapping
+            Keys ``name``, ``robots``, ``upwind_bias``, ``crosswind_bias``, optional
+            ``vertical_bias``, ``edges`` (list of ``[a, b]``), optional ``follower``.
+        where : str
+            Prefix used in error messages (file or parameter name).
+
+        Returns
+        -------
+        Formation
+
+        Raises
+        ------
+        ValueError
+            Naming the offending field when the specification is malformed.
+        """
+        if not isinstance(spec, Mapping):
+            raise ValueError(f'{where}: expected a mapping, got {type(spec).__name__}')
+        robots = spec.get('robots')
+        if (not isinstance(robots, Sequence) or isinstance(robots, str) or len(robots) < 1
+                or not all(isinstance(r, str) and r for r in robots)):
+            raise ValueError(f'{where}.robots: expected a non-empty list of robot ids')
+        if len(set(robots)) != len(robots):
+            raise ValueError(f'{where}.robots: duplicate robot ids in {list(robots)}')
+        n = len(robots)
+
+        def _vector(key: str, required: bool) -> Tuple[float, ...]:
+            value = spec.get(key)
+            if value is None:
+                if required:
+                    raise ValueError(f'{where}.{key}: missing (list of {n} numbers, m)')
+                return tuple(0.0 for _ in range(n))
+            if isinstance(value, (str, bytes)) or not isinstance(value, Sequence):
+                raise ValueError(f'{where}.{key}: expected a list of {n} numbers, got {value!r}')
+            if len(value) != n:
+                raise ValueError(f'{where}.{key}: expected {n} values (one per robot), '
+                                 f'got {len(value)}')
+            try:
+                out = tuple(float(v) for v in value)
+            except (TypeError, ValueError):
+                raise ValueError(f'{where}.{key}: non-numeric entry in {value!r}') from None
+            if not all(np.isfinite(out)):
+                raise ValueError(f'{where}.{key}: non-finite entry in {value!r}')
+            return out
+
+        upwind = _vector('upwind_bias', True)
+        crosswind = _vector('crosswind_bias', True)
+        vertical = _vector('vertical_bias', False)
+        raw_edges = spec.get('edges', [])
+        if isinstance(raw_edges, (str, bytes)) or not isinstance(raw_edges, Sequence):
+            raise ValueError(f'{where}.edges: expected a list of [robot, robot] pairs')
+        edges = set()
+        for k, edge in enumerate(raw_edges):
+            if (isinstance(edge, (str, bytes)) or not isinstance(edge, Sequence)
+                    or len(edge) != 2):
+                raise ValueError(f'{where}.edges[{k}]: expected a [robot, robot] pair, '
+                                 f'got {edge!r}')
+            a, b = str(edge[0]), str(edge[1])
+            for end in (a, b):
+                if end not in robots:
+                    raise ValueError(f'{where}.edges[{k}]: unknown robot {end!r}')
+            if a == b:
+                raise ValueError(f'{where}.edges[{k}]: self-loop on {a!r}')
+            edges.add(tuple(sorted((a, b))))
+        follower = str(spec.get('follower', '') or '')
+        if follower and follower not in robots:
+            raise ValueError(f'{where}.follower: {follower!r} is not one of the robots')
+        return cls(name=str(spec.get('name', where)), robot_ids=tuple(robots),
+                   upwind_bias=upwind, crosswind_bias=crosswind, vertical_bias=vertical,
+                   edges=frozenset(edges), follower_id=follower)
+
+    # ------------------------------------------------------------------ queries
+    @property
+    def is_3d(self) -> bool:
+        """True when any robot has a non-zero vertical bias (Chapter 20)."""
+        return any(abs(z) > CENTRE_TOLERANCE for z in self.vertical_bias)
+
+    def index(self, robot_id: str) -> int:
+        """Position of ``robot_id`` in the formation; ValueError naming the id if absent."""
+        try:
+            return self.robot_ids.index(robot_id)
+        except ValueError:
+            raise ValueError(f'robot_id {robot_id!r} is not in formation {self.name!r} '
+                             f'({list(self.robot_ids)})') from None
+
+    def bias(self, robot_id: str) -> np.ndarray:
+        """Wind-frame bias (b_uw, b_cw, b_z) of one robot, m."""
+        i = self.index(robot_id)
+        return np.array([self.upwind_bias[i], self.crosswind_bias[i], self.vertical_bias[i]])
+
+    def neighbours(self, robot_id: str) -> List[str]:
+        """Static-graph neighbours of ``robot_id``, in formation order."""
+        self.index(robot_id)
+        linked = {b if a == robot_id else a for a, b in self.edges if robot_id in (a, b)}
+        return [r for r in self.robot_ids if r in linked]
+
+    def laplacian(self) -> np.ndarray:
+        """Laplacian matrix (17.4) of the static graph: degree on the diagonal, -1 per edge."""
+        n = len(self.robot_ids)
+        lap = np.zeros((n, n))
+        for a, b in self.edges:
+            i, j = self.index(a), self.index(b)
+            lap[i, j] = lap[j, i] = -1.0
+            lap[i, i] += 1.0
+            lap[j, j] += 1.0
+        return lap
+
+    def is_connected(self) -> bool:
+        """True when the static graph connects every robot but the follower (17.3, 24.2)."""
+        members = [r for r in self.robot_ids if r != self.follower_id]
+        if not members:
+            return False
+        seen = {members[0]}
+        stack = [members[0]]
+        while stack:
+            node = stack.pop()
+            for nbr in self.neighbours(node):
+                if nbr not in seen:
+                    seen.add(nbr)
+                    stack.append(nbr)
+        return len(seen) == len(members)
+
+    def _ground(self) -> List[int]:
+        """Indices of the bottom-layer robots (all robots in 2D)."""
+        lowest = min(self.vertical_bias)
+        return [i for i, z in enumerate(self.vertical_bias) if z <= lowest + CENTRE_TOLERANCE]
+
+    def classes(self) -> Dict[str, List[str]]:
+        """Robot ids per odour class: left, centre, right, front, back, top, bottom.
+
+        Left / centre / right follow the sign of b_cw (17.1.1); in 3D only the bottom
+        (ground) robots count there, since centring is decided by the ground robots alone
+        (Chapter 20: with a single flying robot (20.5) balances c_l + c_r against the bottom
+        centre robot). Front / back compare b_uw with the formation mean (19.2); top /
+        bottom compare b_z with the lowest layer (20.6).
+        """
+        ids = self.robot_ids
+        ground = self._ground() if self.is_3d else list(range(len(ids)))
+        out: Dict[str, List[str]] = {k: [] for k in
+                                     ('left', 'centre', 'right', 'front', 'back', 'top',
+                                      'bottom')}
+        for i in ground:
+            cw = self.crosswind_bias[i]
+            key = ('left' if cw > CENTRE_TOLERANCE else
+                   'right' if cw < -CENTRE_TOLERANCE else 'centre')
+            out[key].append(ids[i])
+        mean_uw = float(np.mean(self.upwind_bias))
+        for i, uw in enumerate(self.upwind_bias):
+            if uw > mean_uw + CENTRE_TOLERANCE:
+                out['front'].append(ids[i])
+            elif uw < mean_uw - CENTRE_TOLERANCE:
+                out['back'].append(ids[i])
+        if self.is_3d:
+            ground_set = set(self._ground())
+            for i in range(len(ids)):
+                out['bottom' if i in ground_set else 'top'].append(ids[i])
+        return out
