@@ -1,0 +1,224 @@
+"""Practical layer filters of thesis 11.2: hybrid Kalman filters, outlier gate, max filter.
+
+- :class:`RangeKalmanFilter` turns the discrete acoustic ranges into a continuous estimate
+  (11.39-11.41): a constant-velocity model predicted to any time, updated when a range
+  arrives.
+- :class:`CircularKalmanFilter` is the same filter on a circular quantity, used for the
+  piggybacked leader headings (11.2.3).
+- :class:`OutlierGate` is the sliding-window gate of (11.42)-(11.43).
+- :class:`SlidingMaxFilter` is the 4 s sliding-window maximum of the odour (24.1).
+
+Time is always an argument (s); nothing reads a clock.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from collections import deque
+from typing import Deque, Optional, Tuple
+
+import numpy as np
+from filterpy.common import Q_continuous_white_noise
+from filterpy.kalman import KalmanFilter
+
+from range_follower.core.laws import wrap_angle
+
+
+class RangeKalmanFilter:
+    """Hybrid (continuous-discrete) Kalman filter on one range (11.39-11.41).
+
+    State zeta = [zeta_1, zeta_2] = [range (m), range rate (m/s)].
+
+    Parameters
+    ----------
+    measurement_sigma : float
+        Standard deviation of n_k (m); the thesis measured 0.22 m.
+    process_noise_density : float
+        Spectral density of w (m^2/s^3).
+    initial_rate_sigma : float
+        Standard deviation of the range rate at initialisation (m/s).
+    """
+
+    def __init__(self, measurement_sigma: float, process_noise_density: float,
+                 initial_rate_sigma: float = 1.0) -> None:
+        if measurement_sigma <= 0.0:
+            raise ValueError('measurement_sigma: must be > 0')
+        if process_noise_density <= 0.0:
+            raise ValueError('process_noise_density: must be > 0')
+        self._kf = KalmanFilter(dim_x=2, dim_z=1)
+        # (11.41) z_k = zeta_1k + n_k
+        self._kf.H = np.array([[1.0, 0.0]])
+        self._kf.R = np.array([[measurement_sigma ** 2]])
+        self._q = process_noise_density
+        self._initial_rate_sigma = initial_rate_sigma
+        self.t: Optional[float] = None
+
+    @property
+    def initialised(self) -> bool:
+        """Return True once the first measurement has been absorbed."""
+        return self.t is not None
+
+    def reset(self, measurement: float, t: float) -> None:
+        """(Re)initialise at ``measurement`` (m) with zero rate at time ``t`` (s)."""
+        self._kf.x = np.array([[measurement], [0.0]])
+        self._kf.P = np.diag([self._kf.R[0, 0], self._initial_rate_sigma ** 2])
+        self.t = float(t)
+
+    def predict(self, t: float) -> None:
+        """Propagate the state to time ``t`` (s); no-op before initialisation or backwards."""
+        if self.t is None or t <= self.t:
+            return
+        dt = t - self.t
+        # (11.39) dzeta_1/dt = zeta_2, (11.40) dzeta_2/dt = w, discretised exactly over dt
+        self._kf.F = np.array([[1.0, dt], [0.0, 1.0]])
+        self._kf.Q = Q_continuous_white_noise(dim=2, dt=dt, spectral_density=self._q)
+        self._kf.predict()
+        self.t = float(t)
+
+    def update(self, measurement: float, t: float) -> None:
+        """Predict to ``t`` (s) and absorb a range ``measurement`` (m)."""
+        if self.t is None:
+            self.reset(measurement, t)
+            return
+        self.predict(t)
+        self._kf.update(np.array([[measurement]]))
+
+    def estimate(self, t: Optional[float] = None) -> Tuple[float, float]:
+        """Return (range, range_rate) predicted to ``t`` (s) without changing the filter."""
+        if self.t is None:
+            return math.nan, math.nan
+        dt = 0.0 if t is None else max(0.0, t - self.t)
+        x = self._kf.x[:, 0]
+        return float(x[0] + dt * x[1]), float(x[1])
+
+    @property
+    def variance(self) -> float:
+        """Return the current range variance P[0, 0] (m^2)."""
+        return float(self._kf.P[0, 0]) if self.t is not None else math.inf
+
+
+class CircularKalmanFilter(RangeKalmanFilter):
+    """Hybrid Kalman filter on an angle (rad), 11.2.3.
+
+    Same model as :class:`RangeKalmanFilter` (state = [angle, angular rate]); it differs only
+    in handling the circular quantity: the innovation is wrapped to (-pi, pi] before the
+    update, and the angle state is wrapped after it.
+    """
+
+    def update(self, measurement: float, t: float) -> None:
+        """Predict to ``t`` (s) and absorb an angle ``measurement`` (rad)."""
+        if self.t is None:
+            self.reset(wrap_angle(measurement), t)
+            return
+        self.predict(t)
+        angle = float(self._kf.x[0, 0])
+        # wrapped innovation: feed the measurement unwrapped next to the current state
+        self._kf.update(np.array([[angle + wrap_angle(measurement - angle)]]))
+        self._kf.x[0, 0] = wrap_angle(float(self._kf.x[0, 0]))
+
+    def predict(self, t: float) -> None:
+        """Propagate to ``t`` (s), keeping the angle state in (-pi, pi]."""
+        super().predict(t)
+        if self.t is not None:
+            self._kf.x[0, 0] = wrap_angle(float(self._kf.x[0, 0]))
+
+    def estimate(self, t: Optional[float] = None) -> Tuple[float, float]:
+        """Return (angle in (-pi, pi], angular rate) predicted to ``t`` (s)."""
+        angle, rate = super().estimate(t)
+        return (angle if math.isnan(angle) else wrap_angle(angle)), rate
+
+
+class GateDecision(enum.Enum):
+    """Outcome of one :meth:`OutlierGate.test`."""
+
+    INITIALISED = 'initialised'   # first measurement, accepted to initialise z_bar
+    ACCEPTED = 'accepted'         # inside (11.42)
+    RELAXED = 'relaxed'           # outside (11.42) but inside (11.43): rejected, z_bar moved
+    DISCARDED = 'discarded'       # outside (11.43): rejected, nothing changes
+
+    @property
+    def accepted(self) -> bool:
+        """Return True if the measurement should be passed to the filter."""
+        return self in (GateDecision.INITIALISED, GateDecision.ACCEPTED)
+
+
+class OutlierGate:
+    """Sliding-window outlier gate on one leader's ranges (11.42-11.43).
+
+    Parameters
+    ----------
+    relative_speed_bound : float
+        v_sup, upper bound of the relative speed of the two vehicles (m/s).
+    accept_gain : float
+        k_a (thesis 0.5).
+    relax_gain : float
+        k_r (thesis 0.25).
+    relax_factor : float
+        Width of the relaxed interval (11.43) in units of the acceptance interval (thesis 4).
+    """
+
+    def __init__(self, relative_speed_bound: float, accept_gain: float = 0.5,
+                 relax_gain: float = 0.25, relax_factor: float = 4.0) -> None:
+        if relative_speed_bound <= 0.0:
+            raise ValueError('relative_speed_bound: v_sup must be > 0')
+        for name, gain in (('accept_gain', accept_gain), ('relax_gain', relax_gain)):
+            if not 0.0 < gain <= 1.0:
+                raise ValueError(f'{name}: must be in (0, 1]')
+        if relax_factor < 1.0:
+            raise ValueError('relax_factor: must be >= 1')
+        self.v_sup = relative_speed_bound
+        self.k_a = accept_gain
+        self.k_r = relax_gain
+        self.relax_factor = relax_factor
+        self.z_bar: Optional[float] = None      # moving average of accepted ranges (m)
+        self.t_last: Optional[float] = None     # t_l, time of the last accepted range (s)
+
+    def test(self, measurement: float, t: float) -> GateDecision:
+        """Classify a range ``measurement`` (m) received at ``t`` (s) and update the gate."""
+        if self.z_bar is None:
+            # the thesis presupposes properly initialised ranges: take the first one
+            self.z_bar, self.t_last = float(measurement), float(t)
+            return GateDecision.INITIALISED
+        window = self.v_sup * max(0.0, t - self.t_last)
+        deviation = abs(measurement - self.z_bar)
+        # (11.42) accept if m in [z_bar - v_sup (t - t_l), z_bar + v_sup (t - t_l)]
+        if deviation <= window:
+            # thesis prints z_bar[k+1] = (1 - k) z_bar[k] + k_a m; the k is k_a
+            self.z_bar = (1.0 - self.k_a) * self.z_bar + self.k_a * measurement
+            self.t_last = float(t)
+            return GateDecision.ACCEPTED
+        # (11.43) relaxed interval: pull z_bar towards m, keep t_l (so the window keeps growing)
+        if deviation <= self.relax_factor * window:
+            self.z_bar = (1.0 - self.k_r) * self.z_bar + self.k_r * measurement
+            return GateDecision.RELAXED
+        return GateDecision.DISCARDED
+
+
+class SlidingMaxFilter:
+    """Maximum of a signal over the last ``window`` seconds (24.1: 4 s on the odour).
+
+    Parameters
+    ----------
+    window : float
+        Window length (s), > 0.
+    """
+
+    def __init__(self, window: float) -> None:
+        if window <= 0.0:
+            raise ValueError('window: must be > 0 s')
+        self.window = window
+        self._samples: Deque[Tuple[float, float]] = deque()   # (t, value), values decreasing
+
+    def update(self, value: float, t: float) -> float:
+        """Add ``value`` sampled at ``t`` (s); return the window maximum."""
+        while self._samples and self._samples[-1][1] <= value:
+            self._samples.pop()
+        self._samples.append((float(t), float(value)))
+        return self.value(t)
+
+    def value(self, t: float) -> float:
+        """Return the maximum over (t - window, t], or NaN if the window is empty."""
+        while self._samples and self._samples[0][0] <= t - self.window:
+            self._samples.popleft()
+        return self._samples[0][1] if self._samples else math.nan

@@ -1,0 +1,409 @@
+"""The range-based follower: chapter 11 laws on top of the 11.2 practical layer.
+
+:class:`FollowerCore` is what the node and the headless runner drive::
+
+    core = FollowerCore(FollowerParams(...))
+    request = core.poll_request(t)          # -> (leader_id, payload bytes) or None
+    core.on_range('leader_a', 13.2, t, payload=reply_bytes)
+    core.on_odour(value, t)
+    command = core.step(t, own_heading=psi, own_speed=v)   # -> FollowerCommand
+    core.status()                           # FollowerStatus fields
+
+Data flow (Fig 11.2): ranges -> outlier gate (11.42-11.43) -> hybrid Kalman filter per leader
+(11.39-11.41) -> epsilon, delta (11.1-11.2) with d or d_f (26.1-26.2) -> PI speed (11.15) and
+heading (11.20) laws with psi_f from the circular heading filter (11.2.3) or from range rates
+(11.37-11.38). The along/cross-track variant (13.1-13.4) replaces the last stage.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Any, Dict, Mapping, Optional, Tuple, Union
+
+from range_follower.core import payload as payload_codec
+from range_follower.core.along_cross import AlongCrossTrackController, along_cross_errors
+from range_follower.core.filters import (CircularKalmanFilter, GateDecision, OutlierGate,
+                                         RangeKalmanFilter, SlidingMaxFilter)
+from range_follower.core.laws import (PISpeedController, common_mode_error,
+                                      differential_mode_error,
+                                      formation_heading_from_range_rates, heading_law,
+                                      wrap_angle)
+from range_follower.core.scale import (crosswind_scale_bound, default_upflow_offset,
+                                       desired_range)
+from range_follower.core.tdma import POLICIES, RangingScheduler
+
+FORMATIONS = ('triangle', 'along_cross')
+HEADING_SOURCES = ('piggyback', 'range_rates')
+
+
+@dataclass
+class FollowerParams:
+    """Follower parameters; defaults are the thesis's full-simulation values (12.2).
+
+    Distances in m, speeds in m/s, angles in rad, times in s. See the README table of the
+    follower node for one line per field.
+    """
+
+    leader_ids: Tuple[str, str] = ('leader_a', 'leader_b')
+    formation: str = 'triangle'
+    heading_source: str = 'piggyback'
+    leader_separation: float = 13.0
+    desired_range: float = 13.0
+    kp_speed: float = 0.2
+    ki_speed: float = 0.005
+    kp_heading: float = 0.1
+    gamma_limit: float = 0.5 * math.pi
+    speed_min: float = 0.0
+    speed_max: float = 1.0
+    integral_initial: float = 0.0
+    continuous_ranges: bool = False
+    ranging_period: float = 2.0
+    reply_timeout: float = 1.5
+    ranging_policy: str = 'alternate'
+    range_sigma: float = 0.2
+    range_process_noise: float = 0.01
+    heading_sigma: float = 0.05
+    heading_process_noise: float = 0.002
+    outlier_gate: bool = True
+    relative_speed_bound: float = 1.5
+    gate_accept_gain: float = 0.5
+    gate_relax_gain: float = 0.25
+    min_speed_for_heading_estimate: float = 0.05
+    odour_window: float = 4.0
+    depth: float = 0.0
+    scale_adjustment: bool = False
+    variable_depth: bool = False
+    upflow_offset: float = math.nan
+    side: int = -1
+    desired_along: float = math.nan
+    desired_cross: float = -10.0
+    ki_heading: float = 0.0
+    nominal_speed: float = 0.0
+    heading_correction_limit: float = math.pi / 3.0
+
+    def __post_init__(self) -> None:
+        """Validate every field; raise ValueError naming the first bad one."""
+        self.leader_ids = tuple(self.leader_ids)
+        if len(self.leader_ids) != 2 or len(set(self.leader_ids)) != 2 or not all(
+                isinstance(i, str) and i for i in self.leader_ids):
+            raise ValueError(f'leader_ids: need two distinct non-empty names, got '
+                             f'{self.leader_ids!r}')
+        choices = (('formation', FORMATIONS), ('heading_source', HEADING_SOURCES),
+                   ('ranging_policy', POLICIES))
+        for name, allowed in choices:
+            if getattr(self, name) not in allowed:
+                raise ValueError(f'{name}: must be one of {allowed}, got '
+                                 f'{getattr(self, name)!r}')
+        positive = ('leader_separation', 'desired_range', 'kp_speed', 'kp_heading',
+                    'gamma_limit', 'speed_max', 'ranging_period', 'reply_timeout',
+                    'range_sigma', 'range_process_noise', 'heading_sigma',
+                    'heading_process_noise', 'relative_speed_bound', 'odour_window',
+                    'heading_correction_limit', 'min_speed_for_heading_estimate')
+        for name in positive:
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not value > 0.0:
+                raise ValueError(f'{name}: must be a number > 0, got {value!r}')
+        for name in ('ki_speed', 'ki_heading', 'depth', 'speed_min'):
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not value >= 0.0:
+                raise ValueError(f'{name}: must be a number >= 0, got {value!r}')
+        if self.speed_min >= self.speed_max:
+            raise ValueError('speed_min: must be < speed_max')
+        if self.reply_timeout > self.ranging_period:
+            raise ValueError('reply_timeout: must be <= ranging_period')
+        if self.gamma_limit > 0.5 * math.pi:
+            raise ValueError('gamma_limit: must be <= pi/2 so that sin(gamma(a y)) y > 0')
+        if self.heading_correction_limit >= 0.5 * math.pi:
+            raise ValueError('heading_correction_limit: must be < pi/2 (13.4)')
+        for name in ('gate_accept_gain', 'gate_relax_gain'):
+            if not 0.0 < getattr(self, name) <= 1.0:
+                raise ValueError(f'{name}: must be in (0, 1]')
+        if self.side not in (-1, 1):
+            raise ValueError(f'side: must be -1 (right) or +1 (left), got {self.side!r}')
+        if math.isnan(self.upflow_offset):
+            self.upflow_offset = default_upflow_offset(self.leader_separation, self.depth)
+        elif self.upflow_offset < 0.0:
+            raise ValueError('upflow_offset: must be >= 0 (or NaN to derive it)')
+        if math.isnan(self.desired_along):
+            self.desired_along = -0.5 * self.leader_separation
+
+    @classmethod
+    def from_dict(cls, values: Mapping[str, Any]) -> 'FollowerParams':
+        """Build from a mapping (YAML, node parameters); unknown keys raise ValueError."""
+        names = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(values) - names)
+        if unknown:
+            raise ValueError(f'{unknown[0]}: unknown follower parameter')
+        return cls(**dict(values))
+
+
+@dataclass(frozen=True)
+class FollowerCommand:
+    """References for the MEDUSA inner loops (or (v, psi) for a unicycle).
+
+    Attributes
+    ----------
+    speed : float
+        Surge speed reference (m/s).
+    heading : float
+        Heading reference (rad, map frame).
+    depth : float
+        Depth reference (m, positive down).
+    ready : bool
+        False while the filters are not initialised (speed is then 0).
+    """
+
+    speed: float
+    heading: float
+    depth: float
+    ready: bool
+
+
+class FollowerCore:
+    """ROS-free follower controller; see the module docstring for the call sequence.
+
+    Parameters
+    ----------
+    params : FollowerParams
+        Validated parameters.
+    """
+
+    def __init__(self, params: FollowerParams) -> None:
+        self.params = p = params
+        self.range_filters = [RangeKalmanFilter(p.range_sigma, p.range_process_noise,
+                                                initial_rate_sigma=p.relative_speed_bound)
+                              for _ in range(2)]
+        self.gates = [OutlierGate(p.relative_speed_bound, p.gate_accept_gain,
+                                  p.gate_relax_gain) for _ in range(2)]
+        self.heading_filter = CircularKalmanFilter(p.heading_sigma, p.heading_process_noise,
+                                                   initial_rate_sigma=0.1)
+        self.scheduler = RangingScheduler(p.ranging_period, p.reply_timeout, p.ranging_policy)
+        self.speed_law = PISpeedController(p.kp_speed, p.ki_speed, p.speed_min, p.speed_max,
+                                           p.integral_initial)
+        self.along_cross_law = AlongCrossTrackController(
+            p.kp_speed, p.ki_speed, p.kp_heading, p.ki_heading, p.nominal_speed,
+            p.speed_min, p.speed_max, p.heading_correction_limit)
+        self.odour_filter = SlidingMaxFilter(p.odour_window)
+        self.crosswind_scale = 1.0
+        self.vertical_scale = 1.0
+        self.crosswind_scale_received = False
+        self.vertical_scale_received = False
+        self.outliers_rejected = 0
+        self.ranges_received = 0
+        self.last_decision: Optional[GateDecision] = None
+        self._t_last_step: Optional[float] = None
+        self._formation_heading = math.nan
+        self._command = FollowerCommand(0.0, 0.0, p.depth, False)
+        self._errors = (math.nan, math.nan)
+        self._desired = p.desired_range
+        self._t = math.nan
+
+    # ----------------------------------------------------------------- inputs
+    def leader_index(self, leader: Union[str, int]) -> int:
+        """Return 0 (A) or 1 (B) for a leader id or index; ValueError otherwise."""
+        if isinstance(leader, int) and leader in (0, 1):
+            return leader
+        if leader in self.params.leader_ids:
+            return self.params.leader_ids.index(leader)
+        raise ValueError(f'leader: {leader!r} is not one of {self.params.leader_ids}')
+
+    def poll_request(self, t: float) -> Optional[Tuple[str, bytes]]:
+        """Return (leader_id, request payload) when a TDMA slot starts at ``t`` (s).
+
+        The payload carries the follower's max-filtered odour (24.1) and, at depth, its depth.
+        Returns None between slots and always in continuous-range mode.
+        """
+        if self.params.continuous_ranges:
+            return None
+        request = self.scheduler.poll(t)
+        if request is None:
+            return None
+        odour = self.odour_filter.value(t)
+        depth = self._command.depth if self._command.depth > 0.0 else None
+        block = payload_codec.encode_request(
+            request.leader_index, None if math.isnan(odour) else odour,
+            None if depth is None else min(depth, 25.5))
+        return self.params.leader_ids[request.leader_index], block
+
+    def on_odour(self, value: float, t: float) -> float:
+        """Feed an odour (or freshness, 24.1) sample; return the max-filtered value."""
+        return self.odour_filter.update(value, t)
+
+    def on_range(self, leader: Union[str, int], range_m: float, t: float,
+                 payload: Optional[bytes] = None, heading: Optional[float] = None,
+                 crosswind_scale: Optional[float] = None,
+                 vertical_scale: Optional[float] = None) -> GateDecision:
+        """Absorb one completed ranging exchange with ``leader`` received at ``t`` (s).
+
+        Parameters
+        ----------
+        leader : str or int
+            Leader id or index (0 = A, 1 = B).
+        range_m : float
+            Measured range (m).
+        t : float
+            Reception time (s). Like the thesis (11.2.1), no back-dating of the ~0.5 s latency.
+        payload : bytes, optional
+            Raw 4-byte reply (decoded here when the fields below are not given). A corrupted
+            payload is ignored; the range is still used.
+        heading, crosswind_scale, vertical_scale : float, optional
+            Already decoded piggybacked fields (e.g. from plume_msgs/AcousticRange).
+
+        Returns
+        -------
+        GateDecision
+            What the outlier gate did with the range.
+        """
+        index = self.leader_index(leader)
+        if payload is not None and heading is None:
+            try:
+                reply = payload_codec.decode_reply(bytes(payload))
+            except payload_codec.PayloadError:
+                reply = None
+            if reply is not None:
+                heading = reply.heading
+                crosswind_scale = reply.crosswind_scale
+                vertical_scale = reply.vertical_scale
+        if not self.params.continuous_ranges:
+            self.scheduler.on_reply(index, t)
+        if heading is not None and math.isfinite(heading):
+            # (11.2.3) both leaders' headings are samples of the same variable psi_f
+            self.heading_filter.update(heading, t)
+        if crosswind_scale is not None:
+            self.crosswind_scale = float(crosswind_scale)
+            self.crosswind_scale_received = True
+        if vertical_scale is not None:
+            self.vertical_scale = float(vertical_scale)
+            self.vertical_scale_received = True
+        if not math.isfinite(range_m) or range_m <= 0.0:
+            self.outliers_rejected += 1
+            self.last_decision = GateDecision.DISCARDED
+            return GateDecision.DISCARDED
+        if self.params.outlier_gate:
+            decision = self.gates[index].test(range_m, t)
+        else:
+            decision = GateDecision.ACCEPTED
+        self.last_decision = decision
+        if decision.accepted:
+            self.range_filters[index].update(range_m, t)
+            self.ranges_received += 1
+        else:
+            self.outliers_rejected += 1
+        return decision
+
+    # ----------------------------------------------------------------- control
+    @property
+    def ready(self) -> bool:
+        """Return True once both ranges and (if piggybacked) the heading are initialised."""
+        ranges = all(f.initialised for f in self.range_filters)
+        if self.params.heading_source == 'piggyback':
+            return ranges and self.heading_filter.initialised
+        return ranges
+
+    def current_desired_range(self) -> float:
+        """Return d or d_f (m): (26.1)/(26.2) with scale adjustment, else the fixed d (24.3)."""
+        p = self.params
+        if not p.scale_adjustment:
+            return p.desired_range
+        s_v = self.vertical_scale if p.variable_depth else 1.0
+        return desired_range(p.upflow_offset, p.leader_separation, self.crosswind_scale,
+                             p.depth, s_v)
+
+    def depth_reference(self) -> float:
+        """Return the depth reference (m): s_v D with variable depth (26.2), else D."""
+        p = self.params
+        return p.depth * (self.vertical_scale if p.variable_depth else 1.0)
+
+    def step(self, t: float, own_heading: Optional[float] = None,
+             own_speed: Optional[float] = None) -> FollowerCommand:
+        """Compute the references at time ``t`` (s).
+
+        Parameters
+        ----------
+        t : float
+            Control time (s).
+        own_heading : float, optional
+            Follower heading from its compass (rad); needed by the range-rate estimator
+            (11.37-11.38) and used as the hold heading before the filters are ready.
+        own_speed : float, optional
+            Follower speed (m/s) for (11.37-11.38); the last commanded speed if omitted.
+        """
+        p = self.params
+        dt = 0.0 if self._t_last_step is None else max(0.0, t - self._t_last_step)
+        self._t_last_step = t
+        self._t = t
+        depth = self.depth_reference()
+        if not self.ready:
+            hold = own_heading if own_heading is not None else self._command.heading
+            self._command = FollowerCommand(0.0, wrap_angle(hold), depth, False)
+            return self._command
+        for f in self.range_filters:
+            f.predict(t)
+        range_a, rate_a = self.range_filters[0].estimate(t)
+        range_b, rate_b = self.range_filters[1].estimate(t)
+        psi_f = self._estimate_formation_heading(t, range_a, range_b, rate_a, rate_b,
+                                                 own_heading, own_speed)
+        if p.formation == 'along_cross':
+            along, cross = along_cross_errors(range_a, range_b, p.leader_separation, p.side,
+                                              p.desired_along, p.desired_cross)
+            self._errors = (along, cross)
+            self._desired = math.nan
+            speed, heading = self.along_cross_law.step(along, cross, psi_f, dt)
+        else:
+            self._desired = self.current_desired_range()
+            epsilon = common_mode_error(range_a, range_b, self._desired)
+            delta = differential_mode_error(range_a, range_b)
+            self._errors = (epsilon, delta)
+            speed = self.speed_law.step(epsilon, dt)
+            heading = heading_law(psi_f, delta, p.kp_heading, p.gamma_limit)
+        self._command = FollowerCommand(speed, heading, depth, True)
+        return self._command
+
+    def _estimate_formation_heading(self, t: float, range_a: float, range_b: float,
+                                    rate_a: float, rate_b: float,
+                                    own_heading: Optional[float],
+                                    own_speed: Optional[float]) -> float:
+        p = self.params
+        if p.heading_source == 'piggyback':
+            self.heading_filter.predict(t)
+            self._formation_heading = self.heading_filter.estimate(t)[0]
+            return self._formation_heading
+        if own_heading is None:
+            raise ValueError('own_heading: required with heading_source=range_rates')
+        speed = self._command.speed if own_speed is None else own_speed
+        if math.isnan(self._formation_heading):
+            self._formation_heading = own_heading
+        if speed >= p.min_speed_for_heading_estimate:
+            separation = p.leader_separation * self.crosswind_scale
+            self._formation_heading = formation_heading_from_range_rates(
+                range_a, range_b, rate_a, rate_b, separation,
+                max(self.speed_law.leader_speed_estimate, 0.0), speed, own_heading)
+        return self._formation_heading
+
+    # ----------------------------------------------------------------- status
+    def status(self) -> Dict[str, Any]:
+        """Return the plume_msgs/FollowerStatus fields (except header and robot_id)."""
+        estimates = [f.estimate(self._t if math.isfinite(self._t) else None)
+                     for f in self.range_filters]
+        bound = crosswind_scale_bound(self.params.leader_separation, self.params.depth)
+        return {
+            'common_mode_error': float(self._errors[0]),
+            'differential_mode_error': float(self._errors[1]),
+            'range_a': estimates[0][0], 'range_b': estimates[1][0],
+            'range_rate_a': estimates[0][1], 'range_rate_b': estimates[1][1],
+            'desired_range': float(self._desired),
+            'formation_heading': float(self._formation_heading),
+            'commanded_speed': self._command.speed,
+            'commanded_heading': self._command.heading,
+            'commanded_depth': self._command.depth,
+            'outliers_rejected': self.outliers_rejected,
+            'ranges_received': self.ranges_received,
+            'replies_missing': self.scheduler.replies_missing,
+            'max_filtered_odour': self.odour_filter.value(self._t)
+            if math.isfinite(self._t) else math.nan,
+            # not in FollowerStatus: (24.16) check when the follower does not rescale d
+            'crosswind_scale_bound_violated': (not self.params.scale_adjustment
+                                               and self.crosswind_scale >= bound),
+        }
