@@ -23,7 +23,10 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            # ENTRY_POINTS (keep one per line: 'name = module:main')
+            'plume-launch = plume_bringup.launcher:main',
+            'plume-analyze = plume_bringup.analyze:main',
+            'plume-record = plume_bringup.recorder:main',
+            'robot_host = plume_bringup.robot_host:main',
         ],
     },
 )

@@ -1,0 +1,191 @@
+"""``plume-analyze``: numbers and thesis-style plots out of mission bags.
+
+``plume-analyze RUN_OR_BAG [RUN_OR_BAG ...] [--out DIR]`` reads a recording (a run directory
+written by ``plume-launch``, its ``bag`` folder of segments, a single rosbag2 bag, or a folder
+holding several runs) and writes, per run:
+
+* ``analysis.json`` — distance overhead α (%), final crosswind error ε (m), success, time to
+  source (s), path lengths; for followers the δ/ε statistics;
+* PNG plots in ``plots/``: trajectories over the plume with the formation drawn every 40 s
+  (Figs 18.3, 18.8, 18.10, 25.3), raw and max-filtered odour (18.6, 18.11), wind estimates
+  (18.5, 18.12), follower ranges and errors (12.1b, 12.2b, 12.4);
+
+and, for several runs, ``summary.csv`` with one row per run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import pathlib
+import sys
+from collections import defaultdict
+from typing import Dict, List, Optional
+
+import numpy as np
+
+from plume_bringup.recorder import segment_paths
+
+FORMATION_DRAW_PERIOD = 40.0  # s, formation outline every 40 s as in Figs 18.3, 18.8
+
+
+def find_runs(paths: List[str]) -> List[pathlib.Path]:
+    """Return recordings under ``paths``: each a folder whose segments form one bag."""
+    runs = []
+    for raw in paths:
+        path = pathlib.Path(raw)
+        if (path / 'bag').is_dir() and segment_paths(path / 'bag'):
+            runs.append(path / 'bag')
+        elif segment_paths(path):
+            runs.append(path)
+        else:
+            runs.extend(sorted(p.parent for p in path.glob('*/bag') if segment_paths(p)))
+    if not runs:
+        raise FileNotFoundError(f'no rosbag2 recording found under {", ".join(paths)}')
+    return runs
+
+
+def read_run(bag: pathlib.Path) -> Dict:
+    """Read the topics the analysis needs from all segments of one recording."""
+    from rosbags.highlevel import AnyReader
+    data = {'world_info': None, 'odom': defaultdict(list), 'tracer': defaultdict(list),
+            'follower': defaultdict(list), 'odour': defaultdict(list), 'wind': defaultdict(list),
+            'filaments': None, 'topics': {}}
+    with AnyReader(segment_paths(bag)) as reader:
+        data['topics'] = {c.topic: c.msgtype for c in reader.connections}
+        wanted = [c for c in reader.connections if _wanted(c.topic)]
+        for connection, stamp, raw in reader.messages(connections=wanted):
+            topic = connection.topic
+            t = stamp * 1e-9
+            msg = reader.deserialize(raw, connection.msgtype)
+            robot = topic.strip('/').split('/')[0]
+            if topic == '/world/info':
+                data['world_info'] = msg
+            elif topic == '/world/filaments':
+                data['filaments'] = (np.asarray(msg.x), np.asarray(msg.y))
+            elif topic.endswith('/ground_truth/odom'):
+                p = msg.pose.pose.position
+                q = msg.pose.pose.orientation
+                yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
+                data['odom'][robot].append((t, p.x, p.y, p.z, yaw))
+            elif topic.endswith('/tracer/status'):
+                data['tracer'][robot].append((
+                    t, msg.mode, msg.max_filtered_odour, msg.wind_direction,
+                    msg.wind_direction_map, msg.crosswind_scale, float(msg.source_declared)))
+            elif topic.endswith('/follower/status'):
+                data['follower'][robot].append((
+                    t, msg.common_mode_error, msg.differential_mode_error, msg.range_a,
+                    msg.range_b, msg.commanded_speed, msg.commanded_heading))
+            elif topic.endswith('/odour'):
+                data['odour'][robot].append((t, msg.raw, msg.value))
+            elif topic.endswith('/wind'):
+                data['wind'][robot].append((t, msg.direction, msg.speed))
+    for key in ('odom', 'tracer', 'follower', 'odour', 'wind'):
+        data[key] = {k: np.array(v) for k, v in data[key].items() if v}
+    return data
+
+
+def _wanted(topic: str) -> bool:
+    return topic in ('/world/info', '/world/filaments') or topic.endswith(
+        ('/ground_truth/odom', '/tracer/status', '/follower/status', '/odour', '/wind'))
+
+
+def centroid_track(data: Dict, members: List[str]) -> np.ndarray:
+    """Return (t, x, y, z) of the members' centroid on the first member's time base."""
+    members = [m for m in members if m in data['odom']]
+    if not members:
+        return np.empty((0, 4))
+    base = data['odom'][members[0]][:, 0]
+    columns = [np.stack([np.interp(base, data['odom'][m][:, 0], data['odom'][m][:, k])
+                         for m in members]).mean(axis=0) for k in (1, 2, 3)]
+    return np.column_stack([base, *columns])
+
+
+def analyse(bag: pathlib.Path, out: Optional[pathlib.Path] = None, plots: bool = True) -> Dict:
+    """Analyse one recording; write analysis.json and plots; return the numbers."""
+    from formation_control import metrics
+    data = read_run(bag)
+    run_dir = bag.parent if bag.name == 'bag' else bag
+    out = pathlib.Path(out) if out else run_dir / 'analysis'
+    out.mkdir(parents=True, exist_ok=True)
+    info = data['world_info']
+    result: Dict = {'bag': str(bag), 'topics': len(data['topics']),
+                    'robots': sorted(data['odom'])}
+    if info is not None:
+        result['scenario'] = info.scenario
+        result['seed'] = int(info.seed)
+    tracers = sorted(data['tracer'])
+    if tracers and info is not None:
+        track = centroid_track(data, tracers)
+        source = np.array([info.source_position.x, info.source_position.y,
+                           info.source_position.z])
+        flow = np.array([info.mean_flow.x, info.mean_flow.y, info.mean_flow.z])
+        result.update(metrics.mission_metrics(track[:, 0], track[:, 1:4], source, flow))
+        result['team_path_length_m'] = float(sum(
+            np.sum(np.linalg.norm(np.diff(data['odom'][r][:, 1:3], axis=0), axis=1))
+            for r in tracers if r in data['odom']))
+        result['source_declared'] = bool(any(data['tracer'][r][:, 6].max() > 0
+                                             for r in tracers))
+    for robot, status in data['follower'].items():
+        result.setdefault('followers', {})[robot] = follower_statistics(status)
+    (out / 'analysis.json').write_text(json.dumps(result, indent=2, default=_jsonable))
+    if plots:
+        from plume_bringup import plots as plotting
+        result['plots'] = str(plotting.write_all(data, out / 'plots', tracers))
+    return result
+
+
+def follower_statistics(status: np.ndarray, settle: float = 100.0) -> Dict:
+    """Return ε and δ statistics of a follower after ``settle`` s (12.x)."""
+    t = status[:, 0]
+    after = status[t >= t[0] + settle] if t[-1] - t[0] > settle else status
+    eps, delta = after[:, 1], after[:, 2]
+    return {'eps_mean_m': float(np.mean(eps)), 'eps_sd_m': float(np.std(eps)),
+            'delta_abs_p95_m': float(np.percentile(np.abs(delta), 95)),
+            'delta_abs_max_m': float(np.max(np.abs(delta))), 'samples': int(len(after))}
+
+
+def _jsonable(value):
+    if isinstance(value, (np.floating, np.integer)):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    return str(value)
+
+
+def main(argv=None) -> int:
+    """Entry point of ``plume-analyze``."""
+    parser = argparse.ArgumentParser(prog='plume-analyze', description=__doc__.split('\n\n')[0])
+    parser.add_argument('paths', nargs='+', help='run directories, bags or folders of runs')
+    parser.add_argument('--out', help='output folder (default: <run>/analysis)')
+    parser.add_argument('--no-plots', action='store_true')
+    args = parser.parse_args(argv)
+    try:
+        runs = find_runs(args.paths)
+    except FileNotFoundError as error:
+        print(f'plume-analyze: error: {error}', file=sys.stderr)
+        return 2
+    rows = []
+    for bag in runs:
+        out = pathlib.Path(args.out) / bag.parent.name if args.out and len(runs) > 1 else \
+            (pathlib.Path(args.out) if args.out else None)
+        result = analyse(bag, out, plots=not args.no_plots)
+        rows.append(result)
+        print(json.dumps({k: v for k, v in result.items() if not isinstance(v, (dict, list))},
+                         default=_jsonable))
+    if len(rows) > 1:
+        target = pathlib.Path(args.out or runs[0].parent.parent) / 'summary.csv'
+        keys = sorted({k for r in rows for k, v in r.items() if not isinstance(v, (dict, list))})
+        with open(target, 'w', newline='') as handle:
+            writer = csv.DictWriter(handle, fieldnames=keys)
+            writer.writeheader()
+            for row in rows:
+                writer.writerow({k: row.get(k, '') for k in keys})
+        print(f'summary: {target}')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
