@@ -1,0 +1,348 @@
+"""Communication and sensing channels: IR line of sight, the acoustic medium, radio links.
+
+Acoustic timing model (Tritech Micron style; thesis 11.2 and the marine facts file):
+
+* A frame sent at ``t_send`` (first bit leaves) by ``src`` reaches a receiver at distance
+  ``r`` with its first bit at ``t_send + r / c + jitter (+ multipath delay)`` and its last bit
+  ``duration`` later, where ``duration = frame_duration + 8 * len(payload) / bit_rate``
+  (``bit_rate = 0`` leaves out the payload air time). ``receive_stamp`` is the last bit.
+* ``jitter`` is Gaussian with ``sqrt(2) * range_noise_std / c`` per leg, so a two-way range
+  computed from a round trip has standard deviation ``range_noise_std`` (0.2 m).
+* With probability ``outlier_probability`` a frame takes a longer (multipath) path, adding
+  ``U(outlier_min, outlier_max) / c``: ranges are overestimated, never underestimated.
+* Each reception is lost independently with ``loss_probability``; frames beyond ``max_range``
+  are not heard.
+* Half duplex: a modem does not hear a frame whose reception overlaps its own transmission.
+  Collisions: two receptions that overlap at one modem are both lost.
+* Transponder replies (``auto_reply``, the default): when a ``KIND_RANGE_REQUEST`` addressed
+  to a modem is received, the medium itself sends that modem's ``KIND_RANGE_REPLY``,
+  ``reply_latency`` s after the request's last bit, carrying the payload that modem armed last
+  (a ``KIND_RANGE_REPLY`` frame handed to :meth:`AcousticMedium.send` by a modem arms its
+  payload and is not transmitted). The two-way range is then
+  ``c * (t_reply_rx - t_request_tx - reply_latency - 2 * duration) / 2``, where the times are
+  the request's ``send_stamp`` and the reply's ``receive_stamp``.
+  With ``auto_reply`` false every frame is transmitted as given.
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+import math
+from dataclasses import dataclass, field, fields
+from typing import Callable, Dict, List, Optional
+
+import numpy as np
+
+KIND_RANGE_REQUEST = 0
+KIND_RANGE_REPLY = 1
+KIND_DATA = 2
+
+PositionLookup = Callable[[str], np.ndarray]
+
+
+def segment_blocked(a: np.ndarray, b: np.ndarray, centre: np.ndarray, radius: float,
+                    height: float) -> bool:
+    """Return True when the segment a-b passes through a vertical cylinder.
+
+    Parameters
+    ----------
+    a, b : ndarray, shape (3,)
+        m, segment end points.
+    centre : ndarray, shape (3,)
+        m, base centre of the cylinder (its z is the bottom).
+    radius, height : float
+        m, cylinder size.
+    """
+    a = np.asarray(a, float)
+    b = np.asarray(b, float)
+    c = np.asarray(centre, float)
+    d = b[:2] - a[:2]
+    denom = float(d @ d)
+    s = 0.0 if denom == 0 else float(np.clip((c[:2] - a[:2]) @ d / denom, 0.0, 1.0))
+    closest = a + s * (b - a)
+    if np.linalg.norm(closest[:2] - c[:2]) >= radius:
+        return False
+    return c[2] <= closest[2] <= c[2] + height
+
+
+@dataclass
+class AcousticParams:
+    """Acoustic medium parameters (SI units).
+
+    Attributes
+    ----------
+    sound_speed : float
+        m/s (1500).
+    frame_duration : float
+        s, base duration of one frame (chirp) at a receiver.
+    bit_rate : float
+        bit/s added air time per payload byte (0 = not modelled; the Micron is 40 bit/s).
+    reply_latency : float
+        s, transponder turnaround from request reception to reply (about 0.5 s, 11.2).
+    range_noise_std : float
+        m, standard deviation of a two-way range (0.2 m).
+    outlier_probability : float
+        probability that a frame takes a longer multipath path.
+    outlier_min, outlier_max : float
+        m, extra path length of a multipath frame.
+    loss_probability : float
+        independent probability that a reception is lost.
+    max_range : float
+        m, frames beyond are not heard (Micron: 500 m horizontal).
+    auto_reply : bool
+        the medium answers addressed ranging requests itself (transponder behaviour).
+    """
+
+    sound_speed: float = 1500.0
+    frame_duration: float = 0.05
+    bit_rate: float = 0.0
+    reply_latency: float = 0.5
+    range_noise_std: float = 0.2
+    outlier_probability: float = 0.05
+    outlier_min: float = 2.0
+    outlier_max: float = 20.0
+    loss_probability: float = 0.02
+    max_range: float = 500.0
+    auto_reply: bool = True
+
+    @classmethod
+    def from_dict(cls, cfg: dict) -> 'AcousticParams':
+        """Build from a config dict; unknown or malformed fields raise ``ValueError``."""
+        known = {f.name for f in fields(cls)}
+        unknown = set(cfg) - known
+        if unknown:
+            raise ValueError(f'acoustic: unknown field(s) {sorted(unknown)}; '
+                             f'known: {sorted(known)}')
+        p = cls(**cfg)
+        for name in ('sound_speed', 'max_range'):
+            if not getattr(p, name) > 0:
+                raise ValueError(f'acoustic.{name} must be > 0, got {getattr(p, name)!r}')
+        for name in ('frame_duration', 'bit_rate', 'reply_latency', 'range_noise_std',
+                     'outlier_min', 'outlier_max'):
+            if not getattr(p, name) >= 0:
+                raise ValueError(f'acoustic.{name} must be >= 0, got {getattr(p, name)!r}')
+        for name in ('outlier_probability', 'loss_probability'):
+            if not 0.0 <= getattr(p, name) <= 1.0:
+                raise ValueError(f'acoustic.{name} must be in [0, 1], got {getattr(p, name)!r}')
+        if p.outlier_max < p.outlier_min:
+            raise ValueError('acoustic.outlier_max must be >= acoustic.outlier_min')
+        return p
+
+
+@dataclass(order=True)
+class _Reception:
+    t_end: float
+    seq: int
+    t_start: float = field(compare=False)
+    receiver: str = field(compare=False)
+    frame: dict = field(compare=False)
+    lost: bool = field(compare=False, default=False)
+    cause: str = field(compare=False, default='')
+
+
+class AcousticMedium:
+    """Shared underwater acoustic channel between modems (see the module docstring).
+
+    Parameters
+    ----------
+    params : AcousticParams
+        channel parameters.
+    rng : numpy.random.Generator
+        noise, outlier and loss stream.
+    positions : callable
+        ``positions(name) -> ndarray(3)`` current modem position (m).
+
+    Notes
+    -----
+    A frame dict has ``source_id``, ``destination_id`` (``''`` = broadcast), ``kind``
+    (0 request, 1 reply, 2 data) and ``payload`` (bytes). :meth:`deliver` returns copies with
+    ``receiver_id``, ``send_stamp`` and ``receive_stamp`` (s) added. ``stats`` counts
+    ``sent``, ``delivered``, ``lost``, ``collisions``, ``half_duplex``, ``out_of_range``,
+    ``outliers`` and ``replies``.
+    """
+
+    def __init__(self, params: AcousticParams, rng: np.random.Generator,
+                 positions: PositionLookup) -> None:
+        self.params = params
+        self.rng = rng
+        self.positions = positions
+        self.modems: List[str] = []
+        self._armed: Dict[str, bytes] = {}
+        self._pending: List[_Reception] = []          # heap by t_end
+        self._transmissions: Dict[str, List[tuple]] = {}   # modem -> [(start, end)]
+        self._receptions: Dict[str, List[_Reception]] = {}
+        self._scheduled: List[tuple] = []             # heap of (t_send, seq, frame)
+        self._seq = itertools.count()
+        self.stats = {k: 0 for k in ('sent', 'delivered', 'lost', 'collisions', 'half_duplex',
+                                     'out_of_range', 'outliers', 'replies')}
+
+    def add_modem(self, name: str) -> None:
+        """Register a modem carried by vehicle ``name``."""
+        if name not in self.modems:
+            self.modems.append(name)
+            self._transmissions[name] = []
+            self._receptions[name] = []
+            self._armed.setdefault(name, b'')
+
+    def duration(self, payload: bytes) -> float:
+        """Return the air time (s) of a frame with ``payload`` at a receiver."""
+        p = self.params
+        extra = 8.0 * len(payload) / p.bit_rate if p.bit_rate > 0 else 0.0
+        return p.frame_duration + extra
+
+    def arm_reply(self, name: str, payload: bytes) -> None:
+        """Set the payload that modem ``name`` sends in its automatic ranging replies."""
+        self._armed[name] = bytes(payload)
+
+    def send(self, frame: dict, t: float) -> None:
+        """Hand a frame to the source modem at time ``t`` (s); it leaves at once.
+
+        Raises
+        ------
+        ValueError
+            if the source is not a registered modem or a field is malformed.
+        """
+        src = frame.get('source_id')
+        if src not in self.modems:
+            raise ValueError(f'acoustic: source_id {src!r} is not a modem; modems: '
+                             f'{self.modems}')
+        kind = int(frame.get('kind', KIND_DATA))
+        if kind not in (KIND_RANGE_REQUEST, KIND_RANGE_REPLY, KIND_DATA):
+            raise ValueError(f'acoustic: kind must be 0, 1 or 2, got {kind!r}')
+        payload = bytes(frame.get('payload', b''))
+        dest = frame.get('destination_id', '') or ''
+        clean = {'source_id': src, 'destination_id': dest, 'kind': kind, 'payload': payload}
+        if kind == KIND_RANGE_REPLY and self.params.auto_reply:
+            self.arm_reply(src, payload)
+            return
+        self._transmit(clean, t)
+
+    def _transmit(self, frame: dict, t: float) -> None:
+        p = self.params
+        src = frame['source_id']
+        dur = self.duration(frame['payload'])
+        self._transmissions[src].append((t, t + dur))
+        self.stats['sent'] += 1
+        origin = np.asarray(self.positions(src), float)
+        for rx in self.modems:
+            if rx == src:
+                continue
+            distance = float(np.linalg.norm(np.asarray(self.positions(rx), float) - origin))
+            if distance > p.max_range:
+                self.stats['out_of_range'] += 1
+                continue
+            path = distance
+            if self.rng.random() < p.outlier_probability:
+                path += self.rng.uniform(p.outlier_min, p.outlier_max)
+                self.stats['outliers'] += 1
+            jitter = self.rng.normal() * math.sqrt(2.0) * p.range_noise_std / p.sound_speed
+            t_start = max(t + path / p.sound_speed + jitter, t)
+            rec = _Reception(t_start + dur, next(self._seq), t_start, rx,
+                             {**frame, 'send_stamp': t})
+            if self.rng.random() < p.loss_probability:
+                rec.lost, rec.cause = True, 'loss'
+            self._receptions[rx].append(rec)
+            heapq.heappush(self._pending, rec)
+
+    def _schedule(self, frame: dict, t_send: float) -> None:
+        heapq.heappush(self._scheduled, (t_send, next(self._seq), frame))
+
+    def update(self, t: float) -> None:
+        """Transmit the automatic replies due by time ``t`` (s)."""
+        while self._scheduled and self._scheduled[0][0] <= t + 1e-12:
+            t_send, _, frame = heapq.heappop(self._scheduled)
+            self.stats['replies'] += 1
+            self._transmit(frame, t_send)
+
+    def _overlaps(self, rec: _Reception) -> Optional[str]:
+        for other in self._receptions[rec.receiver]:
+            if other is not rec and other.t_start < rec.t_end and rec.t_start < other.t_end:
+                return 'collision'
+        for start, end in self._transmissions[rec.receiver]:
+            if start < rec.t_end and rec.t_start < end:
+                return 'half_duplex'
+        for t_send, _, frame in self._scheduled:
+            if frame['source_id'] == rec.receiver:
+                end = t_send + self.duration(frame['payload'])
+                if t_send < rec.t_end and rec.t_start < end:
+                    return 'half_duplex'
+        return None
+
+    def deliver(self, t: float) -> List[dict]:
+        """Return the frames whose last bit arrived by ``t`` (s) and were not lost.
+
+        Also schedules the automatic replies to ranging requests that were delivered.
+        """
+        self.update(t)
+        out = []
+        while self._pending and self._pending[0].t_end <= t + 1e-12:
+            rec = heapq.heappop(self._pending)
+            if not rec.lost:
+                cause = self._overlaps(rec)
+                if cause:
+                    rec.lost, rec.cause = True, cause
+            if rec.lost:
+                self.stats['lost'] += 1
+                if rec.cause == 'collision':
+                    self.stats['collisions'] += 1
+                elif rec.cause == 'half_duplex':
+                    self.stats['half_duplex'] += 1
+                continue
+            frame = {**rec.frame, 'receiver_id': rec.receiver, 'receive_stamp': rec.t_end}
+            self.stats['delivered'] += 1
+            out.append(frame)
+            if (self.params.auto_reply and frame['kind'] == KIND_RANGE_REQUEST
+                    and frame['destination_id'] == rec.receiver):
+                reply = {'source_id': rec.receiver, 'destination_id': frame['source_id'],
+                         'kind': KIND_RANGE_REPLY, 'payload': self._armed[rec.receiver]}
+                self._schedule(reply, rec.t_end + self.params.reply_latency)
+        self._forget(t)
+        self.update(t)
+        return out
+
+    def _forget(self, t: float, horizon: float = 30.0) -> None:
+        """Drop bookkeeping older than ``horizon`` s (bounded memory)."""
+        cut = t - horizon
+        for name in self.modems:
+            self._transmissions[name] = [iv for iv in self._transmissions[name] if iv[1] > cut]
+            self._receptions[name] = [r for r in self._receptions[name] if r.t_end > cut]
+
+
+class RadioLinks:
+    """Radio links (Khepera Wi-Fi, ASV radio) with optional loss and range limit.
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+        loss stream.
+    positions : callable
+        ``positions(name) -> ndarray(3)`` (m).
+    loss_probability : float
+        independent probability that one transmission to one receiver is lost.
+    max_range : float
+        m, beyond this nothing is received (``inf`` by default).
+    """
+
+    def __init__(self, rng: np.random.Generator, positions: PositionLookup,
+                 loss_probability: float = 0.0, max_range: float = math.inf) -> None:
+        if not 0.0 <= loss_probability <= 1.0:
+            raise ValueError(f'radio.loss_probability must be in [0, 1], got '
+                             f'{loss_probability!r}')
+        if not max_range > 0:
+            raise ValueError(f'radio.max_range must be > 0, got {max_range!r}')
+        self.rng = rng
+        self.positions = positions
+        self.loss_probability = float(loss_probability)
+        self.max_range = float(max_range)
+        self.stats = {'sent': 0, 'lost': 0}
+
+    def transmit(self, src: str, dst: str, t: float) -> bool:
+        """Return True if a message from ``src`` reaches ``dst`` at time ``t`` (s)."""
+        self.stats['sent'] += 1
+        distance = float(np.linalg.norm(np.asarray(self.positions(src), float) -
+                                        np.asarray(self.positions(dst), float)))
+        ok = distance <= self.max_range and self.rng.random() >= self.loss_probability
+        if not ok:
+            self.stats['lost'] += 1
+        return ok

@@ -1,0 +1,272 @@
+"""Wind and water-current fields (thesis 7.14 laminar wind; Farrell-style meander; CFD grids).
+
+Every flow answers ``velocity(points (N, 3), t) -> (N, 3)`` in m/s, the direction the flow
+blows **to** (map frame), and ``step(t, dt)`` to advance any internal state. The world's
+sensors report the direction the flow comes **from**; that conversion belongs to the sensor
+models, not here.
+"""
+
+from __future__ import annotations
+
+import pathlib
+from typing import Optional, Sequence, Union
+
+import numpy as np
+
+
+def _vector3(value, name: str) -> np.ndarray:
+    arr = np.asarray(value, dtype=float).reshape(-1)
+    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
+        raise ValueError(f'{name} must be 3 finite numbers, got {value!r}')
+    return arr
+
+
+class UniformFlow:
+    """Constant laminar flow (7.14: 1 m/s in the wind-tunnel scenarios).
+
+    Parameters
+    ----------
+    velocity : sequence of 3 float
+        m/s, flow velocity (direction it blows to).
+    """
+
+    def __init__(self, velocity: Sequence[float]) -> None:
+        self.mean_velocity = _vector3(velocity, 'flow.velocity')
+
+    def step(self, t: float, dt: float) -> None:
+        """Nothing to advance (steady flow)."""
+
+    def velocity(self, points: np.ndarray, t: float) -> np.ndarray:
+        """Return the flow velocity (N, 3) m/s at points (N, 3)."""
+        n = np.asarray(points).reshape(-1, 3).shape[0]
+        return np.broadcast_to(self.mean_velocity, (n, 3)).copy()
+
+
+class FrozenSeries:
+    """Ornstein-Uhlenbeck (coloured) noise sampled on a fixed grid, advected with the flow.
+
+    Taylor's frozen-turbulence hypothesis: what the inlet saw at ``t - xi / U`` is what a point
+    ``xi`` metres downstream sees at ``t``. One scalar OU process per channel is kept at a
+    fixed sample period (independent of the world step), so statistics do not depend on dt.
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+        noise stream.
+    std : float or sequence
+        stationary standard deviation per channel.
+    correlation_time : float
+        s, OU correlation time.
+    history : float
+        s, how far back the series is kept (arena length / mean speed, plus margin).
+    sample_period : float
+        s, internal sample period of the series.
+    """
+
+    def __init__(self, rng: np.random.Generator, std: Union[float, Sequence[float]],
+                 correlation_time: float, history: float, sample_period: float = 0.1) -> None:
+        if correlation_time <= 0:
+            raise ValueError(f'correlation_time must be > 0, got {correlation_time!r}')
+        if sample_period <= 0:
+            raise ValueError(f'sample_period must be > 0, got {sample_period!r}')
+        self.rng = rng
+        self.std = np.atleast_1d(np.asarray(std, dtype=float))
+        self.tau = float(correlation_time)
+        self.period = float(sample_period)
+        self.n = int(np.ceil(max(history, sample_period) / sample_period)) + 2
+        self._phi = np.exp(-self.period / self.tau)
+        # Start in the stationary distribution so there is no warm-up transient.
+        self._buf = np.zeros((self.n, self.std.size))
+        x = self.rng.normal(size=self.std.size) * self.std
+        for k in range(self.n):
+            self._buf[k] = x
+            x = self._phi * x + np.sqrt(1 - self._phi ** 2) * self.std * \
+                self.rng.normal(size=self.std.size)
+        self._head = self.n - 1          # index of the newest sample
+        self._t_head = 0.0               # time of the newest sample
+
+    def advance_to(self, t: float) -> None:
+        """Generate samples up to time ``t`` (s)."""
+        while self._t_head + self.period <= t + 1e-12:
+            x = self._buf[self._head]
+            x = self._phi * x + np.sqrt(1 - self._phi ** 2) * self.std * \
+                self.rng.normal(size=self.std.size)
+            self._head = (self._head + 1) % self.n
+            self._buf[self._head] = x
+            self._t_head += self.period
+
+    def at_lag(self, lag: np.ndarray) -> np.ndarray:
+        """Return the series (N, channels) ``lag`` seconds before the newest sample."""
+        lag = np.clip(np.asarray(lag, dtype=float), 0.0, (self.n - 2) * self.period)
+        k = lag / self.period
+        k0 = np.floor(k).astype(int)
+        frac = (k - k0)[:, None]
+        i0 = (self._head - k0) % self.n
+        i1 = (self._head - k0 - 1) % self.n
+        return (1 - frac) * self._buf[i0] + frac * self._buf[i1]
+
+
+class MeanderingFlow:
+    """Meandering wind: uniform mean flow plus a coloured-noise crosswind gust, frozen in flow.
+
+    A cheap stand-in for Farrell et al.'s (2002) coloured-noise wind model: the direction at the
+    inlet wanders as an OU process of standard deviation ``direction_std`` (rad) and correlation
+    time ``correlation_time`` (s), and the perturbation is carried downstream at the mean speed,
+    so the plume meanders coherently instead of just diffusing.
+
+    Parameters
+    ----------
+    velocity : sequence of 3 float
+        m/s, mean velocity (must be non-zero; it sets the advection direction).
+    rng : numpy.random.Generator
+        noise stream.
+    direction_std : float
+        rad, standard deviation of the horizontal direction perturbation.
+    speed_std : float
+        m/s, standard deviation of the along-flow speed perturbation.
+    correlation_time : float
+        s, OU correlation time of the perturbations.
+    inlet : sequence of 3 float
+        m, a point on the inlet plane (where the perturbation enters).
+    length : float
+        m, downstream extent to keep history for.
+    """
+
+    def __init__(self, velocity: Sequence[float], rng: np.random.Generator,
+                 direction_std: float = 0.15, speed_std: float = 0.05,
+                 correlation_time: float = 5.0, inlet: Sequence[float] = (0.0, 0.0, 0.0),
+                 length: float = 30.0) -> None:
+        self.mean_velocity = _vector3(velocity, 'flow.velocity')
+        speed = float(np.linalg.norm(self.mean_velocity[:2]))
+        if speed <= 0:
+            raise ValueError('flow.velocity must have a non-zero horizontal part for a '
+                             'meandering flow')
+        self.speed = speed
+        self.along = np.array([self.mean_velocity[0], self.mean_velocity[1], 0.0]) / speed
+        self.cross = np.array([-self.along[1], self.along[0], 0.0])
+        self.inlet = _vector3(inlet, 'flow.inlet')
+        self.series = FrozenSeries(rng, [direction_std, speed_std], correlation_time,
+                                   history=length / speed * 1.2)
+        self._t = 0.0
+
+    def step(self, t: float, dt: float) -> None:
+        """Advance the inlet perturbation to ``t + dt``."""
+        self._t = t + dt
+        self.series.advance_to(self._t)
+
+    def velocity(self, points: np.ndarray, t: float) -> np.ndarray:
+        """Return the flow velocity (N, 3) m/s at points (N, 3) at the current time."""
+        pts = np.asarray(points, dtype=float).reshape(-1, 3)
+        downstream = (pts - self.inlet) @ self.along
+        pert = self.series.at_lag(np.maximum(downstream, 0.0) / self.speed)
+        angle = pert[:, 0]
+        speed = self.speed + pert[:, 1]
+        v = (np.cos(angle)[:, None] * self.along + np.sin(angle)[:, None] * self.cross) * \
+            speed[:, None]
+        v[:, 2] = self.mean_velocity[2]
+        return v
+
+
+class GriddedFlow:
+    """Steady flow interpolated (trilinear) from a grid, e.g. a CFD export.
+
+    File format (``.npz``): arrays ``x``, ``y`` (and optionally ``z``) with the grid axes in m,
+    and ``u``, ``v`` (and optionally ``w``) of shape (len(x), len(y)[, len(z)]) in m/s.
+    Points outside the grid take the nearest grid value.
+
+    Parameters
+    ----------
+    x, y : ndarray
+        m, grid axes (strictly increasing).
+    u, v : ndarray
+        m/s, velocity components on the grid.
+    z : ndarray, optional
+        m, vertical axis; without it the field is 2D (same at every height).
+    w : ndarray, optional
+        m/s, vertical component (zero if absent).
+    """
+
+    def __init__(self, x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
+                 z: Optional[np.ndarray] = None, w: Optional[np.ndarray] = None) -> None:
+        from scipy.interpolate import RegularGridInterpolator
+        axes = [np.asarray(x, float), np.asarray(y, float)]
+        if z is not None:
+            axes.append(np.asarray(z, float))
+        shape = tuple(a.size for a in axes)
+        for name, arr in (('u', u), ('v', v)) + ((('w', w),) if w is not None else ()):
+            if np.asarray(arr).shape != shape:
+                raise ValueError(f'gridded flow: {name} has shape {np.asarray(arr).shape}, '
+                                 f'expected {shape} from the axes')
+        for i, a in enumerate(axes):
+            if a.size < 2 or np.any(np.diff(a) <= 0):
+                raise ValueError(f'gridded flow: axis {"xyz"[i]} must be strictly increasing '
+                                 'with at least 2 points')
+        comps = [np.asarray(u, float), np.asarray(v, float),
+                 np.zeros(shape) if w is None else np.asarray(w, float)]
+        data = np.stack(comps, axis=-1)
+        self._dims = len(axes)
+        self._lo = np.array([a[0] for a in axes])
+        self._hi = np.array([a[-1] for a in axes])
+        self._interp = RegularGridInterpolator(axes, data, bounds_error=False, fill_value=None)
+        self.mean_velocity = data.reshape(-1, 3).mean(axis=0)
+
+    @classmethod
+    def from_file(cls, path: Union[str, pathlib.Path]) -> 'GriddedFlow':
+        """Load a grid from an ``.npz`` file (see the class docstring for the arrays)."""
+        path = pathlib.Path(path)
+        if not path.exists():
+            raise ValueError(f'flow.file: {path} does not exist')
+        with np.load(path) as data:
+            missing = [k for k in ('x', 'y', 'u', 'v') if k not in data]
+            if missing:
+                raise ValueError(f'flow.file {path}: missing array(s) {missing}')
+            return cls(data['x'], data['y'], data['u'], data['v'],
+                       data['z'] if 'z' in data else None, data['w'] if 'w' in data else None)
+
+    def step(self, t: float, dt: float) -> None:
+        """Nothing to advance (steady field)."""
+
+    def velocity(self, points: np.ndarray, t: float) -> np.ndarray:
+        """Return the interpolated velocity (N, 3) m/s at points (N, 3)."""
+        pts = np.asarray(points, dtype=float).reshape(-1, 3)[:, :self._dims]
+        return self._interp(np.clip(pts, self._lo, self._hi))
+
+
+def make_flow(cfg: dict, rng: np.random.Generator, inlet: Sequence[float],
+              length: float):
+    """Build a flow from a config dict.
+
+    Parameters
+    ----------
+    cfg : dict
+        ``{'model': 'uniform'|'meandering'|'gridded', 'velocity': [vx, vy, vz], ...}``;
+        meandering adds ``direction_std``, ``speed_std``, ``correlation_time``; gridded needs
+        ``file``.
+    rng : numpy.random.Generator
+        stream for stochastic flows.
+    inlet : sequence of 3 float
+        m, point on the inlet plane (meandering flow).
+    length : float
+        m, downstream extent of the arena.
+    """
+    model = cfg.get('model', 'uniform')
+    known = {'uniform': {'model', 'velocity'},
+             'meandering': {'model', 'velocity', 'direction_std', 'speed_std',
+                            'correlation_time'},
+             'gridded': {'model', 'file'}}
+    if model not in known:
+        raise ValueError(f"flow.model must be one of {sorted(known)}, got {model!r}")
+    unknown = set(cfg) - known[model]
+    if unknown:
+        raise ValueError(f'flow: unknown field(s) {sorted(unknown)} for model {model!r}')
+    if model == 'uniform':
+        return UniformFlow(cfg.get('velocity', (-1.0, 0.0, 0.0)))
+    if model == 'meandering':
+        return MeanderingFlow(cfg.get('velocity', (-1.0, 0.0, 0.0)), rng,
+                              direction_std=float(cfg.get('direction_std', 0.15)),
+                              speed_std=float(cfg.get('speed_std', 0.05)),
+                              correlation_time=float(cfg.get('correlation_time', 5.0)),
+                              inlet=inlet, length=length)
+    if 'file' not in cfg:
+        raise ValueError('flow.file is required for the gridded flow model')
+    return GriddedFlow.from_file(cfg['file'])

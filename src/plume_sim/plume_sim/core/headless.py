@@ -1,0 +1,69 @@
+"""Headless runner: steps components (sensor models, controllers) and the world in sim time.
+
+No DDS: one process, deterministic given the world seed and the components' own seeds. A
+component is any object with a ``period`` (s) and a ``step(t, world)`` method; the runner calls
+each at its own rate (on the first world step at or after each due time), then advances the
+world by one step. This is what Monte Carlo evaluation drives.
+"""
+
+from __future__ import annotations
+
+from typing import Callable, List, Optional
+
+from plume_sim.core.world import World
+
+
+class HeadlessRunner:
+    """Run a :class:`World` with periodic components, faster than real time.
+
+    Parameters
+    ----------
+    world : World
+        the world to step.
+    """
+
+    def __init__(self, world: World) -> None:
+        self.world = world
+        self.components: List[object] = []
+        self._next_due: List[float] = []
+
+    def add(self, component) -> None:
+        """Add a component with ``period`` (s, > 0) and ``step(t, world)``.
+
+        Raises
+        ------
+        ValueError
+            if the component has no positive ``period`` or no ``step`` method.
+        """
+        period = getattr(component, 'period', None)
+        if not isinstance(period, (int, float)) or not period > 0:
+            raise ValueError(f'component {component!r}: period must be a positive number of '
+                             f'seconds, got {period!r}')
+        if not callable(getattr(component, 'step', None)):
+            raise ValueError(f'component {component!r} has no step(t, world) method')
+        self.components.append(component)
+        self._next_due.append(self.world.t)
+
+    def run(self, until_t: float, stop: Optional[Callable[[World], bool]] = None) -> float:
+        """Step until the world time reaches ``until_t`` (s) or ``stop(world)`` is true.
+
+        Returns
+        -------
+        float
+            the world time when the run ended (s).
+        """
+        world = self.world
+        eps = 1e-9 * max(1.0, world.dt)
+        while world.t < until_t - eps:
+            if stop is not None and stop(world):
+                break
+            t = world.t
+            for i, component in enumerate(self.components):
+                if t >= self._next_due[i] - eps:
+                    component.step(t, world)
+                    period = component.period
+                    # next due time on the component's own grid (no drift, no bursts)
+                    while self._next_due[i] <= t + eps:
+                        self._next_due[i] += period
+            world.step()
+        return world.t

@@ -1,0 +1,373 @@
+"""Filament odour plume (thesis 7.15-7.17, after Farrell et al. 2002), in 3D.
+
+Deviations from the thesis text, all deliberate and for physical consistency:
+
+* (7.15) writes the random walk as a fixed ``v_p ~ N(0, sigma_p^2)`` per step, so the plume
+  spread would depend on the step. Here the walk is a Wiener increment
+  ``random_walk_std * sqrt(dt)``: the filament spread after a time T is
+  ``random_walk_std * sqrt(T)`` whatever the step. ``random_walk_std`` is in m/sqrt(s).
+* (7.16) writes ``w += gamma / (2 w)`` with no time step. The physical law is
+  ``dw/dt = gamma / (2 w)`` (``w^2`` grows linearly at rate gamma, gamma in m^2/s), whose exact
+  step is ``w <- sqrt(w^2 + gamma dt)``; that is what is integrated (the Euler form
+  ``w += gamma/(2w) dt`` agrees to first order).
+* (7.17) as transcribed uses ``exp(-|p - p_i| / w^2)``, which is not dimensionless. Farrell et
+  al. and the DISAL Webots plug-in (``OdorModel.cpp``) use the squared distance; so do we:
+  ``c = sum_i s / w_i^3 * exp(-|p - p_i|^2 / w_i^2)``.
+* New filaments get a random sub-step age, so releasing 6 filaments in one 64 ms step does not
+  clump them at the source (the release is as smooth as with an 8 ms step).
+
+The concentration is the kernel sum times ``concentration_scale`` (sensor-independent units),
+evaluated with a cut-off at ``cutoff_widths`` filament widths and a uniform grid hash in x-y,
+so the cost grows with the number of filaments near the query points, not the total.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from typing import Callable, Optional, Tuple
+
+import numpy as np
+
+FlowFunction = Callable[[np.ndarray, float], np.ndarray]
+
+
+@dataclass
+class FilamentPlumeParams:
+    """Parameters of the filament plume (SI units).
+
+    Attributes
+    ----------
+    source_position : tuple of float
+        m, centre of the odour source (map frame).
+    source_radius : float
+        m, radius of the sphere (clipped to the arena) over which filaments are released.
+    release_rate : float
+        filaments/s (thesis: 100).
+    release_mode : str
+        ``'constant'`` (deterministic accumulator) or ``'poisson'`` (intermittent source).
+    initial_width : float
+        m, ``w_{i,0}`` (thesis: 0.1 m).
+    growth_rate : float
+        m^2/s, gamma of (7.16) (thesis: 4e-7 standard, 1e-3 for the wide plume of Fig 18.3).
+    random_walk_std : float
+        m/sqrt(s), standard deviation of the filament random walk per sqrt(second) (7.15).
+    molecules_per_filament : float
+        s of (7.17) (thesis: 8.3e9).
+    concentration_scale : float
+        factor applied to the kernel sum of (7.17) to give the world's concentration units.
+    max_filaments : int
+        ring-buffer capacity; the oldest filament is overwritten when it is full.
+    cutoff_widths : float
+        kernel cut-off radius in filament widths (3 -> exp(-9) = 1.2e-4 of the peak).
+    """
+
+    source_position: Tuple[float, float, float] = (0.0, 0.0, 0.0)
+    source_radius: float = 0.02
+    release_rate: float = 100.0
+    release_mode: str = 'constant'
+    initial_width: float = 0.1
+    growth_rate: float = 4.0e-7
+    random_walk_std: float = 0.1
+    molecules_per_filament: float = 8.3e9
+    concentration_scale: float = 1.0e-10
+    max_filaments: int = 4000
+    cutoff_widths: float = 3.0
+
+    @classmethod
+    def from_dict(cls, cfg: dict) -> 'FilamentPlumeParams':
+        """Build from a config dict, naming any unknown or malformed field in the error."""
+        known = {f.name for f in fields(cls)}
+        unknown = set(cfg) - known - {'model'}
+        if unknown:
+            raise ValueError(f'plume: unknown field(s) {sorted(unknown)}; known: {sorted(known)}')
+        kwargs = {k: v for k, v in cfg.items() if k in known}
+        params = cls(**kwargs)
+        params.validate()
+        return params
+
+    def validate(self) -> None:
+        """Raise ``ValueError`` naming the first malformed field."""
+        pos = np.asarray(self.source_position, dtype=float)
+        if pos.shape != (3,) or not np.all(np.isfinite(pos)):
+            raise ValueError(f'plume.source_position must be 3 finite numbers, got '
+                             f'{self.source_position!r}')
+        positive = ('initial_width', 'cutoff_widths')
+        non_negative = ('source_radius', 'release_rate', 'growth_rate', 'random_walk_std',
+                        'molecules_per_filament', 'concentration_scale')
+        for name in positive:
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
+                raise ValueError(f'plume.{name} must be a positive number, got {value!r}')
+        for name in non_negative:
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and np.isfinite(value) and value >= 0):
+                raise ValueError(f'plume.{name} must be a non-negative number, got {value!r}')
+        if not isinstance(self.max_filaments, (int, np.integer)) or self.max_filaments < 1:
+            raise ValueError(f'plume.max_filaments must be a positive integer, got '
+                             f'{self.max_filaments!r}')
+        if self.release_mode not in ('constant', 'poisson'):
+            raise ValueError(f"plume.release_mode must be 'constant' or 'poisson', got "
+                             f'{self.release_mode!r}')
+
+
+class FilamentIndex:
+    """Uniform x-y grid hash of a filament snapshot, for cut-off kernel sums.
+
+    Parameters
+    ----------
+    positions : ndarray, shape (M, 3)
+        m, filament centres.
+    widths : ndarray, shape (M,)
+        m, filament widths.
+    cutoff_widths : float
+        cut-off radius in widths; the grid cell is ``cutoff_widths * max(widths)``.
+    """
+
+    def __init__(self, positions: np.ndarray, widths: np.ndarray,
+                 cutoff_widths: float = 3.0) -> None:
+        self.positions = np.asarray(positions, dtype=float).reshape(-1, 3)
+        self.widths = np.asarray(widths, dtype=float).reshape(-1)
+        if self.positions.shape[0] != self.widths.shape[0]:
+            raise ValueError('filament positions and widths must have the same length')
+        self.cutoff_widths = float(cutoff_widths)
+        m = self.widths.shape[0]
+        if m == 0:
+            self.cell = 1.0
+            return
+        self.cell = max(self.cutoff_widths * float(self.widths.max()), 1e-6)
+        ij = np.floor(self.positions[:, :2] / self.cell).astype(np.int64)
+        self._origin = ij.min(axis=0) - 1
+        ij -= self._origin
+        self._ny = int(ij[:, 1].max()) + 3
+        keys = ij[:, 0] * self._ny + ij[:, 1]
+        self._order = np.argsort(keys, kind='stable')
+        self._sorted_keys = keys[self._order]
+        # Per-filament kernel constants in hash order.
+        self._p = self.positions[self._order]
+        w = self.widths[self._order]
+        self._inv_w2 = 1.0 / (w * w)
+        self._inv_w3 = 1.0 / (w * w * w)
+        self._r2_cut = (self.cutoff_widths * w) ** 2
+
+    def kernel_sum(self, points: np.ndarray) -> np.ndarray:
+        """Return ``sum_i w_i^-3 exp(-|p - p_i|^2 / w_i^2)`` at each point (7.17, squared).
+
+        Parameters
+        ----------
+        points : ndarray, shape (N, 3)
+            m, query points.
+
+        Returns
+        -------
+        ndarray, shape (N,)
+            kernel sums in m^-3 (multiply by molecules per filament for (7.17)).
+        """
+        pts = np.asarray(points, dtype=float).reshape(-1, 3)
+        n = pts.shape[0]
+        out = np.zeros(n)
+        if n == 0 or self.widths.shape[0] == 0:
+            return out
+        ij = np.floor(pts[:, :2] / self.cell).astype(np.int64) - self._origin
+        offsets = np.array([(a, b) for a in (-1, 0, 1) for b in (-1, 0, 1)], dtype=np.int64)
+        cells = ij[:, None, :] + offsets[None, :, :]                      # (N, 9, 2)
+        valid = (cells[..., 1] >= 0) & (cells[..., 1] < self._ny)
+        keys = cells[..., 0] * self._ny + cells[..., 1]
+        starts = np.searchsorted(self._sorted_keys, keys, side='left')
+        ends = np.searchsorted(self._sorted_keys, keys, side='right')
+        counts = np.where(valid, ends - starts, 0).reshape(-1)
+        total = int(counts.sum())
+        if total == 0:
+            return out
+        starts = starts.reshape(-1)
+        # Expand every (point, cell) range into filament indices without a Python loop.
+        rep_start = np.repeat(starts - np.concatenate(([0], np.cumsum(counts)[:-1])), counts)
+        idx = rep_start + np.arange(total)
+        point_of = np.repeat(np.repeat(np.arange(n), 9), counts)
+        d = pts[point_of] - self._p[idx]
+        r2 = np.einsum('ij,ij->i', d, d)
+        inside = r2 < self._r2_cut[idx]
+        contrib = np.where(inside, self._inv_w3[idx] * np.exp(-r2 * self._inv_w2[idx]), 0.0)
+        return np.bincount(point_of, weights=contrib, minlength=n)
+
+
+def concentration_from_filaments(positions: np.ndarray, widths: np.ndarray,
+                                 points: np.ndarray, molecules: float,
+                                 concentration_scale: float = 1.0,
+                                 cutoff_widths: float = 3.0) -> np.ndarray:
+    """Odour concentration at ``points`` from a filament snapshot (7.17, squared distance).
+
+    This is the function the simulated odour driver applies to the ``FilamentArray`` the world
+    publishes (``x, y, z, width, molecules_per_filament, concentration_scale``); it gives the
+    same values as :meth:`FilamentPlume.concentration` for the same snapshot.
+
+    Parameters
+    ----------
+    positions : ndarray, shape (M, 3)
+        m, filament centres.
+    widths : ndarray, shape (M,)
+        m, filament widths w_i.
+    points : ndarray, shape (N, 3) or (3,)
+        m, query points.
+    molecules : float
+        molecules per filament, s of (7.17).
+    concentration_scale : float
+        factor mapping kernel sums to the world's concentration units.
+    cutoff_widths : float
+        contributions beyond this many widths are dropped.
+
+    Returns
+    -------
+    ndarray, shape (N,)
+        concentration at each point, ``scale * sum_i s / w_i^3 exp(-|p - p_i|^2 / w_i^2)``.
+    """
+    index = FilamentIndex(positions, widths, cutoff_widths)
+    return concentration_scale * molecules * index.kernel_sum(points)
+
+
+class FilamentPlume:
+    """Bounded ring buffer of odour filaments advected by a flow field (7.15-7.16).
+
+    Parameters
+    ----------
+    params : FilamentPlumeParams
+        plume parameters.
+    arena : tuple of ndarray
+        (min_xyz, max_xyz) in m; filaments leaving the arena horizontally are recycled, and
+        the floor and ceiling reflect them (an impermeable floor keeps the odour mass).
+    rng : numpy.random.Generator
+        random stream of the plume (release positions, random walk, Poisson counts).
+    """
+
+    def __init__(self, params: FilamentPlumeParams, arena: Tuple[np.ndarray, np.ndarray],
+                 rng: np.random.Generator) -> None:
+        params.validate()
+        self.params = params
+        self.rng = rng
+        self.arena_min = np.asarray(arena[0], dtype=float)
+        self.arena_max = np.asarray(arena[1], dtype=float)
+        cap = int(params.max_filaments)
+        self._pos = np.zeros((cap, 3))
+        self._w2 = np.ones(cap) * params.initial_width ** 2
+        self._active = np.zeros(cap, dtype=bool)
+        self._birth = np.zeros(cap)
+        self._next = 0
+        self._release_accumulator = 0.0
+        self.released = 0
+        self.overwritten = 0
+        self._index: Optional[FilamentIndex] = None
+
+    # -- state -------------------------------------------------------------------------
+    @property
+    def source_position(self) -> np.ndarray:
+        """m, source centre (3,)."""
+        return np.asarray(self.params.source_position, dtype=float)
+
+    @property
+    def count(self) -> int:
+        """Number of active filaments."""
+        return int(self._active.sum())
+
+    def filaments(self) -> Tuple[np.ndarray, np.ndarray]:
+        """Return (positions (M, 3) m, widths (M,) m) of the active filaments, oldest first."""
+        cap = self._active.shape[0]
+        order = (np.arange(cap) + self._next) % cap
+        order = order[self._active[order]]
+        return self._pos[order].copy(), np.sqrt(self._w2[order])
+
+    def ages(self, t: float) -> np.ndarray:
+        """Return the ages (s) of the active filaments at time ``t``, oldest first."""
+        cap = self._active.shape[0]
+        order = (np.arange(cap) + self._next) % cap
+        order = order[self._active[order]]
+        return t - self._birth[order]
+
+    # -- dynamics ----------------------------------------------------------------------
+    def _release_count(self, dt: float) -> int:
+        expected = self.params.release_rate * dt
+        if self.params.release_mode == 'poisson':
+            return int(self.rng.poisson(expected))
+        self._release_accumulator += expected
+        n = int(np.floor(self._release_accumulator + 1e-9))
+        self._release_accumulator -= n
+        return n
+
+    def _source_samples(self, n: int) -> np.ndarray:
+        """Uniform points in the source sphere, reflected into the arena vertically."""
+        r = self.params.source_radius
+        direction = self.rng.normal(size=(n, 3))
+        norm = np.linalg.norm(direction, axis=1, keepdims=True)
+        norm[norm == 0] = 1.0
+        radius = r * self.rng.random((n, 1)) ** (1.0 / 3.0)
+        pts = self.source_position + direction / norm * radius
+        return self._reflect_vertical(pts)
+
+    def _reflect_vertical(self, pts: np.ndarray) -> np.ndarray:
+        lo, hi = self.arena_min[2], self.arena_max[2]
+        z = pts[:, 2]
+        z = np.where(z < lo, 2 * lo - z, z)
+        z = np.where(z > hi, 2 * hi - z, z)
+        pts[:, 2] = np.clip(z, lo, hi)
+        return pts
+
+    def _move(self, idx: np.ndarray, flow: FlowFunction, t: float, dt: np.ndarray) -> None:
+        """Advance filaments ``idx`` by (possibly per-filament) steps ``dt`` (s)."""
+        if idx.size == 0:
+            return
+        p = self._pos[idx]
+        wind = flow(p, t)
+        noise = self.rng.normal(size=p.shape)
+        dt_col = dt[:, None]
+        # (7.15) advection by the local flow plus a Wiener random walk scaled by sqrt(dt)
+        p = p + wind * dt_col + self.params.random_walk_std * np.sqrt(dt_col) * noise
+        self._pos[idx] = self._reflect_vertical(p)
+        # (7.16) dw/dt = gamma / (2 w)  <=>  w^2 += gamma dt (exact step, see module doc)
+        self._w2[idx] += self.params.growth_rate * dt
+
+    def step(self, t: float, dt: float, flow: FlowFunction) -> None:
+        """Advance the plume from ``t`` to ``t + dt``.
+
+        Parameters
+        ----------
+        t : float
+            s, time at the start of the step.
+        dt : float
+            s, step length.
+        flow : callable
+            ``flow(points (N, 3), t) -> (N, 3)`` velocity (m/s, direction the flow blows to).
+        """
+        self._index = None
+        active = np.flatnonzero(self._active)
+        self._move(active, flow, t, np.full(active.size, dt))
+        # Recycle filaments that left the arena horizontally.
+        if active.size:
+            p = self._pos[active, :2]
+            out = np.any((p < self.arena_min[:2]) | (p > self.arena_max[:2]), axis=1)
+            self._active[active[out]] = False
+        # Release new filaments with a uniform sub-step age (no clumping at large dt).
+        n = self._release_count(dt)
+        if n == 0:
+            return
+        cap = self._active.shape[0]
+        slots = (self._next + np.arange(n)) % cap
+        self.overwritten += int(self._active[slots].sum())
+        self._next = int((self._next + n) % cap)
+        age = self.rng.random(n) * dt
+        self._pos[slots] = self._source_samples(n)
+        self._w2[slots] = self.params.initial_width ** 2
+        self._birth[slots] = t + dt - age
+        self._active[slots] = True
+        self.released += n
+        self._move(slots, flow, t + dt - age, age)
+
+    # -- sensing -----------------------------------------------------------------------
+    def index(self) -> FilamentIndex:
+        """Grid hash of the current snapshot (cached until the next step)."""
+        if self._index is None:
+            pos, width = self.filaments()
+            self._index = FilamentIndex(pos, width, self.params.cutoff_widths)
+        return self._index
+
+    def concentration(self, points: np.ndarray) -> np.ndarray:
+        """Concentration (world units) at points (N, 3) m, (7.17) with squared distance."""
+        return (self.params.concentration_scale * self.params.molecules_per_filament
+                * self.index().kernel_sum(points))
