@@ -466,9 +466,11 @@ class TracerCore:
             self._declaration.clear()
             return
         self._declaration.append((t, means['front'], means['back']))
-        while self._declaration and self._declaration[0][0] < t - p.declaration_window:
+        # keep one sample at or before the window start, so the window is fully covered
+        while (len(self._declaration) >= 2
+               and self._declaration[1][0] <= t - p.declaration_window):
             self._declaration.popleft()
-        if t - self._declaration[0][0] < p.declaration_window * 0.999:
+        if t - self._declaration[0][0] < p.declaration_window:
             return
         front = float(np.mean([f for _, f, _ in self._declaration]))
         back = float(np.mean([b for _, _, b in self._declaration]))

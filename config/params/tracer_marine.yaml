@@ -1,0 +1,29 @@
+# Marine leader mode (thesis 24.2, 25.1): k_cw = 5e-2, k_l = 2e-2, k_f = 0.5, k_w = k_c = 1,
+# freshness (24.1) through a 4 s max filter, current 0.05 m/s given by the mission (25.1).
+/**:
+  ros__parameters:
+    formation_file: marine_triangle
+    finding_formation_file: ''
+    control_period: 0.5            # s
+    odour_input: salinity          # freshness from the salinity probe (24.1)
+    marine_leader: true
+    salinity_bound: 50.0           # S_max, ppt (24.1)
+    max_filter_window: 4.0         # s (24.1)
+    share_expiry: 3.0              # s
+    upwind_weight: 1.0             # k_w
+    centring_weight: 1.0           # k_c
+    formation_weight: 0.5          # k_f (25.1)
+    centring_gain: 0.02            # k_l (25.1)
+    centring_max: 0.5
+    crosswind_scaling: integral    # (24.8)
+    crosswind_gain: 0.05           # k_cw (25.1)
+    crosswind_scale_initial: 1.0
+    crosswind_scale_min: 0.5
+    crosswind_scale_max: 3.0       # further clipped by (24.16)
+    current_direction: 3.141592653589793  # rad, up-flow (current comes from -x... see mission)
+    current_speed: 0.05            # m/s (25.1)
+    speed_gain: 0.5                # m/s per unit urge
+    max_speed: 1.0                 # m/s
+    base_distance: 10.0            # d, m
+    follower_depth: 0.5            # D, m (25.1 AUV profile at 0.5 m)
+    park_until_odour: false
