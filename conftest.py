@@ -15,9 +15,13 @@ import pytest
 ROOT = pathlib.Path(__file__).resolve().parent
 # Pure-core tests import the package sources directly (the installed copies are rebuilt by the
 # bootstrap from the same files before every `make test`).
+# Tests are imported with --import-mode=importlib (test basenames repeat across packages), so
+# shared test helpers next to the tests (e.g. src/<pkg>/test/<helper>.py) are put on the path.
 for _pkg in sorted((ROOT / 'src').iterdir()):
     if (_pkg / 'setup.py').exists() and str(_pkg) not in sys.path:
         sys.path.insert(0, str(_pkg))
+    if (_pkg / 'test').is_dir() and str(_pkg / 'test') not in sys.path:
+        sys.path.append(str(_pkg / 'test'))
 
 
 def _pick_domain_id() -> int:
