@@ -1,0 +1,16 @@
+# Wind tunnel, inverted V of three (Table 18.1), crosswind line left of the plume.
+mission:
+  name: tunnel_inverted_v3
+  description: "Wind tunnel, inverted V of three (Table 18.1), crosswind line left of the plume."
+  seed: 1
+  duration: 400.0
+  world: {scenario: wind_tunnel, time_step: 0.032, real_time_factor: 0.0}
+  formation: formations/inverted_v3.yaml
+  params: [params/tracer_tunnel.yaml]
+  end: {source_declared: true, reach_source_x: true}
+  record: {enabled: true, segment_duration: 20.0, storage: mcap}
+
+  robots:
+    - {name: k1, platform: khepera3, role: tracer, start: {x: 0.7, y: 2.9, z: 0.0, yaw: 0.0}}
+    - {name: k2, platform: khepera3, role: tracer, start: {x: 0.7, y: 2.6, z: 0.0, yaw: 0.0}}
+    - {name: k3, platform: khepera3, role: tracer, start: {x: 0.7, y: 2.3, z: 0.0, yaw: 0.0}}

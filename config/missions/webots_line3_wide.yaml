@@ -1,0 +1,16 @@
+# Webots replica, line of three in the wide plume (gamma = 1e-3, Fig 18.3): the formation widens.
+mission:
+  name: webots_line3_wide
+  description: "Webots replica, line of three in the wide plume (gamma = 1e-3, Fig 18.3): the formation widens."
+  seed: 1
+  duration: 600.0
+  world: {scenario: wide_plume, time_step: 0.032, real_time_factor: 0.0}
+  formation: formations/line3_webots.yaml
+  params: [params/tracer_webots.yaml]
+  end: {source_declared: true, reach_source_x: true}
+  record: {enabled: true, segment_duration: 20.0, storage: mcap}
+
+  robots:
+    - {name: k1, platform: khepera3, role: tracer, start: {x: 5.0, y: 2.5, z: 0.0, yaw: 0.0}}
+    - {name: k2, platform: khepera3, role: tracer, start: {x: 5.0, y: 2.0, z: 0.0, yaw: 0.0}}
+    - {name: k3, platform: khepera3, role: tracer, start: {x: 5.0, y: 1.5, z: 0.0, yaw: 0.0}}
