@@ -28,7 +28,8 @@ import numpy as np
 
 from plume_bringup.recorder import segment_paths
 
-FORMATION_DRAW_PERIOD = 40.0  # s, formation outline every 40 s as in Figs 18.3, 18.8
+STOP_DISTANCE = 0.1       # m, the final coordinate is this far downwind of the source (18.2.2)
+SUCCESS_TOLERANCE = 0.25  # m, maximum final crosswind error of a successful run
 
 
 def find_runs(paths: List[str]) -> List[pathlib.Path]:
@@ -121,8 +122,18 @@ def analyse(bag: pathlib.Path, out: Optional[pathlib.Path] = None, plots: bool =
         track = centroid_track(data, tracers)
         source = np.array([info.source_position.x, info.source_position.y,
                            info.source_position.z])
-        flow = np.array([info.mean_flow.x, info.mean_flow.y, info.mean_flow.z])
-        result.update(metrics.mission_metrics(track[:, 0], track[:, 1:4], source, flow))
+        end = _mission_end(run_dir)
+        metrics_run = metrics.evaluate_run(
+            track[:, 0], track[:, 1:4], source,
+            end_x=float(source[0]) - float(end.get('stop_distance', STOP_DISTANCE)),
+            timeout=float(end.get('duration', math.inf)),
+            success_tolerance=float(end.get('success_radius', SUCCESS_TOLERANCE)))
+        result.update({
+            'success': metrics_run['success'], 'reached': metrics_run['reached'],
+            'alpha_pct': 100.0 * metrics_run['alpha'], 'eps_m': metrics_run['epsilon'],
+            'time_to_source_s': metrics_run['time_to_source'],
+            'final_distance_m': metrics_run['final_distance'],
+            'centroid_samples': int(len(track))})
         result['team_path_length_m'] = float(sum(
             np.sum(np.linalg.norm(np.diff(data['odom'][r][:, 1:3], axis=0), axis=1))
             for r in tracers if r in data['odom']))
@@ -135,6 +146,18 @@ def analyse(bag: pathlib.Path, out: Optional[pathlib.Path] = None, plots: bool =
         from plume_bringup import plots as plotting
         result['plots'] = str(plotting.write_all(data, out / 'plots', tracers))
     return result
+
+
+def _mission_end(run_dir: pathlib.Path) -> Dict:
+    """Return the mission's ``end`` settings plus its duration, from the run's mission copy."""
+    import yaml
+    path = run_dir / 'mission.yaml'
+    if not path.exists():
+        return {}
+    mission = (yaml.safe_load(path.read_text()) or {}).get('mission', {})
+    end = dict(mission.get('end', {}) or {})
+    end['duration'] = mission.get('duration', math.inf)
+    return end
 
 
 def follower_statistics(status: np.ndarray, settle: float = 100.0) -> Dict:

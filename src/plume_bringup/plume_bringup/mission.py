@@ -52,7 +52,7 @@ NAME_PATTERN = re.compile(r'^[a-z][a-z0-9_]*$')
 MISSION_KEYS = {'name', 'description', 'seed', 'duration', 'world', 'formation', 'params',
                 'end', 'record', 'robots', 'leaders', 'thesis'}
 WORLD_KEYS = {'scenario', 'time_step', 'real_time_factor', 'overrides'}
-END_KEYS = {'source_declared', 'reach_source_x', 'success_radius'}
+END_KEYS = {'source_declared', 'reach_source_x', 'success_radius', 'stop_distance'}
 RECORD_KEYS = {'enabled', 'segment_duration', 'storage', 'topics'}
 ROBOT_KEYS = {'name', 'platform', 'role', 'start', 'drivers', 'hardware', 'params'}
 START_KEYS = {'x', 'y', 'z', 'yaw'}

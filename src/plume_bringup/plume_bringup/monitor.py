@@ -122,7 +122,8 @@ class MissionMonitor:
             centroid = self.centroid()
             if centroid is not None and self.source is not None and self.upwind is not None \
                     and len(self.positions) >= len(self.tracers):
-                if float(np.dot(centroid[:2] - self.source[:2], self.upwind)) >= 0.0:
+                stop_distance = float(end_config.get('stop_distance', 0.1))
+                if float(np.dot(centroid[:2] - self.source[:2], self.upwind)) >= -stop_distance:
                     return 'centroid reached the source'
         return None
 
