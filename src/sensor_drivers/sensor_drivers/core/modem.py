@@ -1,0 +1,415 @@
+r"""Tritech Micron data modem: serial protocol core and the simulated modem core.
+
+What is public (facts files): 40 bit/s, data in 4-character acoustic blocks (NUL-padded after
+a 2 s idle timeout), a 256-byte internal buffer, no addressing (a slave only talks to the
+master, the master broadcasts), no error checking, an RNG ranging function (+-0.2 m), and, from
+the ENSTA Bretagne MOOS driver, ranging by writing ``rng\\n`` with the reply ``Range=<x>m`` or
+``RangeTMO``. Everything else below is OUR protocol choice, documented in PROTOCOLS.md and to be
+confirmed on hardware:
+
+- data mode at 9600 baud; the host only ever writes whole 4-byte blocks, so the modem never
+  pads (no 2 s wait);
+- modem -> host: received acoustic data arrive as raw 4-byte blocks; ASCII replies are lines
+  ``Range=<metres>m``, ``RangeTMO`` or ``%...`` (mode replies such as ``%VR09TR``), ended by
+  LF (CR optional). The stream parser takes an ASCII reply when the bytes at a block boundary
+  start one of those prefixes; anything else is a block. Payloads whose first bytes spell a
+  prefix would be misread; the follower's payload CRC-4 then rejects them (counted);
+- master (follower): ``request_range`` writes the 4-byte request block, then ``rng\\n``. The
+  first block received after a request, within ``reply_wait`` s of the ``Range=`` line, is the
+  slave's piggybacked reply;
+- slave (leader): every block received is a request (only the master talks to a slave); with
+  ``auto_reply`` the driver writes the armed 4-byte reply block at once.
+
+Bit budget: one block = 32 bits = 0.8 s at 40 bit/s; the host-side buffer model refuses data
+that would overflow the modem's 256 bytes (drained at 5 byte/s).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Dict, List, Optional
+
+BLOCK_BYTES = 4
+BUFFER_BYTES = 256
+BIT_RATE = 40.0
+RANGE_COMMAND = b'rng\n'
+MAX_REPLY_LINE = 40
+
+KIND_RANGE_REQUEST = 0
+KIND_RANGE_REPLY = 1
+KIND_DATA = 2
+
+
+def pad_blocks(payload: bytes) -> bytes:
+    """Pad ``payload`` with NULs to a whole number of 4-byte blocks (at least one)."""
+    payload = bytes(payload)
+    remainder = len(payload) % BLOCK_BYTES
+    if remainder or not payload:
+        payload += b'\x00' * (BLOCK_BYTES - remainder)
+    return payload
+
+
+def air_time(n_bytes: int, bit_rate: float = BIT_RATE) -> float:
+    """Seconds of acoustic transmission for ``n_bytes`` (whole blocks) at ``bit_rate``."""
+    blocks = math.ceil(max(n_bytes, 1) / BLOCK_BYTES)
+    return blocks * BLOCK_BYTES * 8.0 / bit_rate
+
+
+@dataclass
+class ModemEvent:
+    """Something the modem reported.
+
+    Attributes
+    ----------
+    kind : str
+        ``rx`` (a data block), ``range`` (a completed ranging exchange), ``timeout`` (RangeTMO
+        or no reply), ``reply`` (ASCII mode reply).
+    t : float
+        s, host time of the event.
+    payload : bytes
+        Block bytes (``rx``; reply payload for ``range``, may be empty).
+    range : float
+        m, for ``range`` events.
+    round_trip_time : float
+        s, request write to ``Range=`` line, for ``range`` events.
+    text : str
+        The ASCII reply (``reply`` events).
+    """
+
+    kind: str
+    t: float
+    payload: bytes = b''
+    range: float = math.nan
+    round_trip_time: float = math.nan
+    text: str = ''
+
+
+class MicronStreamParser:
+    """Split the modem's serial output into 4-byte blocks and ASCII reply lines.
+
+    Counters: ``blocks``, ``ranges``, ``range_timeouts``, ``mode_replies``, ``bad_replies``
+    (unparsable or over-long ASCII line).
+    """
+
+    def __init__(self) -> None:
+        self.buffer = bytearray()
+        self.expect_mode_reply = False
+        self.counters: Dict[str, int] = {'blocks': 0, 'ranges': 0, 'range_timeouts': 0,
+                                         'mode_replies': 0, 'bad_replies': 0}
+
+    @property
+    def bad_frames(self) -> int:
+        """Rejected reply lines."""
+        return self.counters['bad_replies']
+
+    def reset_stream(self) -> None:
+        """Drop partial input (after a reconnect)."""
+        self.buffer.clear()
+
+    def feed(self, data: bytes) -> List[tuple]:
+        """Split modem output into items.
+
+        Returns a list of ``('block', bytes)``, ``('range', metres)``, ``('timeout', None)``
+        and ``('reply', text)`` items completed by ``data``. A ``%`` line is only recognised
+        while ``expect_mode_reply`` is set (after a mode command), because a follower payload
+        may well start with 0x25.
+        """
+        self.buffer += bytes(data)
+        out: List[tuple] = []
+        while self.buffer:
+            line_start = self.buffer.startswith(b'Range') or (
+                self.expect_mode_reply and self.buffer.startswith(b'%'))
+            if line_start:
+                end = self.buffer.find(b'\n')
+                if end < 0:
+                    if len(self.buffer) > MAX_REPLY_LINE:
+                        self.counters['bad_replies'] += 1
+                        del self.buffer[:MAX_REPLY_LINE]
+                        continue
+                    break
+                line = bytes(self.buffer[:end]).rstrip(b'\r')
+                del self.buffer[:end + 1]
+                item = self._reply(line)
+                if item is not None:
+                    out.append(item)
+                continue
+            if len(self.buffer) < 5 and b'Range'.startswith(bytes(self.buffer)):
+                break  # may still become "Range..."; decide when more bytes arrive
+            if len(self.buffer) < BLOCK_BYTES:
+                break
+            out.append(('block', bytes(self.buffer[:BLOCK_BYTES])))
+            del self.buffer[:BLOCK_BYTES]
+            self.counters['blocks'] += 1
+        return out
+
+    def _reply(self, line: bytes) -> Optional[tuple]:
+        if len(line) > MAX_REPLY_LINE:
+            self.counters['bad_replies'] += 1
+            return None
+        try:
+            text = line.decode('ascii')
+        except UnicodeDecodeError:
+            self.counters['bad_replies'] += 1
+            return None
+        if text == 'RangeTMO':
+            self.counters['range_timeouts'] += 1
+            return ('timeout', None)
+        if text.startswith('Range=') and text.endswith('m'):
+            try:
+                value = float(text[6:-1])
+            except ValueError:
+                value = math.nan
+            if math.isfinite(value) and 0.0 <= value <= 10000.0:
+                self.counters['ranges'] += 1
+                return ('range', value)
+        elif text.startswith('%') and 2 <= len(text) <= 16 and text[1:].isalnum():
+            self.counters['mode_replies'] += 1
+            self.expect_mode_reply = False
+            return ('reply', text)
+        self.counters['bad_replies'] += 1
+        return None
+
+
+@dataclass
+class _PendingRange:
+    t_request: float
+    destination: str
+    t_range: Optional[float] = None
+    range: float = math.nan
+    reply: Optional[bytes] = None
+
+
+@dataclass
+class MicronModemCore:
+    """Host-side state machine of one Micron modem on a serial line.
+
+    Parameters
+    ----------
+    role : str
+        ``master`` (follower: asks for ranges) or ``slave`` (leader: answers).
+    reply_wait : float
+        s, how long after the ``Range=`` line (or a reply block) to wait for the other half.
+    range_timeout : float
+        s, a request with no ``Range=`` line after this is reported as a timeout.
+    auto_reply : bool
+        Slave only: write the armed reply block as soon as a request block arrives.
+    bit_rate : float
+        bit/s of the acoustic link (buffer drain model).
+    """
+
+    role: str = 'master'
+    reply_wait: float = 1.0
+    range_timeout: float = 6.0
+    auto_reply: bool = True
+    bit_rate: float = BIT_RATE
+    parser: MicronStreamParser = field(default_factory=MicronStreamParser)
+    armed_reply: bytes = b'\x00' * BLOCK_BYTES
+    buffered_bytes: float = 0.0
+    last_drain_t: Optional[float] = None
+    pending: Optional[_PendingRange] = None
+    counters: Dict[str, int] = field(default_factory=lambda: {
+        'tx_blocks': 0, 'buffer_overflows': 0, 'requests': 0, 'replies_sent': 0,
+        'ranges': 0, 'range_timeouts': 0, 'busy_rejections': 0})
+
+    def __post_init__(self) -> None:
+        if self.role not in ('master', 'slave'):
+            raise ValueError(f"role: must be 'master' or 'slave', got {self.role!r}")
+        if self.reply_wait < 0 or self.range_timeout <= 0:
+            raise ValueError('reply_wait must be >= 0 s and range_timeout > 0 s')
+
+    def _drain(self, t: float) -> None:
+        if self.last_drain_t is not None:
+            self.buffered_bytes = max(
+                0.0, self.buffered_bytes - (t - self.last_drain_t) * self.bit_rate / 8.0)
+        self.last_drain_t = t
+
+    def send_data(self, payload: bytes, t: float) -> Optional[bytes]:
+        """Return the bytes to write for a data payload, or None if the buffer would overflow."""
+        self._drain(t)
+        block = pad_blocks(payload)
+        if self.buffered_bytes + len(block) > BUFFER_BYTES:
+            self.counters['buffer_overflows'] += 1
+            return None
+        self.buffered_bytes += len(block)
+        self.counters['tx_blocks'] += len(block) // BLOCK_BYTES
+        return block
+
+    def request_range(self, payload: bytes, destination: str, t: float) -> Optional[bytes]:
+        """Master: bytes that send the request block and start a ranging exchange."""
+        if self.role != 'master':
+            raise ValueError('request_range: only the master modem asks for ranges')
+        if self.pending is not None:
+            self.counters['busy_rejections'] += 1
+            return None
+        block = self.send_data(payload[:BLOCK_BYTES], t)
+        if block is None:
+            return None
+        self.pending = _PendingRange(t, destination)
+        self.counters['requests'] += 1
+        return block + RANGE_COMMAND
+
+    def mode_command(self) -> bytes:
+        """Bytes that switch the modem to this role (``%MS`` master, ``%SL`` slave)."""
+        self.parser.expect_mode_reply = True
+        return b'%MS\n' if self.role == 'master' else b'%SL\n'
+
+    def arm_reply(self, payload: bytes) -> None:
+        """Slave: set the 4-byte block sent in answer to the next requests."""
+        self.armed_reply = pad_blocks(payload[:BLOCK_BYTES])
+
+    def on_bytes(self, data: bytes, t: float) -> tuple:
+        """Consume modem output at time ``t`` (s); return ``(events, bytes_to_write)``."""
+        events: List[ModemEvent] = []
+        to_write = b''
+        for kind, value in self.parser.feed(data):
+            if kind == 'block':
+                if self.role == 'slave':
+                    events.append(ModemEvent('rx', t, payload=value))
+                    if self.auto_reply:
+                        block = self.send_data(self.armed_reply, t)
+                        if block is not None:
+                            to_write += block
+                            self.counters['replies_sent'] += 1
+                elif self.pending is not None and self.pending.reply is None:
+                    self.pending.reply = value
+                else:
+                    events.append(ModemEvent('rx', t, payload=value))
+            elif kind == 'range' and self.pending is not None:
+                self.pending.t_range, self.pending.range = t, value
+            elif kind == 'timeout' and self.pending is not None:
+                events.append(ModemEvent('timeout', t, text=self.pending.destination))
+                self.counters['range_timeouts'] += 1
+                self.pending = None
+            elif kind == 'reply':
+                events.append(ModemEvent('reply', t, text=value))
+        events += self.poll(t)
+        return events, to_write
+
+    def poll(self, t: float) -> List[ModemEvent]:
+        """Complete or time out the pending ranging exchange at time ``t`` (s)."""
+        pending = self.pending
+        if pending is None:
+            return []
+        if pending.t_range is not None and (pending.reply is not None or
+                                            t - pending.t_range >= self.reply_wait):
+            self.pending = None
+            self.counters['ranges'] += 1
+            return [ModemEvent('range', t, payload=pending.reply or b'', range=pending.range,
+                               round_trip_time=pending.t_range - pending.t_request,
+                               text=pending.destination)]
+        if pending.t_range is None and t - pending.t_request >= self.range_timeout:
+            self.pending = None
+            self.counters['range_timeouts'] += 1
+            return [ModemEvent('timeout', t, text=pending.destination)]
+        return []
+
+
+class SimModemCore:
+    """Simulated modem: frames to/from the world's acoustic medium, ranges from timestamps.
+
+    The world (plume_sim ``AcousticMedium``) carries frames with time of flight, noise,
+    outliers, loss, half duplex and transponder replies (``reply_latency`` after the request's
+    last bit). For a request sent at ``t_tx`` and its reply received (last bit) at ``t_rx``:
+    ``t_rx - t_tx = 2 r / c + d_request + d_reply + reply_latency`` with the air times
+    ``d = frame_duration + 8 len(payload) / bit_rate``, hence the two-way range.
+
+    Parameters
+    ----------
+    own_id : str
+        This vehicle's name (the world's modem name).
+    sound_speed : float
+        m/s, sound speed used for the conversion.
+    reply_latency : float
+        s, transponder turnaround of the world's medium.
+    frame_duration : float
+        s, fixed air time of a frame.
+    bit_rate : float
+        bit/s used for the payload air time (0 = none, as the world's default).
+    range_timeout : float
+        s, a request with no reply after this counts as a missing reply.
+    """
+
+    def __init__(self, own_id: str, sound_speed: float = 1500.0, reply_latency: float = 0.5,
+                 frame_duration: float = 0.05, bit_rate: float = 0.0,
+                 range_timeout: float = 6.0) -> None:
+        if sound_speed <= 0:
+            raise ValueError(f'sound_speed: must be > 0 m/s, got {sound_speed}')
+        self.own_id = own_id
+        self.sound_speed = float(sound_speed)
+        self.reply_latency = float(reply_latency)
+        self.frame_duration = float(frame_duration)
+        self.bit_rate = float(bit_rate)
+        self.range_timeout = float(range_timeout)
+        self.pending: Dict[str, tuple] = {}  # destination -> (t_send, request payload)
+        self.counters = {'tx': 0, 'rx': 0, 'ranges': 0, 'range_timeouts': 0, 'foreign': 0}
+
+    def duration(self, payload: bytes) -> float:
+        """Air time (s) of a frame carrying ``payload``, as the world computes it."""
+        extra = 8.0 * len(payload) / self.bit_rate if self.bit_rate > 0 else 0.0
+        return self.frame_duration + extra
+
+    def transmit(self, destination: str, kind: int, payload: bytes, t: float) -> dict:
+        """Return the frame dict to hand to the world for a frame sent at ``t`` (s)."""
+        self.counters['tx'] += 1
+        if kind == KIND_RANGE_REQUEST:
+            self.pending[destination] = (t, bytes(payload))
+        return {'source_id': self.own_id, 'destination_id': destination, 'kind': int(kind),
+                'payload': bytes(payload), 'send_stamp': t}
+
+    def receive(self, frame: dict) -> List[ModemEvent]:
+        """Handle one frame delivered by the world; return ``rx`` and ``range`` events.
+
+        ``frame`` has ``source_id``, ``destination_id``, ``kind``, ``payload``,
+        ``send_stamp`` and ``receive_stamp`` (s); ``receiver_id`` if set must be ``own_id``.
+        """
+        receiver = frame.get('receiver_id', self.own_id)
+        if receiver and receiver != self.own_id:
+            self.counters['foreign'] += 1
+            return []
+        t_rx = float(frame['receive_stamp'])
+        payload = bytes(frame.get('payload', b''))
+        events = [ModemEvent('rx', t_rx, payload=payload, text=frame.get('source_id', ''))]
+        self.counters['rx'] += 1
+        source = frame.get('source_id', '')
+        if (int(frame.get('kind', KIND_DATA)) == KIND_RANGE_REPLY and source in self.pending
+                and frame.get('destination_id', '') == self.own_id):
+            t_tx, request = self.pending.pop(source)
+            round_trip = t_rx - t_tx
+            flight = round_trip - self.reply_latency - self.duration(request) - \
+                self.duration(payload)
+            one_way = max(flight, 0.0) / 2.0
+            self.counters['ranges'] += 1
+            events.append(ModemEvent('range', t_rx, payload=payload,
+                                     range=self.sound_speed * one_way,
+                                     round_trip_time=round_trip, text=source))
+        return events
+
+    def poll(self, t: float) -> List[ModemEvent]:
+        """Report requests older than ``range_timeout`` as ``timeout`` events."""
+        events = []
+        for destination, (t_tx, _) in list(self.pending.items()):
+            if t - t_tx >= self.range_timeout:
+                del self.pending[destination]
+                self.counters['range_timeouts'] += 1
+                events.append(ModemEvent('timeout', t, text=destination))
+        return events
+
+
+def decode_reply_fields(payload: bytes) -> Dict[str, Optional[float]]:
+    """Decode the follower's reply payload (range_follower codec) if that package is present.
+
+    Returns a dict with ``heading``, ``crosswind_scale``, ``vertical_scale`` (None when absent
+    or undecodable); the raw payload is always published as well.
+    """
+    empty = {'heading': None, 'crosswind_scale': None, 'vertical_scale': None}
+    try:
+        from range_follower.core.payload import PayloadError, decode_reply
+    except ImportError:
+        return empty
+    try:
+        reply = decode_reply(bytes(payload))
+    except (PayloadError, ValueError):
+        return empty
+    return {'heading': reply.heading, 'crosswind_scale': reply.crosswind_scale,
+            'vertical_scale': reply.vertical_scale}
