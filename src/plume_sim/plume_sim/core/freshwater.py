@@ -150,7 +150,7 @@ class AnalyticFreshwaterPlume:
         sigma_y = 0.3 + self.width_slope * xi_pos
         sigma_z = 0.05 + self.depth_slope * xi_pos
         centre = self.source_fraction * np.exp(-self.decay * xi_pos / self.length)
-        upstream = np.exp(-0.5 * (np.minimum(xi, 0.0) / 1.0) ** 2)   # ~1 m behind the hose
+        upstream = np.exp(-0.5 * (np.minimum(xi, 0.0) / 0.2) ** 2)   # the jet points downstream
         frac = centre * upstream * np.exp(-0.5 * (eta / sigma_y) ** 2) * \
             np.exp(-0.5 * (depth / sigma_z) ** 2) * intermittency
         return np.clip(frac, 0.0, 1.0)
