@@ -24,6 +24,8 @@ setup(
     entry_points={
         'console_scripts': [
             # ENTRY_POINTS (keep one per line: 'name = module:main')
+            'world = plume_sim.world_node:main',
+            'bench = plume_sim.bench:main',
         ],
     },
 )

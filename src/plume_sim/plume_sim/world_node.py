@@ -1,0 +1,445 @@
+"""World node: the thin ROS 2 shell around :class:`plume_sim.core.world.World`.
+
+It owns ``/clock`` and advances the world in fixed steps (32 ms default) at a configurable
+real-time factor (0 = as fast as possible), driven by a steady (wall) timer so that it never
+depends on the clock it publishes. Per robot it subscribes to ``<robot>/cmd_vel``
+(geometry_msgs/Twist; Kheperas, flyer, unicycle) and ``<robot>/reference``
+(plume_msgs/SpeedHeadingReference; MEDUSA, unicycle) and publishes
+``<robot>/ground_truth/odom`` (nav_msgs/Odometry), ``<robot>/wheel_encoders`` (Kheperas and the
+flyer) and ``<robot>/navigation/odom`` (MEDUSA and unicycle). World-wide it publishes
+``world/filaments``, ``world/markers`` (low rate) and the latched ``world/info``, and carries
+``world/acoustic_tx`` frames through the acoustic medium to ``world/acoustic_rx``. Every stamp
+is world (sim) time. Topic names and QoS follow docs/CONTRACTS.md.
+"""
+
+from __future__ import annotations
+
+import math
+import pathlib
+import time
+from typing import Dict, List, Optional
+
+import numpy as np
+import rclpy
+from builtin_interfaces.msg import Time as TimeMsg
+from geometry_msgs.msg import Point, Twist
+from nav_msgs.msg import Odometry
+from plume_msgs.msg import (AcousticFrame, FilamentArray, SpeedHeadingReference,
+                            WheelEncoders, WorldInfo)
+from rclpy.clock import Clock, ClockType
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy,
+                       qos_profile_sensor_data)
+from rosgraph_msgs.msg import Clock as ClockMsg
+from visualization_msgs.msg import Marker, MarkerArray
+
+from plume_sim.core.world import World
+
+TWIST_PLATFORMS = ('khepera3', 'khepera4', 'flyer', 'unicycle')
+REFERENCE_PLATFORMS = ('medusa', 'unicycle')
+WHEELED_PLATFORMS = ('khepera3', 'khepera4', 'flyer')
+MARINE_PLATFORMS = ('medusa', 'unicycle')
+
+
+def reliable(depth: int) -> QoSProfile:
+    """Reliable, volatile, keep-last QoS of the given depth."""
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
+                      reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.VOLATILE)
+
+
+LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                     reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def to_time_msg(t: float) -> TimeMsg:
+    """Convert seconds to builtin_interfaces/Time."""
+    ns = int(round(t * 1e9))
+    return TimeMsg(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+def from_time_msg(stamp: TimeMsg) -> float:
+    """Convert builtin_interfaces/Time to seconds."""
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
+def parse_robot_spec(spec: str) -> dict:
+    """Parse ``'name platform x y z yaw'`` (the ``robots`` parameter) into a robot entry.
+
+    Raises
+    ------
+    ValueError
+        naming the parameter entry when it is malformed.
+    """
+    parts = spec.split()
+    if len(parts) != 6:
+        raise ValueError(f"robots: entry {spec!r} must be 'name platform x y z yaw'")
+    try:
+        x, y, z, yaw = (float(v) for v in parts[2:])
+    except ValueError:
+        raise ValueError(f'robots: entry {spec!r} has a non-numeric pose') from None
+    return {'name': parts[0], 'platform': parts[1],
+            'start': {'x': x, 'y': y, 'z': z, 'yaw': yaw}}
+
+
+def load_mission(path: str) -> dict:
+    """Read a mission YAML (``mission:`` root or bare) and return the mission dict."""
+    import yaml
+    p = pathlib.Path(path)
+    if not p.exists():
+        raise ValueError(f'mission_file: {path} does not exist')
+    with open(p) as f:
+        data = yaml.safe_load(f) or {}
+    mission = data.get('mission', data) if isinstance(data, dict) else None
+    if not isinstance(mission, dict):
+        raise ValueError(f'mission_file {path}: expected a mapping with a mission key')
+    if not isinstance(mission.get('robots', []), list):
+        raise ValueError(f'mission_file {path}: mission.robots must be a list')
+    return mission
+
+
+def yaw_quaternion(yaw: float):
+    """Return (x, y, z, w) of a rotation by ``yaw`` about z."""
+    return 0.0, 0.0, math.sin(yaw / 2.0), math.cos(yaw / 2.0)
+
+
+def odometry_msg(world: World, name: str, stamp: TimeMsg) -> Odometry:
+    """Build the ground-truth Odometry of robot ``name`` (pose in map, twist in base_link)."""
+    pose = world.pose(name)
+    body = world.body_velocity(name)
+    msg = Odometry()
+    msg.header.stamp = stamp
+    msg.header.frame_id = 'map'
+    msg.child_frame_id = f'{name}/base_link'
+    msg.pose.pose.position.x, msg.pose.pose.position.y, msg.pose.pose.position.z = \
+        float(pose[0]), float(pose[1]), float(pose[2])
+    q = msg.pose.pose.orientation
+    q.x, q.y, q.z, q.w = yaw_quaternion(float(pose[3]))
+    msg.twist.twist.linear.x, msg.twist.twist.linear.y, msg.twist.twist.linear.z = \
+        float(body[0]), float(body[1]), float(body[2])
+    msg.twist.twist.angular.z = float(body[3])
+    return msg
+
+
+def filament_msg(world: World, stamp: TimeMsg) -> FilamentArray:
+    """Build the FilamentArray snapshot of the plume."""
+    pos, width = world.filaments()
+    info = world.info
+    msg = FilamentArray()
+    msg.header.stamp = stamp
+    msg.header.frame_id = 'map'
+    msg.molecules_per_filament = float(info['molecules_per_filament'])
+    msg.concentration_scale = float(info['concentration_scale'])
+    msg.x = pos[:, 0].tolist()
+    msg.y = pos[:, 1].tolist()
+    msg.z = pos[:, 2].tolist()
+    msg.width = width.tolist()
+    return msg
+
+
+def world_info_msg(world: World, scenario: str, stamp: TimeMsg) -> WorldInfo:
+    """Build the latched WorldInfo."""
+    info = world.info
+    msg = WorldInfo()
+    msg.header.stamp = stamp
+    msg.header.frame_id = 'map'
+    msg.scenario = scenario
+    msg.seed = int(world.seed) & 0xFFFFFFFF
+    msg.arena_min = Point(x=info['arena_min'][0], y=info['arena_min'][1], z=info['arena_min'][2])
+    msg.arena_max = Point(x=info['arena_max'][0], y=info['arena_max'][1], z=info['arena_max'][2])
+    sp = info['source_position']
+    msg.source_position = Point(x=sp[0], y=sp[1], z=sp[2])
+    msg.source_radius = float(info['source_radius'])
+    mf = info['mean_flow']
+    msg.mean_flow.x, msg.mean_flow.y, msg.mean_flow.z = (float(v) for v in mf)
+    msg.robot_ids = list(world.robot_names)
+    msg.time_step = float(world.dt)
+    return msg
+
+
+def marker_msg(world: World, stamp: TimeMsg, max_points: int = 1500) -> MarkerArray:
+    """Build plume, source, arena and robot markers for RViz/Foxglove."""
+    markers = MarkerArray()
+    pos, _ = world.filaments()
+    if pos.shape[0] > max_points:
+        pos = pos[np.linspace(0, pos.shape[0] - 1, max_points).astype(int)]
+    plume = Marker()
+    plume.header.stamp, plume.header.frame_id = stamp, 'map'
+    plume.ns, plume.id, plume.type, plume.action = 'filaments', 0, Marker.POINTS, Marker.ADD
+    plume.scale.x = plume.scale.y = 0.03
+    plume.color.r, plume.color.g, plume.color.b, plume.color.a = 0.6, 0.2, 0.8, 0.8
+    plume.pose.orientation.w = 1.0
+    plume.points = [Point(x=float(p[0]), y=float(p[1]), z=float(p[2])) for p in pos]
+    markers.markers.append(plume)
+    source = Marker()
+    source.header.stamp, source.header.frame_id = stamp, 'map'
+    source.ns, source.id, source.type, source.action = 'source', 0, Marker.SPHERE, Marker.ADD
+    sp = world.source_position
+    source.pose.position = Point(x=float(sp[0]), y=float(sp[1]), z=float(sp[2]))
+    source.pose.orientation.w = 1.0
+    source.scale.x = source.scale.y = source.scale.z = max(2 * world.source_radius, 0.05)
+    source.color.r, source.color.a = 1.0, 1.0
+    markers.markers.append(source)
+    for i, name in enumerate(world.robot_names):
+        vehicle = world.vehicles[name]
+        m = Marker()
+        m.header.stamp, m.header.frame_id = stamp, 'map'
+        m.ns, m.id, m.type, m.action = 'robots', i, Marker.CYLINDER, Marker.ADD
+        p = vehicle.pose()
+        m.pose.position = Point(x=float(p[0]), y=float(p[1]),
+                                z=float(p[2] + vehicle.height / 2))
+        q = m.pose.orientation
+        q.x, q.y, q.z, q.w = yaw_quaternion(float(p[3]))
+        m.scale.x = m.scale.y = 2 * vehicle.radius
+        m.scale.z = vehicle.height
+        m.color.g, m.color.b, m.color.a = 0.7, 1.0, 1.0
+        markers.markers.append(m)
+    return markers
+
+
+class Schedule:
+    """Fire at a sim-time period on the first step at or after each due time."""
+
+    def __init__(self, period: float, start: float = 0.0) -> None:
+        self.period = float(period)
+        self.next = float(start)
+
+    def due(self, t: float) -> bool:
+        """Return True (and schedule the next time) if the period elapsed at ``t``."""
+        if self.period <= 0 or t + 1e-9 < self.next:
+            return False
+        while self.next <= t + 1e-9:
+            self.next += self.period
+        return True
+
+
+class WorldNode(Node):
+    """ROS 2 node that owns the sim clock and the world (see the module docstring)."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__('world', **kwargs)
+        p = self.declare_parameter
+        p('mission_file', '')
+        p('scenario', 'wind_tunnel')
+        p('robots', [''])
+        p('seed', -1)
+        p('time_step', 0.0)
+        p('real_time_factor', 1.0)
+        p('odometry_period', 0.1)
+        p('wheel_encoder_period', 0.1)
+        p('filament_period', 0.1)
+        p('marker_period', 0.5)
+        p('command_timeout', 0.5)
+        p('max_wall_per_callback', 0.05)
+        g = self.get_parameter
+        mission_file = g('mission_file').value
+        robots: List[dict] = []
+        world_block: dict = {'scenario': g('scenario').value}
+        seed = int(g('seed').value)
+        name = world_block['scenario']
+        if mission_file:
+            mission = load_mission(mission_file)
+            world_block = dict(mission.get('world', {}) or {})
+            world_block.setdefault('scenario', g('scenario').value)
+            robots = list(mission.get('robots', []))
+            name = str(mission.get('name', world_block['scenario']))
+            if seed < 0:
+                seed = int(mission.get('seed', 1))
+        robots += [parse_robot_spec(s) for s in g('robots').value if s.strip()]
+        if seed < 0:
+            seed = 1
+        time_step = float(g('time_step').value)
+        if time_step < 0:
+            raise ValueError(f'time_step: must be >= 0 s (0 = from the mission), got {time_step}')
+        if time_step > 0:
+            world_block['time_step'] = time_step
+        self.real_time_factor = float(g('real_time_factor').value)
+        if self.real_time_factor < 0:
+            raise ValueError(f'real_time_factor: must be >= 0, got {self.real_time_factor}')
+        for param in ('odometry_period', 'wheel_encoder_period', 'filament_period',
+                      'marker_period', 'command_timeout', 'max_wall_per_callback'):
+            if float(g(param).value) < 0:
+                raise ValueError(f'{param}: must be >= 0 s, got {g(param).value}')
+        self.world = World.from_config(world_block, robots, seed)
+        self.scenario_name = name
+        self.command_timeout = float(g('command_timeout').value)
+        self.max_wall = max(float(g('max_wall_per_callback').value), 1e-3)
+        dt = self.world.dt
+        self._odom_schedule = Schedule(g('odometry_period').value)
+        self._wheel_schedule = Schedule(g('wheel_encoder_period').value)
+        self._filament_schedule = Schedule(g('filament_period').value)
+        self._marker_schedule = Schedule(g('marker_period').value)
+        self._last_marker_wall = -math.inf
+        self._last_wheel_t: Dict[str, float] = {}
+        self._last_command_t: Dict[str, float] = {}
+        # publishers
+        self.clock_pub = self.create_publisher(ClockMsg, '/clock', reliable(10))
+        self.info_pub = self.create_publisher(WorldInfo, 'world/info', LATCHED)
+        self.filament_pub = self.create_publisher(FilamentArray, 'world/filaments', reliable(1))
+        self.marker_pub = self.create_publisher(MarkerArray, 'world/markers', reliable(1))
+        self.acoustic_pub = self.create_publisher(AcousticFrame, 'world/acoustic_rx',
+                                                  reliable(50))
+        self.create_subscription(AcousticFrame, 'world/acoustic_tx', self._on_acoustic_tx,
+                                 reliable(50))
+        self.odom_pubs = {}
+        self.nav_pubs = {}
+        self.wheel_pubs = {}
+        for robot in self.world.robot_names:
+            platform = self.world.vehicles[robot].platform
+            self.odom_pubs[robot] = self.create_publisher(
+                Odometry, f'{robot}/ground_truth/odom', reliable(10))
+            if platform in WHEELED_PLATFORMS:
+                self.wheel_pubs[robot] = self.create_publisher(
+                    WheelEncoders, f'{robot}/wheel_encoders', qos_profile_sensor_data)
+                self._last_wheel_t[robot] = 0.0
+            if platform in MARINE_PLATFORMS:
+                self.nav_pubs[robot] = self.create_publisher(
+                    Odometry, f'{robot}/navigation/odom', reliable(10))
+            if platform in TWIST_PLATFORMS:
+                self.create_subscription(Twist, f'{robot}/cmd_vel',
+                                         lambda msg, r=robot: self._on_twist(r, msg),
+                                         reliable(10))
+            if platform in REFERENCE_PLATFORMS:
+                self.create_subscription(SpeedHeadingReference, f'{robot}/reference',
+                                         lambda msg, r=robot: self._on_reference(r, msg),
+                                         reliable(10))
+        self.info_pub.publish(world_info_msg(self.world, self.scenario_name,
+                                             to_time_msg(self.world.t)))
+        self._publish_clock()
+        self._publish_outputs(force=True)
+        # stepping: a steady-clock timer, independent of use_sim_time and of /clock
+        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
+        period = dt / self.real_time_factor if self.real_time_factor > 0 else 0.001
+        self._wall0 = time.monotonic()
+        self._sim0 = self.world.t
+        self._behind_logged = 0.0
+        self.timer = self.create_timer(min(period, 0.01), self._on_timer, clock=self._steady)
+        self.get_logger().info(
+            f'world {self.scenario_name!r} ({self.world.scenario}), seed {seed}, '
+            f'dt {dt * 1e3:.1f} ms, real-time factor {self.real_time_factor:g}, robots '
+            f'{self.world.robot_names}')
+
+    # -- callbacks ---------------------------------------------------------------------
+    def _on_twist(self, robot: str, msg: Twist) -> None:
+        try:
+            self.world.command_twist(robot, msg.linear.x, msg.angular.z, msg.linear.z)
+            self._last_command_t[robot] = self.world.t
+        except ValueError as exc:
+            self.get_logger().warn(f'{robot}/cmd_vel rejected: {exc}',
+                                   throttle_duration_sec=5.0)
+
+    def _on_reference(self, robot: str, msg: SpeedHeadingReference) -> None:
+        try:
+            self.world.command_reference(robot, msg.speed, msg.heading, msg.depth)
+            self._last_command_t[robot] = self.world.t
+        except ValueError as exc:
+            self.get_logger().warn(f'{robot}/reference rejected: {exc}',
+                                   throttle_duration_sec=5.0)
+
+    def _on_acoustic_tx(self, msg: AcousticFrame) -> None:
+        frame = {'source_id': msg.source_id, 'destination_id': msg.destination_id,
+                 'kind': int(msg.kind), 'payload': bytes(msg.payload)}
+        try:
+            self.world.acoustic.send(frame, self.world.t)
+        except ValueError as exc:
+            self.get_logger().warn(f'acoustic frame rejected: {exc}', throttle_duration_sec=5.0)
+
+    def _on_timer(self) -> None:
+        start = time.monotonic()
+        if self.real_time_factor > 0:
+            target = self._sim0 + (start - self._wall0) * self.real_time_factor
+            while self.world.t + self.world.dt <= target + 1e-9:
+                self.step_once()
+                if time.monotonic() - start > self.max_wall:
+                    break
+            lag = target - self.world.t
+            if lag > 1.0 and start - self._behind_logged > 10.0:
+                self._behind_logged = start
+                self.get_logger().warn(f'world is {lag:.1f} s of sim time behind the '
+                                       f'real-time factor {self.real_time_factor:g}')
+        else:
+            while time.monotonic() - start < self.max_wall:
+                self.step_once()
+
+    # -- stepping and publishing -------------------------------------------------------
+    def step_once(self) -> None:
+        """Advance the world one step and publish everything that is due."""
+        world = self.world
+        if self.command_timeout > 0:
+            for robot, t_cmd in list(self._last_command_t.items()):
+                if world.t - t_cmd > self.command_timeout:
+                    self._stop_robot(robot)
+                    del self._last_command_t[robot]
+        world.step()
+        self._publish_clock()
+        self._publish_outputs()
+
+    def _stop_robot(self, robot: str) -> None:
+        vehicle = self.world.vehicles[robot]
+        if vehicle.platform in TWIST_PLATFORMS:
+            vehicle.command_twist(0.0, 0.0, 0.0)
+        else:
+            vehicle.command_reference(0.0, float(vehicle.yaw), -float(vehicle.z))
+
+    def _publish_clock(self) -> None:
+        self.clock_pub.publish(ClockMsg(clock=to_time_msg(self.world.t)))
+
+    def _publish_outputs(self, force: bool = False) -> None:
+        world = self.world
+        t = world.t
+        stamp = to_time_msg(t)
+        if self._odom_schedule.due(t) or force:
+            for robot, pub in self.odom_pubs.items():
+                msg = odometry_msg(world, robot, stamp)
+                pub.publish(msg)
+                if robot in self.nav_pubs:
+                    self.nav_pubs[robot].publish(msg)
+        if self._wheel_schedule.due(t) or force:
+            for robot, pub in self.wheel_pubs.items():
+                left, right = world.wheel_increments(robot)
+                msg = WheelEncoders()
+                msg.header.stamp = stamp
+                msg.header.frame_id = f'{robot}/base_link'
+                msg.left_increment, msg.right_increment = float(left), float(right)
+                msg.interval = float(t - self._last_wheel_t[robot])
+                self._last_wheel_t[robot] = t
+                pub.publish(msg)
+        if world.plume is not None and (self._filament_schedule.due(t) or force):
+            self.filament_pub.publish(filament_msg(world, stamp))
+        if self._marker_schedule.due(t) or force:
+            now = time.monotonic()
+            if now - self._last_marker_wall >= 0.5:          # <= 2 Hz in wall time too
+                self._last_marker_wall = now
+                self.marker_pub.publish(marker_msg(world, stamp))
+        for frame in world.acoustic.deliver(t):
+            msg = AcousticFrame()
+            msg.header.stamp = to_time_msg(frame['receive_stamp'])
+            msg.header.frame_id = frame['receiver_id']
+            msg.source_id = frame['source_id']
+            msg.destination_id = frame['destination_id']
+            msg.kind = int(frame['kind'])
+            msg.payload = list(frame['payload'])
+            msg.send_stamp = to_time_msg(frame['send_stamp'])
+            msg.receive_stamp = to_time_msg(frame['receive_stamp'])
+            self.acoustic_pub.publish(msg)
+
+
+def main(args: Optional[list] = None) -> None:
+    """Run the world node."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = WorldNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,116 @@
+"""World node in a child process: /clock and odometry at the expected sim rates, commands,
+latched world info, filaments and acoustic frames (waits on topics, never sleeps)."""
+
+import math
+
+import pytest
+
+pytestmark = pytest.mark.ros
+
+MISSION = """
+mission:
+  name: node_test
+  seed: 3
+  duration: 60.0
+  world: {scenario: wind_tunnel, time_step: 0.032,
+          overrides: {acoustic: {outlier_probability: 0.0, loss_probability: 0.0}}}
+  robots:
+    - {name: k1, platform: khepera4, role: tracer, start: {x: 1.0, y: 1.9, z: 0.0, yaw: 0.0}}
+    - {name: k2, platform: khepera4, role: tracer, start: {x: 1.0, y: 1.4, z: 0.0, yaw: 0.0}}
+    - {name: m1, platform: medusa, role: leader, start: {x: 5.0, y: 1.0, z: 0.0, yaw: 0.0}}
+    - {name: m2, platform: medusa, role: leader, start: {x: 8.0, y: 1.0, z: 0.0, yaw: 0.0}}
+"""
+
+
+@pytest.fixture
+def world_process(ros_env, tmp_path):
+    """Start the world node (real-time factor 2) on a 4-robot mission."""
+    from plume_bringup.testing import start_process, stop_process
+    mission = tmp_path / 'mission.yaml'
+    mission.write_text(MISSION)
+    proc = start_process(['-m', 'plume_sim.world_node', '--ros-args',
+                          '-p', f'mission_file:={mission}', '-p', 'real_time_factor:=2.0',
+                          '-p', 'command_timeout:=0.0'],
+                         ros_env, str(tmp_path / 'world.log'))
+    yield proc
+    code = stop_process(proc)
+    assert code in (0, -2, 130), (tmp_path / 'world.log').read_text()
+
+
+def test_clock_odometry_rates_commands_and_info(world_process, rclpy_context, tmp_path):
+    """/clock every 32 ms, odometry at 10 Hz of sim time, cmd_vel moves k1, info latched."""
+    import rclpy
+    from geometry_msgs.msg import Twist
+    from nav_msgs.msg import Odometry
+    from plume_bringup.testing import spin_until
+    from plume_msgs.msg import AcousticFrame, FilamentArray, WheelEncoders, WorldInfo
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.qos import (DurabilityPolicy, QoSProfile, ReliabilityPolicy,
+                           qos_profile_sensor_data)
+    from rosgraph_msgs.msg import Clock
+
+    node = rclpy.create_node('probe', context=rclpy_context)
+    executor = SingleThreadedExecutor(context=rclpy_context)
+    executor.add_node(node)
+    clocks, odoms, wheels, infos, filaments, frames = [], [], [], [], [], []
+
+    def t_of(stamp):
+        return stamp.sec + stamp.nanosec * 1e-9
+    node.create_subscription(Clock, '/clock', lambda m: clocks.append(t_of(m.clock)), 10)
+    node.create_subscription(Odometry, 'k1/ground_truth/odom', odoms.append, 10)
+    node.create_subscription(WheelEncoders, 'k1/wheel_encoders', wheels.append,
+                             qos_profile_sensor_data)
+    latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    node.create_subscription(WorldInfo, 'world/info', infos.append, latched)
+    node.create_subscription(FilamentArray, 'world/filaments', filaments.append, 1)
+    node.create_subscription(AcousticFrame, 'world/acoustic_rx', frames.append, 50)
+    cmd = node.create_publisher(Twist, 'k1/cmd_vel', 10)
+    tx = node.create_publisher(AcousticFrame, 'world/acoustic_tx', 50)
+    try:
+        assert spin_until(executor, lambda: len(clocks) > 5 and infos, 30.0), \
+            (tmp_path / 'world.log').read_text() if (tmp_path / 'world.log').exists() else ''
+        info = infos[0]
+        assert info.scenario == 'node_test' and info.seed == 3
+        assert list(info.robot_ids) == ['k1', 'k2', 'm1', 'm2']
+        assert info.time_step == pytest.approx(0.032)
+        assert info.mean_flow.x == pytest.approx(-1.0)
+        # command k1 forward, then collect ~4 s of sim time
+        twist = Twist()
+        twist.linear.x = 0.1
+        start_clock = clocks[-1]
+        for _ in range(3):
+            cmd.publish(twist)
+            spin_until(executor, lambda: False, 0.05)
+        frame = AcousticFrame(source_id='m1', destination_id='m2', kind=0, payload=[1, 2])
+        tx.publish(frame)
+        n0 = len(odoms)
+        assert spin_until(executor, lambda: clocks[-1] > start_clock + 5.0, 30.0)
+        window = [t for t in clocks if t > start_clock + 0.5]
+        steps = [b - a for a, b in zip(window, window[1:])]
+        # reliable /clock: one message per 32 ms step (allow a rare drop)
+        assert sorted(steps)[len(steps) // 2] == pytest.approx(0.032, abs=1e-6)
+        assert len(window) >= 0.9 * (window[-1] - window[0]) / 0.032
+        stamps = [t_of(m.header.stamp) for m in odoms[n0:]]
+        span = stamps[-1] - stamps[0]
+        rate = (len(stamps) - 1) / span
+        assert rate == pytest.approx(10.0, rel=0.1)           # odometry_period 0.1 s of sim
+        last = odoms[-1]
+        assert last.header.frame_id == 'map' and last.child_frame_id == 'k1/base_link'
+        assert last.pose.pose.position.x > 1.2                 # moved forward at 0.1 m/s
+        assert last.twist.twist.linear.x == pytest.approx(0.1, abs=1e-6)
+        assert wheels and wheels[-1].interval == pytest.approx(0.096, abs=0.04)
+        assert filaments and len(filaments[-1].x) == len(filaments[-1].width) > 10
+        assert filaments[-1].molecules_per_filament == pytest.approx(8.3e9)
+        # the range request reached m2 with time of flight ~3 m / 1500 m/s and the medium's
+        # transponder answered after the reply latency
+        heard = [f for f in frames if f.header.frame_id == 'm2' and f.kind == 0]
+        assert len(heard) == 1 and bytes(heard[0].payload) == b'\x01\x02'
+        flight = t_of(heard[0].receive_stamp) - t_of(heard[0].send_stamp)
+        assert flight == pytest.approx(3.0 / 1500.0 + 0.05, abs=0.01)
+        assert spin_until(executor, lambda: any(f.kind == 1 and f.header.frame_id == 'm1'
+                                                for f in frames), 10.0)
+        assert math.isfinite(t_of(frames[-1].receive_stamp))
+    finally:
+        executor.shutdown()
+        node.destroy_node()
