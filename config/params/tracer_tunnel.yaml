@@ -6,7 +6,7 @@
     formation_file: rectangle5_tunnel
     finding_formation_file: diagonal3
     control_period: 0.1            # s
-    axle_length: 0.0884            # m, Khepera III
+    axle_length: 0.0841            # m, Khepera III wheel base (plume_sim)
     wind_process_variance: 0.02    # rad^2/s
     wind_measurement_variance: 0.1 # rad^2
     max_filter_samples: 5          # N (18.2)

@@ -14,6 +14,9 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),
         ('share/' + PACKAGE + '/config', glob('config/*.yaml')),
+        # workspace-level configuration owned by this package (docs/CONTRACTS.md)
+        ('share/' + PACKAGE + '/config/formations', glob('../../config/formations/*.yaml')),
+        ('share/' + PACKAGE + '/config/params', glob('../../config/params/tracer_*.yaml')),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
@@ -24,6 +27,8 @@ setup(
     entry_points={
         'console_scripts': [
             # ENTRY_POINTS (keep one per line: 'name = module:main')
+            'tracer_node = formation_control.tracer_node:main',
+            'tracer_experiments = formation_control.experiments:main',
         ],
     },
 )
