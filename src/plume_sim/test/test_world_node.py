@@ -7,6 +7,9 @@ import pytest
 
 pytestmark = pytest.mark.ros
 
+# The message package comes from the colcon install space: run through tools/with_env.sh.
+pytest.importorskip('plume_msgs.msg', reason='needs the colcon install (tools/with_env.sh)')
+
 MISSION = """
 mission:
   name: node_test

@@ -245,12 +245,11 @@ class FilamentPlume:
         self.rng = rng
         self.arena_min = np.asarray(arena[0], dtype=float)
         self.arena_max = np.asarray(arena[1], dtype=float)
-        cap = int(params.max_filaments)
-        self._pos = np.zeros((cap, 3))
-        self._w2 = np.ones(cap) * params.initial_width ** 2
-        self._active = np.zeros(cap, dtype=bool)
-        self._birth = np.zeros(cap)
-        self._next = 0
+        self.capacity = int(params.max_filaments)
+        # Compact storage of the active filaments, oldest first (no holes, no gathers).
+        self._pos = np.zeros((0, 3))
+        self._w2 = np.zeros(0)
+        self._birth = np.zeros(0)
         self._release_accumulator = 0.0
         self.released = 0
         self.overwritten = 0
@@ -265,21 +264,15 @@ class FilamentPlume:
     @property
     def count(self) -> int:
         """Number of active filaments."""
-        return int(self._active.sum())
+        return int(self._w2.shape[0])
 
     def filaments(self) -> Tuple[np.ndarray, np.ndarray]:
         """Return (positions (M, 3) m, widths (M,) m) of the active filaments, oldest first."""
-        cap = self._active.shape[0]
-        order = (np.arange(cap) + self._next) % cap
-        order = order[self._active[order]]
-        return self._pos[order].copy(), np.sqrt(self._w2[order])
+        return self._pos.copy(), np.sqrt(self._w2)
 
     def ages(self, t: float) -> np.ndarray:
         """Return the ages (s) of the active filaments at time ``t``, oldest first."""
-        cap = self._active.shape[0]
-        order = (np.arange(cap) + self._next) % cap
-        order = order[self._active[order]]
-        return t - self._birth[order]
+        return t - self._birth
 
     # -- dynamics ----------------------------------------------------------------------
     def _release_count(self, dt: float) -> int:
@@ -304,24 +297,10 @@ class FilamentPlume:
     def _reflect_vertical(self, pts: np.ndarray) -> np.ndarray:
         lo, hi = self.arena_min[2], self.arena_max[2]
         z = pts[:, 2]
-        z = np.where(z < lo, 2 * lo - z, z)
-        z = np.where(z > hi, 2 * hi - z, z)
-        pts[:, 2] = np.clip(z, lo, hi)
+        np.copyto(z, 2 * lo - z, where=z < lo)
+        np.copyto(z, 2 * hi - z, where=z > hi)
+        np.clip(z, lo, hi, out=z)
         return pts
-
-    def _move(self, idx: np.ndarray, flow: FlowFunction, t: float, dt: np.ndarray) -> None:
-        """Advance filaments ``idx`` by (possibly per-filament) steps ``dt`` (s)."""
-        if idx.size == 0:
-            return
-        p = self._pos[idx]
-        wind = flow(p, t)
-        noise = self.rng.normal(size=p.shape)
-        dt_col = dt[:, None]
-        # (7.15) advection by the local flow plus a Wiener random walk scaled by sqrt(dt)
-        p = p + wind * dt_col + self.params.random_walk_std * np.sqrt(dt_col) * noise
-        self._pos[idx] = self._reflect_vertical(p)
-        # (7.16) dw/dt = gamma / (2 w)  <=>  w^2 += gamma dt (exact step, see module doc)
-        self._w2[idx] += self.params.growth_rate * dt
 
     def step(self, t: float, dt: float, flow: FlowFunction) -> None:
         """Advance the plume from ``t`` to ``t + dt``.
@@ -336,28 +315,42 @@ class FilamentPlume:
             ``flow(points (N, 3), t) -> (N, 3)`` velocity (m/s, direction the flow blows to).
         """
         self._index = None
-        active = np.flatnonzero(self._active)
-        self._move(active, flow, t, np.full(active.size, dt))
-        # Recycle filaments that left the arena horizontally.
-        if active.size:
-            p = self._pos[active, :2]
-            out = np.any((p < self.arena_min[:2]) | (p > self.arena_max[:2]), axis=1)
-            self._active[active[out]] = False
-        # Release new filaments with a uniform sub-step age (no clumping at large dt).
+        m = self._w2.shape[0]
+        # Release new filaments with a uniform sub-step age (no clumping at large dt); they
+        # are moved together with the old ones, each by its own age.
         n = self._release_count(dt)
-        if n == 0:
-            return
-        cap = self._active.shape[0]
-        slots = (self._next + np.arange(n)) % cap
-        self.overwritten += int(self._active[slots].sum())
-        self._next = int((self._next + n) % cap)
-        age = self.rng.random(n) * dt
-        self._pos[slots] = self._source_samples(n)
-        self._w2[slots] = self.params.initial_width ** 2
-        self._birth[slots] = t + dt - age
-        self._active[slots] = True
-        self.released += n
-        self._move(slots, flow, t + dt - age, age)
+        if n:
+            age = self.rng.random(n) * dt
+            self._pos = np.concatenate([self._pos, self._source_samples(n)])
+            self._w2 = np.concatenate([self._w2, np.full(n, self.params.initial_width ** 2)])
+            self._birth = np.concatenate([self._birth, t + dt - age])
+            self.released += n
+            step_dt = np.concatenate([np.full(m, dt), age])
+        else:
+            step_dt = np.full(m, dt)
+        if self._w2.shape[0]:
+            p = self._pos
+            dt_col = step_dt[:, None]
+            noise = self.rng.normal(size=p.shape)
+            # (7.15) advection by the local flow plus a Wiener random walk scaled by sqrt(dt)
+            p += flow(p, t) * dt_col
+            p += (self.params.random_walk_std * np.sqrt(dt_col)) * noise
+            self._reflect_vertical(p)
+            # (7.16) dw/dt = gamma / (2 w)  <=>  w^2 += gamma dt (exact step, see module doc)
+            self._w2 += self.params.growth_rate * step_dt
+        # Recycle filaments that left the arena horizontally; bound the storage (ring buffer:
+        # the oldest filaments are overwritten first, as in the DISAL plug-in).
+        xy = self._pos[:, :2]
+        keep = np.all((xy >= self.arena_min[:2]) & (xy <= self.arena_max[:2]), axis=1)
+        extra = int(keep.sum()) - self.capacity
+        if extra > 0:
+            oldest = np.flatnonzero(keep)[:extra]
+            keep[oldest] = False
+            self.overwritten += extra
+        if not keep.all():
+            self._pos = self._pos[keep]
+            self._w2 = self._w2[keep]
+            self._birth = self._birth[keep]
 
     # -- sensing -----------------------------------------------------------------------
     def index(self) -> FilamentIndex:
