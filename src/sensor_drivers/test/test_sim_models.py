@@ -158,14 +158,22 @@ def test_range_bearing_max_range_and_bad_bias(rng):
 def test_salinity_probe(rng):
     probe = SalinityProbeModel(rng, sigma=0.0)
     assert probe.sample(34.7, 0.0) == (34.7, 0.0)
-    lagged = SalinityProbeModel(rng, tau=1.0)
+    lagged = SalinityProbeModel(rng, sigma=0.0, tau=1.0)
     lagged.sample(35.0, 0.0)
     value, _ = lagged.sample(25.0, 1.0)
     assert value == pytest.approx(35.0 - 10.0 * (1 - math.exp(-1.0)))
     assert freshness(34.7) == pytest.approx(15.3)  # (24.1) with S_max = 50 ppt
-    noisy = SalinityProbeModel(rng, sigma=0.2)
+    noisy = SalinityProbeModel(rng, sigma=0.2, noise='gaussian')
     values = np.array([noisy.sample(30.0, 0.1 * k)[0] for k in range(5000)])
     assert np.std(values) == pytest.approx(0.2, rel=0.06)
+    # (25.1) half-normal: mean excess sigma sqrt(2/pi), never above the ambient 35 ppt
+    half = SalinityProbeModel(rng, sigma=0.1)
+    values = np.array([half.sample(30.0, 0.1 * k)[0] for k in range(5000)])
+    assert np.mean(values) - 30.0 == pytest.approx(0.1 * math.sqrt(2 / math.pi), rel=0.05)
+    assert np.all(values >= 30.0)
+    assert max(half.sample(34.99, 0.0)[0] for _ in range(200)) == 35.0
+    with pytest.raises(ValueError, match='noise'):
+        SalinityProbeModel(rng, noise='uniform')
 
 
 def test_gps_compass_conversions(rng):

@@ -173,6 +173,22 @@ def record_frame(record: Record, seq: int) -> bytes:
     return encode_frame(frame_type, seq % 256, payload)
 
 
+def stream_command(seq: int, enable: bool = True, interval_ms: int = 50) -> bytes:
+    """Host -> board CMD_STREAM frame: start/stop streaming every ``interval_ms`` ms."""
+    if not 1 <= interval_ms <= 0xFFFF:
+        raise ValueError(f'sample_interval_ms: must be 1..65535, got {interval_ms}')
+    return encode_frame(CMD_STREAM, seq % 256, struct.pack('<BH', int(enable), interval_ms))
+
+
+def pump_command(seq: int, pump_id: int, speed: int) -> bytes:
+    """Host -> board CMD_PUMP frame (speed code 0 fastest .. 4096 off)."""
+    if not 0 <= speed <= PUMP_OFF:
+        raise ValueError(f'pump_speed: must be 0..{PUMP_OFF}, got {speed}')
+    if pump_id not in (0, 1, 2):
+        raise ValueError(f'pump_id: must be 0 (back), 1 (middle) or 2 (front), got {pump_id}')
+    return encode_frame(CMD_PUMP, seq % 256, struct.pack('<HH', pump_id, speed))
+
+
 def decode_record(frame: Frame) -> Record:
     """Decode the payload of ``frame`` by its type; raise :class:`RecordError` if invalid."""
     layout = _LAYOUTS.get(frame.type)

@@ -301,30 +301,46 @@ class RangeBearingModel:
 
 
 class SalinityProbeModel:
-    """Temperature-corrected conductivity probe on a marine vehicle (24.1).
+    """Temperature-corrected conductivity probe on a marine vehicle (24.1, 25.1).
 
-    The thesis assumes instant measurements (24.1); the optional first-order lag ``tau``
-    exists for sensitivity studies and defaults to 0. The world's salinity field already
-    carries the half-normal noise of (25.1); ``sigma`` adds the probe's own noise.
+    Noise: ``half_normal`` (default) is the sensor noise of (25.1): ``S + |N(0, sigma^2)|``
+    saturated at the ambient salinity (fresh water can only lower a reading, and the probe
+    never reads above the sea water); ``gaussian`` adds ``N(0, sigma^2)``. The thesis assumes
+    instant measurements (24.1); the optional first-order lag ``tau`` defaults to 0.
 
     Parameters
     ----------
     rng : np.random.Generator
-        Source of the additive noise.
+        Source of the noise.
     sigma : float
-        ppt, standard deviation of additive Gaussian probe noise.
+        ppt, noise scale (25.1: 0.1 ppt).
     tau : float
         s, first-order time constant (0 = instant).
+    noise : str
+        ``half_normal`` or ``gaussian``.
+    ambient : float
+        ppt, ambient (saturation) salinity for the half-normal model.
     """
 
-    def __init__(self, rng: np.random.Generator, sigma: float = 0.0, tau: float = 0.0) -> None:
+    def __init__(self, rng: np.random.Generator, sigma: float = 0.1, tau: float = 0.0,
+                 noise: str = 'half_normal', ambient: float = 35.0) -> None:
         _require(sigma >= 0.0, 'sigma', f'must be >= 0 ppt, got {sigma}')
         _require(tau >= 0.0, 'tau', f'must be >= 0 s, got {tau}')
+        _require(noise in ('half_normal', 'gaussian'), 'noise',
+                 f"must be 'half_normal' or 'gaussian', got {noise!r}")
         self.rng = rng
         self.sigma = float(sigma)
         self.tau = float(tau)
+        self.noise = noise
+        self.ambient = float(ambient)
         self.state: Optional[float] = None
         self.last_t: Optional[float] = None
+
+    def variance(self) -> float:
+        """Noise variance (ppt^2): sigma^2 (1 - 2/pi) for half-normal, sigma^2 for Gaussian."""
+        if self.noise == 'half_normal':
+            return self.sigma ** 2 * (1.0 - 2.0 / math.pi)
+        return self.sigma ** 2
 
     def sample(self, salinity_true: float, t: float) -> Tuple[float, float]:
         """Return ``(salinity ppt, variance ppt^2)`` at time ``t`` (s)."""
@@ -337,8 +353,12 @@ class SalinityProbeModel:
         self.last_t = float(t)
         value = self.state
         if self.sigma > 0.0:
-            value += self.rng.normal(0.0, self.sigma)
-        return max(value, 0.0), self.sigma ** 2
+            if self.noise == 'half_normal':
+                # (25.1) half-normal sensor noise, saturated at the ambient salinity
+                value = min(value + abs(self.rng.normal()) * self.sigma, self.ambient)
+            else:
+                value += self.rng.normal(0.0, self.sigma)
+        return max(value, 0.0), self.variance()
 
 
 def freshness(salinity: float, salinity_max: float = 50.0) -> float:
@@ -418,3 +438,23 @@ class GpsCompassModel:
         heading = wrap_angle(float(pose[3]) + self.rng.normal(0.0, self.heading_sigma))
         lat, lon = enu_to_geodetic(x, y, self.origin_lat_deg, self.origin_lon_deg)
         return x, y, heading, lat, lon
+
+
+def segment_occluded(a: Sequence[float], b: Sequence[float],
+                     others: Sequence[Sequence[float]], radius: float) -> bool:
+    """True if a disc/sphere of ``radius`` (m) around any of ``others`` cuts segment a-b.
+
+    Models the IR line of sight blocked by a third robot (positions x, y[, z] in m); the end
+    points themselves are excluded by the caller.
+    """
+    start = np.asarray(a, dtype=float)[:3]
+    delta = np.asarray(b, dtype=float)[:3] - start
+    length2 = float(delta @ delta)
+    if length2 == 0.0:
+        return False
+    for other in others:
+        point = np.asarray(other, dtype=float)[:3]
+        s = float(np.clip((point - start) @ delta / length2, 0.0, 1.0))
+        if float(np.linalg.norm(start + s * delta - point)) < radius:
+            return True
+    return False

@@ -1,0 +1,290 @@
+"""Shared node plumbing: QoS profiles, stamps, /diagnostics helper, the serial driver base.
+
+``diagnostic_updater`` is not available as a wheel, so :class:`Diagnostics` publishes
+``diagnostic_msgs/DiagnosticArray`` on ``/diagnostics`` itself (reliable, depth 10).
+
+:class:`SerialDriverNode` is the base of every ``serial_*_node``: it declares the transport
+parameters, runs one reader thread that owns the device (reconnecting with back-off when it
+disappears), hands received bytes to the executor through a queue, and reports connection
+state and frame counters on ``/diagnostics``. The thread stops in :meth:`close` /
+:meth:`destroy_node`.
+"""
+
+from __future__ import annotations
+
+import math
+import queue
+import threading
+import time
+from typing import Callable, Dict, List, Optional, Tuple
+
+from builtin_interfaces.msg import Time as TimeMsg
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from sensor_drivers.core.transport import ReconnectingLink, SerialTransport
+
+SENSOR_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                        reliability=ReliabilityPolicy.BEST_EFFORT,
+                        durability=DurabilityPolicy.VOLATILE)
+RELIABLE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                          reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.VOLATILE)
+LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                         reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+SNAPSHOT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                          reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.VOLATILE)
+ACOUSTIC_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=50,
+                          reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.VOLATILE)
+
+OK, WARN, ERROR, STALE = (DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR,
+                          DiagnosticStatus.STALE)
+
+
+def stamp_to_sec(stamp) -> float:
+    """Convert a builtin_interfaces/Time to seconds."""
+    return stamp.sec + 1e-9 * stamp.nanosec
+
+
+def sec_to_stamp(t: float) -> TimeMsg:
+    """Convert seconds to a builtin_interfaces/Time."""
+    sec = math.floor(t)
+    return TimeMsg(sec=int(sec), nanosec=int(round((t - sec) * 1e9)) % 1000000000)
+
+
+def yaw_from_quaternion(q) -> float:
+    """Yaw (rad) of a geometry_msgs/Quaternion (rotation about z)."""
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
+def robot_id_of(node: Node) -> str:
+    """The ``robot_id`` parameter, or the node's namespace without slashes."""
+    value = node.get_parameter('robot_id').value
+    return value or node.get_namespace().strip('/').split('/')[-1]
+
+
+class Diagnostics:
+    """Minimal diagnostic updater publishing on ``/diagnostics``.
+
+    Parameters
+    ----------
+    node : Node
+        Owner node.
+    name : str
+        Status name, e.g. ``k1/wind_driver``.
+    hardware_id : str
+        Device identifier (port or ``sim``).
+    period : float
+        s between publications (node clock; 0 disables the timer, use :meth:`publish`).
+    """
+
+    def __init__(self, node: Node, name: str, hardware_id: str, period: float = 1.0) -> None:
+        self.node = node
+        self.name = name
+        self.hardware_id = hardware_id
+        self.publisher = node.create_publisher(DiagnosticArray, '/diagnostics', RELIABLE_QOS)
+        self.tasks: List[Callable[[], Tuple[int, str, Dict[str, object]]]] = []
+        self.timer = node.create_timer(period, self.publish) if period > 0 else None
+
+    def add(self, task: Callable[[], Tuple[int, str, Dict[str, object]]]) -> None:
+        """Add a task returning ``(level, message, {key: value})``; the worst level wins."""
+        self.tasks.append(task)
+
+    def status(self) -> DiagnosticStatus:
+        """Build the current status from every task."""
+        level, messages, values = OK, [], []
+        for task in self.tasks:
+            task_level, message, items = task()
+            level = max(level, task_level)
+            if message:
+                messages.append(message)
+            values += [KeyValue(key=str(k), value=str(v)) for k, v in items.items()]
+        return DiagnosticStatus(level=level, name=self.name, message='; '.join(messages) or 'ok',
+                                hardware_id=self.hardware_id, values=values)
+
+    def publish(self) -> None:
+        """Publish one DiagnosticArray now."""
+        array = DiagnosticArray()
+        array.header.stamp = self.node.get_clock().now().to_msg()
+        array.status = [self.status()]
+        self.publisher.publish(array)
+
+
+class RateMeter:
+    """Messages per second over the last diagnostics period (wall-independent: node clock)."""
+
+    def __init__(self) -> None:
+        self.count = 0
+        self.last_count = 0
+        self.last_t: Optional[float] = None
+        self.rate = 0.0
+
+    def tick(self) -> None:
+        """Count one message."""
+        self.count += 1
+
+    def update(self, t: float) -> float:
+        """Return the rate (Hz) since the previous call at time ``t`` (s)."""
+        if self.last_t is not None and t > self.last_t:
+            self.rate = (self.count - self.last_count) / (t - self.last_t)
+        self.last_t, self.last_count = t, self.count
+        return self.rate
+
+
+class SerialDriverNode(Node):
+    """Base of the serial hardware drivers (not instantiated by itself).
+
+    Parameters declared here: ``robot_id`` (str), ``port`` (str, device or pyserial URL),
+    ``baud_rate`` (int), ``reconnect_backoff_min`` / ``reconnect_backoff_max`` (s),
+    ``diagnostic_period`` (s), ``poll_period`` (s, how often received bytes are processed),
+    ``stale_timeout`` (s, no valid record for this long -> WARN).
+    """
+
+    default_baud = 115200
+
+    def __init__(self, node_name: str, default_port: str = '') -> None:
+        super().__init__(node_name)
+        self.declare_parameter('robot_id', '')
+        self.declare_parameter('port', default_port)
+        self.declare_parameter('baud_rate', self.default_baud)
+        self.declare_parameter('reconnect_backoff_min', 0.5)
+        self.declare_parameter('reconnect_backoff_max', 5.0)
+        self.declare_parameter('diagnostic_period', 1.0)
+        self.declare_parameter('poll_period', 0.01)
+        self.declare_parameter('stale_timeout', 2.0)
+        self.robot_id = robot_id_of(self)
+        self._parser = None
+        self.configure()
+        port = self.get_parameter('port').value
+        if not port:
+            raise ValueError(f'{node_name}: parameter port is empty (device path or URL)')
+        self.port = port
+        transport = SerialTransport(port, int(self.get_parameter('baud_rate').value))
+        self.link = ReconnectingLink(transport,
+                                     float(self.get_parameter('reconnect_backoff_min').value),
+                                     float(self.get_parameter('reconnect_backoff_max').value),
+                                     on_connect=self._on_connect_thread)
+        self.stale_timeout = float(self.get_parameter('stale_timeout').value)
+        self.rx_queue: 'queue.Queue[Tuple[float, bytes]]' = queue.Queue()
+        self.tx_queue: 'queue.Queue[bytes]' = queue.Queue()
+        self.rate = RateMeter()
+        self.last_record_t: Optional[float] = None
+        self._stop = threading.Event()
+        self._reconnected = threading.Event()
+        self.diagnostics = Diagnostics(self, f'{self.robot_id}/{node_name}', port,
+                                       float(self.get_parameter('diagnostic_period').value))
+        self.diagnostics.add(self._link_status)
+        self.create_timer(float(self.get_parameter('poll_period').value), self._drain)
+        self._thread = threading.Thread(target=self._reader, name=f'{node_name}-reader',
+                                        daemon=True)
+        self._thread.start()
+
+    # ---- subclass interface --------------------------------------------------------------
+    def configure(self) -> None:
+        """Declare device parameters, build ``self._parser`` and publishers (subclasses).
+
+        Runs before the reader thread starts; a malformed parameter raises ``ValueError``
+        naming it.
+        """
+        raise NotImplementedError
+
+    @property
+    def parser(self):
+        """The stream parser (subclasses set ``self._parser``)."""
+        return self._parser
+
+    def on_bytes(self, data: bytes, t: float) -> None:
+        """Handle received bytes in the executor thread (subclasses override)."""
+        raise NotImplementedError
+
+    def on_connect(self) -> bytes:
+        """Bytes to send after every (re)connection, e.g. the stream command."""
+        return b''
+
+    def send(self, data: bytes) -> None:
+        """Queue bytes for the device (written by the reader thread)."""
+        if data:
+            self.tx_queue.put(bytes(data))
+
+    def record_received(self) -> None:
+        """Note one valid record (rate and staleness)."""
+        self.rate.tick()
+        self.last_record_t = time.monotonic()
+
+    # ---- threads ---------------------------------------------------------------------------
+    def _on_connect_thread(self, link: ReconnectingLink) -> None:
+        self._reconnected.set()
+        link.transport.write(self.on_connect())
+
+    def _reader(self) -> None:
+        while not self._stop.is_set():
+            now = time.monotonic()
+            while not self.tx_queue.empty():
+                data = self.tx_queue.get_nowait()
+                self.link.write(now, data)
+            data = self.link.read(now)
+            if data:
+                self.rx_queue.put((now, data))
+            elif not self.link.connected:
+                self._stop.wait(min(max(self.link.seconds_until_retry(now), 0.01), 0.2))
+
+    def _drain(self) -> None:
+        if self._reconnected.is_set():
+            self._reconnected.clear()
+            self.parser.reset_stream()
+        t = self.get_clock().now().nanoseconds * 1e-9
+        while True:
+            try:
+                _, data = self.rx_queue.get_nowait()
+            except queue.Empty:
+                break
+            self.on_bytes(data, t)
+
+    def _link_status(self) -> Tuple[int, str, Dict[str, object]]:
+        now = time.monotonic()
+        counters = dict(self.link.counters)
+        counters.update({f'parser_{k}': v for k, v in self.parser.counters.items()})
+        counters.update(getattr(self, 'diagnostics_counters', {}))
+        counters['bad_frames'] = self.parser.bad_frames
+        counters['rate_hz'] = f'{self.rate.update(now):.2f}'
+        counters['connected'] = self.link.connected
+        age = math.inf if self.last_record_t is None else now - self.last_record_t
+        counters['last_record_age_s'] = f'{age:.2f}'
+        if not self.link.connected:
+            return ERROR, f'disconnected from {self.port}: {self.link.last_error}', counters
+        if age > self.stale_timeout:
+            return WARN, f'no valid record for {age:.1f} s', counters
+        return OK, f'streaming from {self.port}', counters
+
+    def close(self) -> None:
+        """Stop the reader thread and close the device (idempotent)."""
+        self._stop.set()
+        if self._thread.is_alive() and threading.current_thread() is not self._thread:
+            self._thread.join(timeout=2.0)
+        self.link.close()
+
+    def destroy_node(self) -> None:
+        """Stop the reader thread, then destroy the node."""
+        self.close()
+        super().destroy_node()
+
+
+def run_node(node_class, args=None) -> None:
+    """Standard Jazzy main(): init, spin, clean shutdown."""
+    import rclpy
+    from rclpy.executors import ExternalShutdownException
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = node_class()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()

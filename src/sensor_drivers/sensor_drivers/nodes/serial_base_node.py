@@ -1,0 +1,124 @@
+"""Robot base driver over serial (hardware only; in simulation the world is the base).
+
+``platform: khepera``: subscribes ``cmd_vel`` (geometry_msgs/Twist), writes BASE_SPEED frames
+(wheel speeds, (17.12-17.13) commands turned into left/right), reads BASE_ENCODERS frames and
+publishes ``wheel_encoders`` (plume_msgs/WheelEncoders, the odometry input of (17.1)).
+``platform: medusa``: subscribes ``reference`` (plume_msgs/SpeedHeadingReference), writes
+``$REF`` lines to the vehicle's inner loops, reads ``$NAV`` lines and publishes
+``navigation/odom`` (nav_msgs/Odometry, map frame). A command older than ``command_timeout``
+s is replaced by a stop. Protocols: ``sensor_drivers.core.base`` and PROTOCOLS.md.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import rclpy
+from geometry_msgs.msg import Twist
+from nav_msgs.msg import Odometry
+from plume_msgs.msg import SpeedHeadingReference, WheelEncoders
+from rclpy.executors import ExternalShutdownException
+
+from sensor_drivers.core.base import DifferentialDriveBase, MedusaBase
+from sensor_drivers.nodes.common import RELIABLE_QOS, SENSOR_QOS, SerialDriverNode
+
+
+class SerialBaseNode(SerialDriverNode):
+    """Serial base driver.
+
+    Parameters: ``platform`` (khepera/medusa), ``axle_length`` (m), ``ticks_per_metre``,
+    ``max_wheel_speed`` (m/s), ``command_period`` (s), ``command_timeout`` (s).
+    """
+
+    def __init__(self) -> None:
+        super().__init__('base_driver', default_port='/dev/ttyS0')
+
+    def configure(self) -> None:
+        """Declare the base parameters."""
+        self.declare_parameter('platform', 'khepera')
+        self.declare_parameter('axle_length', 0.0884)
+        self.declare_parameter('ticks_per_metre', 147816.0)
+        self.declare_parameter('max_wheel_speed', 0.3)
+        self.declare_parameter('command_period', 0.1)
+        self.declare_parameter('command_timeout', 0.5)
+        self.platform = self.get_parameter('platform').value
+        if self.platform not in ('khepera', 'medusa'):
+            raise ValueError(f"base_driver: parameter platform must be 'khepera' or 'medusa', "
+                             f'got {self.platform!r}')
+        self.command = None
+        self.command_time = -math.inf
+        self.seq = 0
+        if self.platform == 'khepera':
+            self.base = DifferentialDriveBase(
+                *(float(self.get_parameter(n).value) for n in (
+                    'axle_length', 'ticks_per_metre', 'max_wheel_speed')))
+            self.encoder_pub = self.create_publisher(WheelEncoders, 'wheel_encoders',
+                                                     SENSOR_QOS)
+            self.create_subscription(Twist, 'cmd_vel', self._on_twist, RELIABLE_QOS)
+        else:
+            self.base = MedusaBase()
+            self.odom_pub = self.create_publisher(Odometry, 'navigation/odom', RELIABLE_QOS)
+            self.create_subscription(SpeedHeadingReference, 'reference', self._on_reference,
+                                     RELIABLE_QOS)
+        self._parser = self.base
+        self.create_timer(float(self.get_parameter('command_period').value), self._command)
+
+    def _on_twist(self, msg: Twist) -> None:
+        self.command, self.command_time = (msg.linear.x, msg.angular.z), time.monotonic()
+
+    def _on_reference(self, msg: SpeedHeadingReference) -> None:
+        self.command = (msg.speed, msg.heading, msg.depth)
+        self.command_time = time.monotonic()
+
+    def _command(self) -> None:
+        fresh = time.monotonic() - self.command_time <= float(
+            self.get_parameter('command_timeout').value)
+        self.seq = (self.seq + 1) % 256
+        if self.platform == 'khepera':
+            v, omega = self.command if (fresh and self.command) else (0.0, 0.0)
+            self.send(self.base.speed_frame(self.seq, v, omega))
+        elif self.command is not None:
+            speed, heading, depth = self.command
+            self.send(self.base.reference_line(speed if fresh else 0.0, heading, depth))
+
+    def on_bytes(self, data: bytes, t: float) -> None:
+        """Publish encoder increments or navigation states."""
+        stamp = self.get_clock().now().to_msg()
+        for item in self.base.feed(data):
+            if self.platform == 'khepera':
+                msg = WheelEncoders()
+                msg.header.stamp, msg.header.frame_id = stamp, f'{self.robot_id}/base_link'
+                msg.left_increment, msg.right_increment = item.left, item.right
+                msg.interval = item.interval
+                msg.left_ticks, msg.right_ticks = item.left_ticks, item.right_ticks
+                self.encoder_pub.publish(msg)
+            else:
+                odom = Odometry()
+                odom.header.stamp, odom.header.frame_id = stamp, 'map'
+                odom.child_frame_id = f'{self.robot_id}/base_link'
+                odom.pose.pose.position.x, odom.pose.pose.position.y = item.x, item.y
+                odom.pose.pose.position.z = -item.depth
+                odom.pose.pose.orientation.z = math.sin(item.yaw / 2.0)
+                odom.pose.pose.orientation.w = math.cos(item.yaw / 2.0)
+                odom.twist.twist.linear.x, odom.twist.twist.linear.y = item.u, item.v
+                odom.twist.twist.angular.z = item.r
+                self.odom_pub.publish(odom)
+            self.record_received()
+
+
+def main(args=None) -> None:
+    """Run the driver."""
+    rclpy.init(args=args)
+    node = SerialBaseNode()
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()

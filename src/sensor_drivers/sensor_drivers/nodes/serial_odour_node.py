@@ -1,0 +1,99 @@
+"""MiCS-5521 VOC board over a serial bridge: raw VOC and pump state, start-up baseline.
+
+Reads ODOR_VOC records (binary frames, or ``$VOC`` lines) from ``port``; publishes ``odour``
+(plume_msgs/OdourReading, sensor data) with raw counts of channel ``sensor_index``, the
+baseline averaged over the first ``baseline_window`` s (three minutes in the thesis trials,
+5.3.2) and the subtracted value; ``/diagnostics``. On every (re)connection the driver starts the
+stream and sets the pump speed (binary protocol).
+"""
+
+from __future__ import annotations
+
+import rclpy
+from plume_msgs.msg import OdourReading
+from rclpy.executors import ExternalShutdownException
+
+from sensor_drivers.core.parsers import DeviceParser
+from sensor_drivers.core.records import pump_command, pump_state_byte, stream_command
+from sensor_drivers.core.sim_models import BaselineSubtractor
+from sensor_drivers.nodes.common import SENSOR_QOS, SerialDriverNode
+
+
+class SerialOdourNode(SerialDriverNode):
+    """Serial odour driver.
+
+    Parameters: ``protocol`` (binary/nmea), ``sensor_index`` (0..2), ``baseline_window`` (s),
+    ``invert`` (bool: value = raw_air - raw), ``pump_id`` (0..2), ``pump_speed`` (0 fastest ..
+    4096 off), ``sample_interval_ms``.
+    """
+
+    def __init__(self) -> None:
+        super().__init__('odour_driver', default_port='/dev/ttyS2')
+
+    def configure(self) -> None:
+        """Declare the odour parameters."""
+        self.declare_parameter('protocol', 'binary')
+        self.declare_parameter('sensor_index', 0)
+        self.declare_parameter('baseline_window', 180.0)
+        self.declare_parameter('invert', False)
+        self.declare_parameter('pump_id', 1)
+        self.declare_parameter('pump_speed', 0)
+        self.declare_parameter('sample_interval_ms', 50)
+        self.protocol = self.get_parameter('protocol').value
+        self.sensor_index = int(self.get_parameter('sensor_index').value)
+        if self.sensor_index not in (0, 1, 2):
+            raise ValueError(f'odour_driver: parameter sensor_index must be 0, 1 or 2, got '
+                             f'{self.sensor_index}')
+        self.baseline = BaselineSubtractor(float(self.get_parameter('baseline_window').value))
+        self.invert = bool(self.get_parameter('invert').value)
+        self.interval_ms = int(self.get_parameter('sample_interval_ms').value)
+        self.pump = (int(self.get_parameter('pump_id').value),
+                     int(self.get_parameter('pump_speed').value))
+        pump_command(0, *self.pump)  # validates pump_id / pump_speed
+        stream_command(0, True, self.interval_ms)
+        self._parser = DeviceParser('odour', self.protocol)
+        self.publisher = self.create_publisher(OdourReading, 'odour', SENSOR_QOS)
+
+    def on_connect(self) -> bytes:
+        """Start the stream and set the pump (binary protocol)."""
+        if self.protocol != 'binary':
+            return b''
+        return stream_command(0, True, self.interval_ms) + pump_command(1, *self.pump)
+
+    def on_bytes(self, data: bytes, t: float) -> None:
+        """Decode VOC records and publish readings."""
+        for record in self.parser.feed(data):
+            raw = float(record.voc[self.sensor_index])
+            if self.invert:
+                value, raw_air, ready = self.baseline.update(-raw, t)
+                raw_air = -raw_air
+            else:
+                value, raw_air, ready = self.baseline.update(raw, t)
+            msg = OdourReading()
+            msg.header.stamp = self.get_clock().now().to_msg()
+            msg.header.frame_id = f'{self.robot_id}/base_link'
+            msg.robot_id = self.robot_id
+            msg.technology = OdourReading.TECHNOLOGY_MOX
+            msg.manufacturer, msg.mpn, msg.raw_units = 'SGX Sensortech (e2v)', 'MiCS-5521', \
+                'adc_counts'
+            msg.raw, msg.raw_air, msg.value, msg.baseline_ready = raw, raw_air, value, ready
+            msg.pump_state = pump_state_byte(min(record.pump))
+            self.publisher.publish(msg)
+            self.record_received()
+
+
+def main(args=None) -> None:
+    """Run the driver."""
+    rclpy.init(args=args)
+    node = SerialOdourNode()
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()

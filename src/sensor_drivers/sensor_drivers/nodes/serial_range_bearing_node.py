@@ -1,0 +1,113 @@
+"""IR range-and-bearing board over a serial bridge: 8 sector strengths -> range and bearing.
+
+Reads RAB_RAW stream blocks (binary frames or ``$RAB`` lines), converts each with the board's
+public model and the per-sector ``calibration_file`` (toolbox format, see
+``sensor_drivers.core.ir_board``), and publishes at ``rate`` Hz one ``range_bearing``
+(plume_msgs/RangeBearingArray, sensor data) with the latest measurement of every emitter heard
+during the cycle. Emitter ids are mapped to robot names by ``robot_ids`` (index = emitter id).
+"""
+
+from __future__ import annotations
+
+import math
+
+import rclpy
+from plume_msgs.msg import RangeBearing, RangeBearingArray
+from rclpy.executors import ExternalShutdownException
+
+from sensor_drivers.core.ir_board import IrBoardModel
+from sensor_drivers.core.parsers import DeviceParser
+from sensor_drivers.core.records import stream_command
+from sensor_drivers.nodes.common import SENSOR_QOS, SerialDriverNode
+
+
+class SerialRangeBearingNode(SerialDriverNode):
+    """Serial IR board driver.
+
+    Parameters: ``protocol``, ``calibration_file`` (path, '' = toolbox defaults),
+    ``board_id`` (own emitter id 0..31, selects calibration lines), ``robot_ids`` (string[],
+    names by emitter id), ``rate`` (Hz), ``range_rel_sigma``, ``bearing_sigma`` (rad),
+    ``sample_interval_ms``.
+    """
+
+    def __init__(self) -> None:
+        super().__init__('range_bearing_driver', default_port='/dev/ttyS3')
+
+    def configure(self) -> None:
+        """Declare the IR parameters; load the calibration."""
+        self.declare_parameter('protocol', 'binary')
+        self.declare_parameter('calibration_file', '')
+        self.declare_parameter('board_id', 1)
+        self.declare_parameter('robot_ids', [''])
+        self.declare_parameter('rate', 10.0)
+        self.declare_parameter('range_rel_sigma', 0.1)
+        self.declare_parameter('bearing_sigma', 0.15)
+        self.declare_parameter('sample_interval_ms', 100)
+        board_id = int(self.get_parameter('board_id').value)
+        if not 0 <= board_id <= 31:
+            raise ValueError(f'range_bearing_driver: parameter board_id must be 0..31, got '
+                             f'{board_id}')
+        rate = float(self.get_parameter('rate').value)
+        if not rate > 0:
+            raise ValueError(f'range_bearing_driver: parameter rate must be > 0 Hz, got {rate}')
+        path = self.get_parameter('calibration_file').value
+        self.model = IrBoardModel.from_file(path, board_id) if path else IrBoardModel()
+        self.names = list(self.get_parameter('robot_ids').value)
+        self.protocol = self.get_parameter('protocol').value
+        self.interval_ms = int(self.get_parameter('sample_interval_ms').value)
+        self._parser = DeviceParser('ir', self.protocol)
+        self.latest = {}
+        self.publisher = self.create_publisher(RangeBearingArray, 'range_bearing', SENSOR_QOS)
+        self.create_timer(1.0 / rate, self._publish_cycle)
+
+    def on_connect(self) -> bytes:
+        """Start the stream (binary protocol)."""
+        return stream_command(0, True, self.interval_ms) if self.protocol == 'binary' else b''
+
+    def name_of(self, sender_id: int) -> str:
+        """Robot name of an emitter id."""
+        if sender_id < len(self.names) and self.names[sender_id]:
+            return self.names[sender_id]
+        return f'robot{sender_id}'
+
+    def on_bytes(self, data: bytes, t: float) -> None:
+        """Convert stream blocks into measurements (kept until the next cycle)."""
+        for record in self.parser.feed(data):
+            result = self.model.estimate(record.rssi)
+            if result is None:
+                continue
+            self.latest[record.sender_id] = result
+            self.record_received()
+
+    def _publish_cycle(self) -> None:
+        out = RangeBearingArray()
+        out.header.stamp = self.get_clock().now().to_msg()
+        out.header.frame_id = f'{self.robot_id}/base_link'
+        out.observer_id = self.robot_id
+        rel = float(self.get_parameter('range_rel_sigma').value)
+        bearing_var = float(self.get_parameter('bearing_sigma').value) ** 2
+        for sender_id, (range_m, bearing, rho) in sorted(self.latest.items()):
+            out.measurements.append(RangeBearing(
+                header=out.header, observer_id=self.robot_id, neighbour_id=self.name_of(sender_id),
+                neighbour_number=sender_id, range=max(range_m, 0.0), bearing=bearing,
+                elevation=0.0, range_variance=(rel * range_m) ** 2,
+                bearing_variance=bearing_var, signal_strength=rho if math.isfinite(rho) else 0.0))
+        self.latest = {}
+        self.publisher.publish(out)
+
+
+def main(args=None) -> None:
+    """Run the driver."""
+    rclpy.init(args=args)
+    node = SerialRangeBearingNode()
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,62 @@
+"""Salinity probe over serial: ``$SAL,<sample>,<ppt>,<degC>,<S/m>*hh`` lines (or binary).
+
+Publishes ``salinity`` (plume_msgs/SalinityReading, sensor data) and ``/diagnostics``.
+"""
+
+from __future__ import annotations
+
+import rclpy
+from plume_msgs.msg import SalinityReading
+from rclpy.executors import ExternalShutdownException
+
+from sensor_drivers.core.parsers import DeviceParser
+from sensor_drivers.nodes.common import SENSOR_QOS, SerialDriverNode
+
+
+class SerialSalinityNode(SerialDriverNode):
+    """Serial salinity driver (parameters ``protocol``, ``probe_depth`` m, ``sigma`` ppt)."""
+
+    default_baud = 9600
+
+    def __init__(self) -> None:
+        super().__init__('salinity_driver', default_port='/dev/ttyUSB1')
+
+    def configure(self) -> None:
+        """Declare the probe parameters."""
+        self.declare_parameter('protocol', 'nmea')
+        self.declare_parameter('probe_depth', 0.0)
+        self.declare_parameter('sigma', 0.1)
+        self._parser = DeviceParser('salinity', self.get_parameter('protocol').value)
+        self.publisher = self.create_publisher(SalinityReading, 'salinity', SENSOR_QOS)
+
+    def on_bytes(self, data: bytes, t: float) -> None:
+        """Decode samples and publish readings."""
+        for record in self.parser.feed(data):
+            msg = SalinityReading()
+            msg.header.stamp = self.get_clock().now().to_msg()
+            msg.header.frame_id = f'{self.robot_id}/salinity_probe'
+            msg.robot_id = self.robot_id
+            msg.salinity = float(record.salinity)
+            msg.salinity_variance = float(self.get_parameter('sigma').value) ** 2
+            msg.depth = float(self.get_parameter('probe_depth').value)
+            msg.temperature, msg.conductivity = float(record.temperature), \
+                float(record.conductivity)
+            self.publisher.publish(msg)
+            self.record_received()
+
+
+def main(args=None) -> None:
+    """Run the driver."""
+    rclpy.init(args=args)
+    node = SerialSalinityNode()
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,112 @@
+"""Simulated Tritech Micron modem: frames through the world's acoustic medium.
+
+Subscribes ``modem/tx`` (plume_msgs/AcousticFrame from the follower/leader) and forwards each
+frame to ``/world/acoustic_tx`` with ``source_id`` = this vehicle and ``send_stamp`` = now.
+Subscribes ``/world/acoustic_rx``; frames received by this vehicle (``header.frame_id`` is
+the receiving vehicle, optionally ``<id>/...``; frames without one are taken as heard by
+everyone but their source) are published on ``modem/rx``, and the reply to this vehicle's own
+pending ranging request also as ``modem/range`` (plume_msgs/AcousticRange) with the range
+from the world's timestamps (see ``SimModemCore``). A ``KIND_RANGE_REPLY`` on ``modem/tx``
+arms the transponder reply payload (the world sends it automatically).
+"""
+
+from __future__ import annotations
+
+import rclpy
+from plume_msgs.msg import AcousticFrame, AcousticRange
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+
+from sensor_drivers.core.modem import SimModemCore
+from sensor_drivers.nodes.common import (ACOUSTIC_QOS, OK, RELIABLE_QOS, Diagnostics,
+                                         robot_id_of, sec_to_stamp, stamp_to_sec)
+from sensor_drivers.nodes.modem_common import range_message, rx_message
+
+
+class SimModemNode(Node):
+    """Simulated modem.
+
+    Parameters: ``robot_id``, ``role`` (master/slave, informative), ``sound_speed`` (m/s),
+    ``reply_latency`` (s), ``frame_duration`` (s), ``bit_rate`` (bit/s, 0 = no payload air
+    time; must match the world's acoustic settings), ``range_timeout`` (s),
+    ``diagnostic_period`` (s).
+    """
+
+    def __init__(self) -> None:
+        super().__init__('modem_driver')
+        self.declare_parameter('robot_id', '')
+        self.declare_parameter('role', 'master')
+        self.declare_parameter('sound_speed', 1500.0)
+        self.declare_parameter('reply_latency', 0.5)
+        self.declare_parameter('frame_duration', 0.05)
+        self.declare_parameter('bit_rate', 0.0)
+        self.declare_parameter('range_timeout', 6.0)
+        self.declare_parameter('diagnostic_period', 1.0)
+        self.robot_id = robot_id_of(self)
+        role = self.get_parameter('role').value
+        if role not in ('master', 'slave'):
+            raise ValueError(f"modem_driver: parameter role must be 'master' or 'slave', "
+                             f'got {role!r}')
+        self.core = SimModemCore(self.robot_id, *(float(self.get_parameter(n).value) for n in (
+            'sound_speed', 'reply_latency', 'frame_duration', 'bit_rate', 'range_timeout')))
+        self.world_tx = self.create_publisher(AcousticFrame, '/world/acoustic_tx', ACOUSTIC_QOS)
+        self.rx_pub = self.create_publisher(AcousticFrame, 'modem/rx', RELIABLE_QOS)
+        self.range_pub = self.create_publisher(AcousticRange, 'modem/range', RELIABLE_QOS)
+        self.create_subscription(AcousticFrame, 'modem/tx', self._on_tx, RELIABLE_QOS)
+        self.create_subscription(AcousticFrame, '/world/acoustic_rx', self._on_world_rx,
+                                 ACOUSTIC_QOS)
+        self.create_timer(0.5, self._poll)
+        self.diagnostics = Diagnostics(self, f'{self.robot_id}/modem_driver', 'sim',
+                                       float(self.get_parameter('diagnostic_period').value))
+        self.diagnostics.add(lambda: (OK, 'simulated', dict(self.core.counters)))
+
+    def _now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _on_tx(self, msg: AcousticFrame) -> None:
+        t = self._now()
+        frame = self.core.transmit(msg.destination_id, msg.kind, bytes(msg.payload), t)
+        out = AcousticFrame()
+        out.header.stamp = sec_to_stamp(t)
+        out.header.frame_id = self.robot_id
+        out.source_id, out.destination_id = frame['source_id'], frame['destination_id']
+        out.kind, out.payload = frame['kind'], list(frame['payload'])
+        out.send_stamp = sec_to_stamp(t)
+        self.world_tx.publish(out)
+
+    def _on_world_rx(self, msg: AcousticFrame) -> None:
+        receiver = msg.header.frame_id.split('/')[0] if msg.header.frame_id else ''
+        if msg.source_id == self.robot_id or (receiver and receiver != self.robot_id):
+            return
+        frame = {'source_id': msg.source_id, 'destination_id': msg.destination_id,
+                 'kind': msg.kind, 'payload': bytes(msg.payload),
+                 'send_stamp': stamp_to_sec(msg.send_stamp),
+                 'receive_stamp': stamp_to_sec(msg.receive_stamp), 'receiver_id': self.robot_id}
+        for event in self.core.receive(frame):
+            if event.kind == 'rx':
+                self.rx_pub.publish(rx_message(event.payload, event.t, msg.source_id,
+                                               msg.destination_id, msg.kind,
+                                               frame['send_stamp']))
+            elif event.kind == 'range':
+                self.range_pub.publish(range_message(event, self.robot_id,
+                                                     self.core.sound_speed))
+
+    def _poll(self) -> None:
+        self.core.poll(self._now())
+
+
+def main(args=None) -> None:
+    """Run the simulated modem driver."""
+    rclpy.init(args=args)
+    node = SimModemNode()
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()

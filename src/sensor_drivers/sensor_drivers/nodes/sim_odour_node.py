@@ -1,0 +1,109 @@
+"""Simulated MiCS-5521 VOC board: plume concentration -> first-order sensor -> baseline.
+
+Subscribes ``ground_truth/odom``, ``/world/info`` and ``/world/filaments``
+(plume_msgs/FilamentArray); the concentration at the sensor is (7.17) evaluated on the latest
+filament snapshot with ``plume_sim.core.plume.concentration_from_filaments``. Publishes
+``odour`` (plume_msgs/OdourReading, sensor-data QoS) at ``rate`` Hz with raw, baseline and
+subtracted values (5.3.2).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import rclpy
+from plume_msgs.msg import FilamentArray, OdourReading, WorldInfo
+from rclpy.executors import ExternalShutdownException
+
+from sensor_drivers.core.sim_models import BaselineSubtractor, OdourSensorModel
+from sensor_drivers.nodes.common import SENSOR_QOS, SNAPSHOT_QOS
+from sensor_drivers.nodes.sim_base import SimDriverNode
+
+
+def filament_concentration(msg: FilamentArray, point: np.ndarray) -> float:
+    """Concentration (7.17) of a filament snapshot at ``point`` (m, map frame)."""
+    if len(msg.x) == 0:
+        return 0.0
+    positions = np.column_stack([msg.x, msg.y, msg.z])
+    widths = np.asarray(msg.width, dtype=float)
+    try:
+        from plume_sim.core.plume import concentration_from_filaments
+    except ImportError:  # pragma: no cover - plume_sim is a sibling package
+        d2 = np.sum((positions - point[None, :]) ** 2, axis=1)
+        return float(msg.concentration_scale * msg.molecules_per_filament *
+                     np.sum(np.exp(-d2 / widths ** 2) / widths ** 3))
+    return float(concentration_from_filaments(positions, widths, point[None, :],
+                                              msg.molecules_per_filament,
+                                              msg.concentration_scale)[0])
+
+
+class SimOdourNode(SimDriverNode):
+    """Simulated odour sensor.
+
+    Parameters: ``rise_90`` (s), ``decay_10`` (s), ``baseline`` (sensor units),
+    ``noise`` (sensor units), ``gain``, ``baseline_window`` (s), ``sensor_height`` (m above the
+    base frame origin), ``rate`` (Hz, default 20).
+    """
+
+    default_rate = 20.0
+
+    def __init__(self) -> None:
+        super().__init__('odour_driver')
+        self.declare_parameter('rise_90', 0.13)
+        self.declare_parameter('decay_10', 0.41)
+        self.declare_parameter('baseline', 0.0)
+        self.declare_parameter('noise', 0.0)
+        self.declare_parameter('gain', 1.0)
+        self.declare_parameter('baseline_window', 0.0)
+        self.declare_parameter('sensor_height', 0.0)
+        self.model = None
+        window = float(self.get_parameter('baseline_window').value)
+        self.baseline = BaselineSubtractor(window)  # validates window (names the field)
+        self.snapshot = None
+        self.publisher = self.create_publisher(OdourReading, 'odour', SENSOR_QOS)
+        self.create_subscription(FilamentArray, '/world/filaments', self._on_filaments,
+                                 SNAPSHOT_QOS)
+
+    def on_world_ready(self, info: WorldInfo) -> None:
+        """Create the first-order sensor model with this driver's generator."""
+        value = {n: float(self.get_parameter(n).value)
+                 for n in ('rise_90', 'decay_10', 'baseline', 'noise', 'gain')}
+        self.model = OdourSensorModel(self.rng, dt=1.0 / self.sample_rate, **value)
+
+    def _on_filaments(self, msg: FilamentArray) -> None:
+        self.snapshot = msg
+
+    def sample(self, t: float) -> None:
+        """Publish one odour reading."""
+        point = np.array(self.pose[:3], dtype=float)
+        point[2] += float(self.get_parameter('sensor_height').value)
+        c_true = filament_concentration(self.snapshot, point) if self.snapshot else 0.0
+        raw = self.model.update(c_true, t)
+        value, raw_air, ready = self.baseline.update(raw, t)
+        msg = OdourReading()
+        msg.header.stamp = self.get_clock().now().to_msg()
+        msg.header.frame_id = f'{self.robot_id}/base_link'
+        msg.robot_id = self.robot_id
+        msg.technology = OdourReading.TECHNOLOGY_SIMULATED
+        msg.mpn = 'MiCS-5521 (simulated)'
+        msg.raw_units = 'concentration'
+        msg.raw, msg.raw_air, msg.value, msg.baseline_ready = raw, raw_air, value, ready
+        msg.pump_state = 255
+        self.publisher.publish(msg)
+        self.published()
+
+
+def main(args=None) -> None:
+    """Run the simulated odour driver."""
+    rclpy.init(args=args)
+    node = SimOdourNode()
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()
