@@ -146,8 +146,8 @@ class SerialDriverNode(Node):
 
     default_baud = 115200
 
-    def __init__(self, node_name: str, default_port: str = '') -> None:
-        super().__init__(node_name)
+    def __init__(self, node_name: str, default_port: str = '', **kwargs) -> None:
+        super().__init__(node_name, **kwargs)
         self.declare_parameter('robot_id', '')
         self.declare_parameter('port', default_port)
         self.declare_parameter('baud_rate', self.default_baud)

@@ -31,8 +31,8 @@ class SerialBaseNode(SerialDriverNode):
     ``max_wheel_speed`` (m/s), ``command_period`` (s), ``command_timeout`` (s).
     """
 
-    def __init__(self) -> None:
-        super().__init__('base_driver', default_port='/dev/ttyS0')
+    def __init__(self, **kwargs) -> None:
+        super().__init__('base_driver', default_port='/dev/ttyS0', **kwargs)
 
     def configure(self) -> None:
         """Declare the base parameters."""

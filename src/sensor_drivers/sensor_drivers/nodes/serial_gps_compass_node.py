@@ -26,8 +26,8 @@ class SerialGpsCompassNode(SerialDriverNode):
 
     default_baud = 9600
 
-    def __init__(self) -> None:
-        super().__init__('gps_compass_driver', default_port='/dev/ttyUSB0')
+    def __init__(self, **kwargs) -> None:
+        super().__init__('gps_compass_driver', default_port='/dev/ttyUSB0', **kwargs)
 
     def configure(self) -> None:
         """Declare the GPS/compass parameters."""

@@ -32,8 +32,8 @@ class SerialModemNode(SerialDriverNode):
 
     default_baud = 9600
 
-    def __init__(self) -> None:
-        super().__init__('modem_driver', default_port='/dev/ttyUSB2')
+    def __init__(self, **kwargs) -> None:
+        super().__init__('modem_driver', default_port='/dev/ttyUSB2', **kwargs)
 
     def configure(self) -> None:
         """Declare the modem parameters."""

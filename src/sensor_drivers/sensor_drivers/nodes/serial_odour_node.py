@@ -27,8 +27,8 @@ class SerialOdourNode(SerialDriverNode):
     4096 off), ``sample_interval_ms``.
     """
 
-    def __init__(self) -> None:
-        super().__init__('odour_driver', default_port='/dev/ttyS2')
+    def __init__(self, **kwargs) -> None:
+        super().__init__('odour_driver', default_port='/dev/ttyS2', **kwargs)
 
     def configure(self) -> None:
         """Declare the odour parameters."""

@@ -30,8 +30,8 @@ class SerialRangeBearingNode(SerialDriverNode):
     ``sample_interval_ms``.
     """
 
-    def __init__(self) -> None:
-        super().__init__('range_bearing_driver', default_port='/dev/ttyS3')
+    def __init__(self, **kwargs) -> None:
+        super().__init__('range_bearing_driver', default_port='/dev/ttyS3', **kwargs)
 
     def configure(self) -> None:
         """Declare the IR parameters; load the calibration."""

@@ -18,8 +18,8 @@ class SerialSalinityNode(SerialDriverNode):
 
     default_baud = 9600
 
-    def __init__(self) -> None:
-        super().__init__('salinity_driver', default_port='/dev/ttyUSB1')
+    def __init__(self, **kwargs) -> None:
+        super().__init__('salinity_driver', default_port='/dev/ttyUSB1', **kwargs)
 
     def configure(self) -> None:
         """Declare the probe parameters."""

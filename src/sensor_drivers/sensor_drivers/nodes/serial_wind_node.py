@@ -31,8 +31,8 @@ class SerialWindNode(SerialDriverNode):
     ``mounting_offset`` (rad, board zero direction in the robot frame).
     """
 
-    def __init__(self) -> None:
-        super().__init__('wind_driver', default_port='/dev/ttyS1')
+    def __init__(self, **kwargs) -> None:
+        super().__init__('wind_driver', default_port='/dev/ttyS1', **kwargs)
 
     def configure(self) -> None:
         """Declare the wind parameters; load the calibration file."""

@@ -24,8 +24,8 @@ class SimDriverNode(Node):
 
     default_rate = 10.0
 
-    def __init__(self, node_name: str) -> None:
-        super().__init__(node_name)
+    def __init__(self, node_name: str, **kwargs) -> None:
+        super().__init__(node_name, **kwargs)
         self.declare_parameter('robot_id', '')
         self.declare_parameter('seed', -1)
         self.declare_parameter('rate', self.default_rate)

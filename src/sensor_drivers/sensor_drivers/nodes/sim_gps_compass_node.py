@@ -26,8 +26,8 @@ class SimGpsCompassNode(SimDriverNode):
 
     default_rate = 5.0
 
-    def __init__(self) -> None:
-        super().__init__('gps_compass_driver')
+    def __init__(self, **kwargs) -> None:
+        super().__init__('gps_compass_driver', **kwargs)
         self.declare_parameter('position_sigma', 0.02)
         self.declare_parameter('heading_sigma', 0.01)
         self.declare_parameter('origin_lat_deg', 38.7)

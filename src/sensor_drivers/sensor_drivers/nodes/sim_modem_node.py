@@ -32,8 +32,8 @@ class SimModemNode(Node):
     ``diagnostic_period`` (s).
     """
 
-    def __init__(self) -> None:
-        super().__init__('modem_driver')
+    def __init__(self, **kwargs) -> None:
+        super().__init__('modem_driver', **kwargs)
         self.declare_parameter('robot_id', '')
         self.declare_parameter('role', 'master')
         self.declare_parameter('sound_speed', 1500.0)

@@ -46,8 +46,8 @@ class SimOdourNode(SimDriverNode):
 
     default_rate = 20.0
 
-    def __init__(self) -> None:
-        super().__init__('odour_driver')
+    def __init__(self, **kwargs) -> None:
+        super().__init__('odour_driver', **kwargs)
         self.declare_parameter('rise_90', 0.13)
         self.declare_parameter('decay_10', 0.41)
         self.declare_parameter('baseline', 0.0)

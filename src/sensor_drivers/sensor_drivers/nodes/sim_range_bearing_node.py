@@ -31,8 +31,8 @@ class SimRangeBearingNode(SimDriverNode):
     ``emitter_bias_ids`` (string[]), ``emitter_bias_factors`` (double[]), ``rate`` (Hz).
     """
 
-    def __init__(self) -> None:
-        super().__init__('range_bearing_driver')
+    def __init__(self, **kwargs) -> None:
+        super().__init__('range_bearing_driver', **kwargs)
         self.declare_parameter('range_rel_sigma', 0.1)
         self.declare_parameter('bearing_sigma', 0.15)
         self.declare_parameter('elevation_sigma', 0.0)

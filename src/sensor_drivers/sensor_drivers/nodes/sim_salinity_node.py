@@ -22,8 +22,8 @@ from sensor_drivers.nodes.sim_base import SimDriverNode
 class SimSalinityNode(SimDriverNode):
     """Simulated probe (parameters ``sigma`` ppt, ``tau`` s, ``noise``, ``ambient`` ppt)."""
 
-    def __init__(self) -> None:
-        super().__init__('salinity_driver')
+    def __init__(self, **kwargs) -> None:
+        super().__init__('salinity_driver', **kwargs)
         self.declare_parameter('sigma', 0.1)
         self.declare_parameter('tau', 0.0)
         self.declare_parameter('noise', 'half_normal')

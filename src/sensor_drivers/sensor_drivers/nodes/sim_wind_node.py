@@ -22,8 +22,8 @@ from sensor_drivers.nodes.sim_base import SimDriverNode
 class SimWindNode(SimDriverNode):
     """Simulated wind sensor (parameters: ``sigma_axis`` m/s, ``sigma_direction`` rad)."""
 
-    def __init__(self) -> None:
-        super().__init__('wind_driver')
+    def __init__(self, **kwargs) -> None:
+        super().__init__('wind_driver', **kwargs)
         self.declare_parameter('sigma_axis', 0.1)
         self.declare_parameter('sigma_direction', 0.0)
         for name in ('sigma_axis', 'sigma_direction'):

@@ -28,8 +28,8 @@ class WindCalibrationNode(Node):
     ``axle_length`` (m), ``control_period`` (s).
     """
 
-    def __init__(self) -> None:
-        super().__init__('wind_calibration')
+    def __init__(self, **kwargs) -> None:
+        super().__init__('wind_calibration', **kwargs)
         self.declare_parameter('output_file', 'wind_calibration.txt')
         self.declare_parameter('directions', 64)
         self.declare_parameter('samples_per_direction', 20)

@@ -1,0 +1,225 @@
+"""Serial driver nodes against emulated devices on ptys: exact decode, bad frames, replug."""
+
+import math
+
+import pytest
+
+rclpy = pytest.importorskip('rclpy')
+pytest.importorskip('plume_msgs.msg', reason='needs the colcon install (tools/with_env.sh)')
+
+from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
+from plume_bringup.testing import spin_until  # noqa: E402
+from plume_msgs.msg import (AcousticFrame, AcousticRange, OdourReading,  # noqa: E402
+                            RangeBearingArray, WindReading)
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+
+from sensor_drivers.core.framing import FrameDecoder, encode_sentence  # noqa: E402
+from sensor_drivers.core.records import (CMD_PUMP, CMD_STREAM, OdourVoc,  # noqa: E402
+                                         record_frame)
+from sensor_drivers.core.sim_models import wrap_angle  # noqa: E402
+from sensor_drivers.core.wind_estimator import ThermistorRingModel  # noqa: E402
+from sensor_drivers.emulator import (IrBoardEmulator, PtyDevice,  # noqa: E402
+                                     WindBoardEmulator)
+from sensor_drivers.nodes.common import RELIABLE_QOS, SENSOR_QOS  # noqa: E402
+
+pytestmark = pytest.mark.ros
+
+
+class _Harness:
+    """Executor + listener node collecting messages."""
+
+    def __init__(self, context, driver):
+        self.executor = SingleThreadedExecutor(context=context)
+        self.driver = driver
+        self.listener = rclpy.create_node('listener', context=context)
+        self.executor.add_node(driver)
+        self.executor.add_node(self.listener)
+        self.received = {}
+        self.diagnostics = []
+        self.listener.create_subscription(DiagnosticArray, '/diagnostics',
+                                          self.diagnostics.append, RELIABLE_QOS)
+
+    def listen(self, msg_type, topic, qos=SENSOR_QOS):
+        self.received[topic] = []
+        self.listener.create_subscription(msg_type, topic, self.received[topic].append, qos)
+        return self.received[topic]
+
+    def until(self, predicate, timeout=10.0):
+        return spin_until(self.executor, predicate, timeout)
+
+    def last_status(self):
+        return {kv.key: kv.value for kv in self.diagnostics[-1].status[0].values}
+
+    def close(self):
+        self.executor.remove_node(self.driver)
+        self.driver.destroy_node()
+        self.listener.destroy_node()
+        self.executor.shutdown()
+
+
+def _overrides(**values):
+    return [Parameter(k, value=v) for k, v in values.items()]
+
+
+def test_serial_odour_decodes_counts_bad_frames_and_survives_replug(rclpy_context, tmp_path):
+    from sensor_drivers.nodes.serial_odour_node import SerialOdourNode
+    device = PtyDevice(tmp_path / 'ttyVOC')
+    driver = SerialOdourNode(context=rclpy_context, parameter_overrides=_overrides(
+        port=str(tmp_path / 'ttyVOC'), baseline_window=0.0, robot_id='k1',
+        reconnect_backoff_min=0.05, reconnect_backoff_max=0.2, diagnostic_period=0.2))
+    harness = _Harness(rclpy_context, driver)
+    readings = harness.listen(OdourReading, 'odour')
+    try:
+        # the driver starts the stream and sets the pump when it connects
+        decoder = FrameDecoder()
+        commands = []
+        assert harness.until(lambda: commands.extend(decoder.feed(device.read())) or
+                             len(commands) >= 2)
+        assert [(c.type, c.payload) for c in commands] == [
+            (CMD_STREAM, b'\x01\x32\x00'),           # enable, 50 ms
+            (CMD_PUMP, b'\x01\x00\x00\x00')]        # middle pump, full speed
+        frame = record_frame(OdourVoc(10, 7, (18234, 5, 6), (4096, 0, 4096)), 1)
+        device.write(frame)
+        assert harness.until(lambda: len(readings) >= 1)
+        msg = readings[0]
+        assert (msg.raw, msg.raw_air, msg.value, msg.baseline_ready) == (18234.0, 0.0,
+                                                                         18234.0, True)
+        assert msg.pump_state == 255 and msg.robot_id == 'k1' and msg.mpn == 'MiCS-5521'
+        # three corrupted frames: one bit flipped, truncated, garbage
+        corrupted = bytearray(frame)
+        corrupted[5] ^= 0x10
+        device.write(bytes(corrupted) + frame[:6] + b'\x00' + b'\x13\x37\x00')
+        device.write(record_frame(OdourVoc(11, 8, (100, 0, 0), (0, 0, 0)), 2))
+        assert harness.until(lambda: len(readings) >= 2)
+        assert readings[1].raw == 100.0
+        assert harness.until(lambda: harness.diagnostics and
+                             harness.last_status().get('bad_frames') == '3')
+        # unplug: diagnostics go to ERROR; replug: readings resume
+        device.unplug()
+        assert harness.until(lambda: harness.diagnostics and
+                             harness.diagnostics[-1].status[0].level == b'\x02')
+        device.replug()
+        count = len(readings)
+
+        def resumed():
+            device.write(record_frame(OdourVoc(12, 9, (2000, 0, 0), (0, 0, 0)), 3))
+            return len(readings) > count
+        assert harness.until(resumed, 10.0)
+        assert readings[-1].raw == 2000.0
+        assert int(harness.last_status().get('connects', '0')) >= 1
+        assert harness.until(lambda: int(harness.last_status()['connects']) == 2)
+        assert int(harness.last_status()['disconnects']) == 1
+    finally:
+        harness.close()
+        device.close()
+
+
+def test_serial_wind_with_calibration_and_nmea_lines(rclpy_context, tmp_path, rng):
+    from sensor_drivers.core.wind_estimator import WindCalibrationRecorder
+    from sensor_drivers.nodes.serial_wind_node import SerialWindNode
+    ring = ThermistorRingModel(rng, noise=5.0)
+    recorder = WindCalibrationRecorder(samples_per_direction=10, settle_s=0.0)
+    heading, t = 0.0, 0.0
+    while not recorder.done:  # ideal turntable: the heading follows the command exactly
+        omega = recorder.step(t, heading, ring.raw(wrap_angle(math.pi - heading), 1.0))
+        heading += omega * 0.05
+        t += 0.05
+    recorder.result().save(tmp_path / 'wind.cal')
+    device = PtyDevice(tmp_path / 'ttyWIND')
+    driver = SerialWindNode(context=rclpy_context, parameter_overrides=_overrides(
+        port=str(tmp_path / 'ttyWIND'), calibration_file=str(tmp_path / 'wind.cal'),
+        robot_id='k2'))
+    harness = _Harness(rclpy_context, driver)
+    readings = harness.listen(WindReading, 'wind')
+    board = WindBoardEmulator(ring)
+    try:
+        truths = [0.3, -2.0, 2.9]
+        for truth in truths:
+            device.write(board.frame(truth, 1.0))
+        assert harness.until(lambda: len(readings) >= 3)
+        for truth, msg in zip(truths, readings):
+            assert abs(wrap_angle(msg.direction - truth)) < math.radians(8)
+            assert len(msg.thermistor_raw) == 6 and math.isnan(msg.speed)
+    finally:
+        harness.close()
+        device.close()
+
+
+def test_serial_ir_board_publishes_cycles(rclpy_context, tmp_path):
+    from sensor_drivers.nodes.serial_range_bearing_node import SerialRangeBearingNode
+    device = PtyDevice(tmp_path / 'ttyRAB')
+    driver = SerialRangeBearingNode(context=rclpy_context, parameter_overrides=_overrides(
+        port=str(tmp_path / 'ttyRAB'), robot_ids=['', 'k1', 'k2', 'k3'], robot_id='k1',
+        rate=20.0))
+    harness = _Harness(rclpy_context, driver)
+    arrays = harness.listen(RangeBearingArray, 'range_bearing')
+    board = IrBoardEmulator()
+    try:
+        def seen():
+            device.write(board.frame(2, 0.8, 0.5) + board.frame(3, 1.6, -2.0))
+            return any(len(a.measurements) == 2 for a in arrays)
+        assert harness.until(seen)
+        full = next(a for a in arrays if len(a.measurements) == 2)
+        by_name = {m.neighbour_id: m for m in full.measurements}
+        assert by_name['k2'].range == pytest.approx(0.8, abs=0.01)
+        assert by_name['k2'].bearing == pytest.approx(0.5, abs=0.01)
+        assert by_name['k3'].range == pytest.approx(1.6, abs=0.01)
+        assert by_name['k3'].neighbour_number == 3
+    finally:
+        harness.close()
+        device.close()
+
+
+def test_serial_modem_master_ranging(rclpy_context, tmp_path):
+    from sensor_drivers.nodes.serial_modem_node import SerialModemNode
+    device = PtyDevice(tmp_path / 'ttyMODEM')
+    driver = SerialModemNode(context=rclpy_context, parameter_overrides=_overrides(
+        port=str(tmp_path / 'ttyMODEM'), role='master', robot_id='auv', reply_wait=0.5))
+    harness = _Harness(rclpy_context, driver)
+    ranges = harness.listen(AcousticRange, 'modem/range', RELIABLE_QOS)
+    tx = harness.listener.create_publisher(AcousticFrame, 'modem/tx', RELIABLE_QOS)
+    try:
+        written = bytearray()
+
+        def request_written():
+            if not written:
+                tx.publish(AcousticFrame(destination_id='leader_a', kind=0,
+                                         payload=[0x21, 0x3C, 0x00, 0x05]))
+            written.extend(device.read())
+            return written.endswith(b'rng\n')
+        assert harness.until(request_written)
+        assert bytes(written) == b'\x21\x3c\x00\x05rng\n'
+        device.write(b'Range=42.17m\r\n')
+        assert harness.until(lambda: len(ranges) == 1)
+        assert ranges[0].range == pytest.approx(42.17)
+        assert ranges[0].responder_id == 'leader_a' and not ranges[0].has_heading
+        assert ranges[0].travel_time == pytest.approx(42.17 / 1500.0)
+    finally:
+        harness.close()
+        device.close()
+
+
+def test_nmea_gps_line_on_serial(rclpy_context, tmp_path):
+    from plume_msgs.msg import CompassHeading
+    from sensor_msgs.msg import NavSatFix
+
+    from sensor_drivers.nodes.serial_gps_compass_node import SerialGpsCompassNode
+    device = PtyDevice(tmp_path / 'ttyGPS')
+    driver = SerialGpsCompassNode(context=rclpy_context, parameter_overrides=_overrides(
+        port=str(tmp_path / 'ttyGPS'), robot_id='leader_a'))
+    harness = _Harness(rclpy_context, driver)
+    fixes = harness.listen(NavSatFix, 'gps/fix')
+    headings = harness.listen(CompassHeading, 'compass')
+    try:
+        device.write(b'$GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,*47\r\n'
+                     b'$GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,*48\r\n' +
+                     encode_sentence('HEHDT', ['90.0', 'T']))
+        assert harness.until(lambda: fixes and headings)
+        assert fixes[0].latitude == pytest.approx(48 + 7.038 / 60)
+        assert headings[0].heading == pytest.approx(0.0, abs=1e-9)  # east = map x
+        assert harness.until(lambda: harness.diagnostics and
+                             harness.last_status().get('bad_frames') == '1', 5.0)
+    finally:
+        harness.close()
+        device.close()
