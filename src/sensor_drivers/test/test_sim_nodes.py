@@ -1,0 +1,191 @@
+"""Simulated driver nodes in sim time: rates, noise, odour response, occlusion, modem ranges."""
+
+import math
+
+import numpy as np
+import pytest
+
+rclpy = pytest.importorskip('rclpy')
+pytest.importorskip('plume_msgs.msg', reason='needs the colcon install (tools/with_env.sh)')
+
+from nav_msgs.msg import Odometry  # noqa: E402
+from plume_msgs.msg import (AcousticFrame, AcousticRange, FilamentArray,  # noqa: E402
+                            OdourReading, RangeBearingArray, WindReading, WorldInfo)
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+from rosgraph_msgs.msg import Clock  # noqa: E402
+
+from sensor_drivers.nodes.common import (ACOUSTIC_QOS, LATCHED_QOS, RELIABLE_QOS,  # noqa: E402
+                                         SENSOR_QOS, SNAPSHOT_QOS, sec_to_stamp, stamp_to_sec)
+
+pytestmark = pytest.mark.ros
+
+
+class _SimWorld:
+    """A minimal stand-in for the world node: /clock, /world/info, ground truth."""
+
+    def __init__(self, context, robots, driver):
+        self.executor = SingleThreadedExecutor(context=context)
+        self.node = rclpy.create_node('fake_world', context=context)
+        self.driver = driver
+        self.executor.add_node(self.node)
+        self.executor.add_node(driver)
+        self.clock = self.node.create_publisher(Clock, '/clock', 10)
+        self.info = self.node.create_publisher(WorldInfo, '/world/info', LATCHED_QOS)
+        self.odom = {name: self.node.create_publisher(Odometry, f'/{name}/ground_truth/odom',
+                                                      RELIABLE_QOS) for name in robots}
+        self.poses = dict(robots)
+        msg = WorldInfo(scenario='test', seed=7, robot_ids=list(robots), time_step=0.01)
+        msg.mean_flow.x = -1.0
+        self.info.publish(msg)
+        self.t = 0.0
+
+    def publish_poses(self):
+        for name, (x, y, yaw) in self.poses.items():
+            odom = Odometry()
+            odom.header.stamp = sec_to_stamp(self.t)
+            odom.pose.pose.position.x, odom.pose.pose.position.y = x, y
+            odom.pose.pose.orientation.z = math.sin(yaw / 2)
+            odom.pose.pose.orientation.w = math.cos(yaw / 2)
+            self.odom[name].publish(odom)
+
+    def run(self, until, dt, on_step=None):
+        while self.t < until - 1e-9:
+            self.t = round(self.t + dt, 9)
+            self.clock.publish(Clock(clock=sec_to_stamp(self.t)))
+            if on_step is not None:
+                on_step(self.t)
+            self.publish_poses()
+            for _ in range(3):
+                self.executor.spin_once(timeout_sec=0.002)
+
+    def close(self):
+        self.executor.remove_node(self.driver)
+        self.driver.destroy_node()
+        self.node.destroy_node()
+        self.executor.shutdown()
+
+
+def _sim_params(**values):
+    return [Parameter('use_sim_time', value=True)] + [Parameter(k, value=v)
+                                                      for k, v in values.items()]
+
+
+def test_sim_wind_rate_and_noise_in_sim_time(rclpy_context):
+    from sensor_drivers.nodes.sim_wind_node import SimWindNode
+    driver = SimWindNode(context=rclpy_context, namespace='k1',
+                         parameter_overrides=_sim_params(rate=10.0))
+    world = _SimWorld(rclpy_context, {'k1': (0.0, 0.0, 0.0)}, driver)
+    readings = []
+    world.node.create_subscription(WindReading, '/k1/wind', readings.append, SENSOR_QOS)
+    try:
+        world.run(2.0, 0.02)  # discovery and first samples
+        start = len(readings)
+        t0 = world.t
+        world.run(t0 + 30.0, 0.02)
+        stamps = [stamp_to_sec(m.header.stamp) for m in readings[start:]]
+        in_window = [s for s in stamps if t0 < s <= t0 + 30.0]
+        # 10 Hz in sim time: 300 readings in 30 s (one timer phase either way)
+        assert abs(len(in_window) - 300) <= 3
+        directions = np.array([m.direction for m in readings[start:]])
+        # (7.14) sigma_a = 0.1 m/s on 1 m/s from the front (wind blows to -x, robot faces +x)
+        assert np.mean(directions) == pytest.approx(0.0, abs=0.02)
+        assert np.std(directions) == pytest.approx(0.1, rel=0.15)
+        assert readings[-1].robot_id == 'k1'
+    finally:
+        world.close()
+
+
+def test_sim_odour_response_and_recovery_in_sim_time(rclpy_context):
+    from sensor_drivers.nodes.sim_odour_node import SimOdourNode
+    driver = SimOdourNode(context=rclpy_context, namespace='k1',
+                          parameter_overrides=_sim_params(rate=200.0))
+    world = _SimWorld(rclpy_context, {'k1': (0.0, 0.0, 0.0)}, driver)
+    filaments = world.node.create_publisher(FilamentArray, '/world/filaments', SNAPSHOT_QOS)
+    readings = []
+    world.node.create_subscription(OdourReading, '/k1/odour', readings.append, SENSOR_QOS)
+    on, off = 3.0, 5.0
+
+    def plume(t):
+        msg = FilamentArray(molecules_per_filament=1.0, concentration_scale=1.0)
+        if on <= t < off:  # one filament of width 1 m at the robot: c = 1 / 1^3 = 1
+            msg.x, msg.y, msg.z, msg.width = [0.0], [0.0], [0.0], [1.0]
+        filaments.publish(msg)
+    try:
+        world.run(7.0, 0.005, plume)
+        series = [(stamp_to_sec(m.header.stamp), m.raw) for m in readings]
+        rise = next(t for t, v in series if t > on and v >= 0.9) - on
+        decay = next(t for t, v in series if t > off and v <= 0.1) - off
+        # 0.13 s to 90 % and 0.41 s to 10 % (5.3.2), to within the 5 ms sample period plus
+        # one snapshot of filament latency
+        assert rise == pytest.approx(0.13, abs=0.02)
+        assert decay == pytest.approx(0.41, abs=0.02)
+        assert max(v for _, v in series) == pytest.approx(1.0, abs=0.01)
+    finally:
+        world.close()
+
+
+def test_sim_range_bearing_occlusion_and_noise(rclpy_context):
+    from sensor_drivers.nodes.sim_range_bearing_node import SimRangeBearingNode
+    driver = SimRangeBearingNode(context=rclpy_context, namespace='k1',
+                                 parameter_overrides=_sim_params(rate=10.0))
+    robots = {'k1': (0.0, 0.0, 0.0), 'k2': (1.0, 0.0, 0.0), 'k3': (0.0, 2.0, 0.0),
+              'k4': (3.0, 0.0, 0.0)}  # k4 hides behind k2
+    world = _SimWorld(rclpy_context, robots, driver)
+    arrays = []
+    world.node.create_subscription(RangeBearingArray, '/k1/range_bearing', arrays.append,
+                                   SENSOR_QOS)
+    try:
+        world.run(40.0, 0.02)
+        seen = [a for a in arrays if len(a.measurements) == 2]
+        assert len(seen) > 300
+        names = {m.neighbour_id for a in seen for m in a.measurements}
+        assert names == {'k2', 'k3'}
+        k2 = np.array([m.range for a in seen for m in a.measurements if m.neighbour_id == 'k2'])
+        k3b = np.array([m.bearing for a in seen for m in a.measurements
+                        if m.neighbour_id == 'k3'])
+        assert np.mean(k2) == pytest.approx(1.0, abs=0.02)
+        assert np.std(k2) == pytest.approx(0.1, rel=0.2)
+        assert np.mean(k3b) == pytest.approx(math.pi / 2, abs=0.03)
+        assert np.std(k3b) == pytest.approx(0.15, rel=0.2)
+    finally:
+        world.close()
+
+
+def test_sim_modem_range_from_world_timestamps(rclpy_context):
+    from sensor_drivers.nodes.sim_modem_node import SimModemNode
+    driver = SimModemNode(context=rclpy_context, namespace='auv',
+                          parameter_overrides=_sim_params())
+    world = _SimWorld(rclpy_context, {'auv': (0.0, 0.0, 0.0)}, driver)
+    tx = world.node.create_publisher(AcousticFrame, '/auv/modem/tx', RELIABLE_QOS)
+    world_rx = world.node.create_publisher(AcousticFrame, '/world/acoustic_rx', ACOUSTIC_QOS)
+    ranges, heard = [], []
+    world.node.create_subscription(AcousticRange, '/auv/modem/range', ranges.append,
+                                   RELIABLE_QOS)
+    world.node.create_subscription(AcousticFrame, '/world/acoustic_tx', heard.append,
+                                   ACOUSTIC_QOS)
+    r, c = 30.0, 1500.0
+    replied = []
+
+    def step(t):
+        if not heard and 1.0 < t and int(t * 100) % 10 == 0:
+            tx.publish(AcousticFrame(destination_id='leader_a', kind=0, payload=[1, 2, 3, 4]))
+        if heard and not replied:
+            t_tx = stamp_to_sec(heard[0].send_stamp)
+            t_rx = t_tx + 2 * r / c + 2 * 0.05 + 0.5
+            if t >= t_rx:
+                reply = AcousticFrame(source_id='leader_a', destination_id='auv', kind=1,
+                                      payload=[9, 9, 9, 9])
+                reply.header.frame_id = 'auv'
+                reply.send_stamp = sec_to_stamp(t_rx - r / c - 0.05)
+                reply.receive_stamp = sec_to_stamp(t_rx)
+                world_rx.publish(reply)
+                replied.append(t)
+    try:
+        world.run(6.0, 0.01, step)
+        assert heard and heard[0].source_id == 'auv' and list(heard[0].payload) == [1, 2, 3, 4]
+        assert len(ranges) == 1
+        assert ranges[0].range == pytest.approx(r, abs=1e-6)
+        assert ranges[0].responder_id == 'leader_a' and ranges[0].requester_id == 'auv'
+    finally:
+        world.close()
