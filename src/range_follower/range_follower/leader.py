@@ -126,22 +126,42 @@ class LawnmowerPath:
         return 0.0 <= s <= self.length and self._segment(s).curvature != 0.0
 
     def project(self, point: Sequence[float], s_hint: float, back: float = 10.0,
-                ahead: float = 30.0, step: float = 0.5) -> float:
+                ahead: float = 30.0) -> float:
         """Return the arc length of the path point nearest ``point`` within a window.
 
         The search is restricted to [s_hint - back, s_hint + ahead] so that a vehicle never
-        jumps to the neighbouring leg. Sampled every ``step`` m, then refined by a parabola.
+        jumps to the neighbouring leg. Each segment is projected analytically (lines: dot
+        product; arcs: polar angle about the turn centre); the straight extensions before
+        the start and after the end count as parts of the first and last legs.
         """
         p = np.asarray(point, dtype=float)[:2]
-        candidates = np.arange(s_hint - back, s_hint + ahead + step, step)
-        dist = np.array([np.sum((self.pose(s)[0] - p) ** 2) for s in candidates])
-        k = int(np.argmin(dist))
-        if 0 < k < len(candidates) - 1:
-            a, b, c = dist[k - 1], dist[k], dist[k + 1]
-            denom = a - 2.0 * b + c
-            if denom > 0.0:
-                return float(candidates[k] + 0.5 * step * (a - c) / denom)
-        return float(candidates[k])
+        lo, hi = s_hint - back, s_hint + ahead
+        best_s, best_d = min(max(s_hint, lo), hi), math.inf
+        last = len(self.segments) - 1
+        for k, seg in enumerate(self.segments):
+            seg_lo = -math.inf if k == 0 else seg.s0
+            seg_hi = math.inf if k == last else seg.s0 + seg.length
+            if seg_hi < lo or seg_lo > hi:
+                continue
+            if seg.curvature == 0.0:
+                tangent = np.array([math.cos(seg.heading0), math.sin(seg.heading0)])
+                ds = float((p - seg.start) @ tangent)
+            else:
+                radius = 1.0 / seg.curvature
+                normal = np.array([-math.sin(seg.heading0), math.cos(seg.heading0)])
+                w = p - (seg.start + radius * normal)
+                sign = 1.0 if radius > 0 else -1.0
+                psi = math.atan2(sign * w[0], -sign * w[1])
+                sweep = ((psi - seg.heading0) * sign) % (2.0 * math.pi)
+                if sweep > seg.length / abs(radius):        # beyond the arc: nearest end
+                    sweep = 0.0 if sweep > 0.5 * (2.0 * math.pi + seg.length / abs(radius)) \
+                        else seg.length / abs(radius)
+                ds = sweep * abs(radius)
+            s = min(max(seg.s0 + ds, seg_lo, lo), seg_hi, hi)
+            distance = float(np.sum((self.pose(s)[0] - p) ** 2))
+            if distance < best_d:
+                best_s, best_d = s, distance
+        return best_s
 
 
 @dataclass

@@ -65,15 +65,23 @@ class RangeKalmanFilter:
         self._kf.P = np.diag([self._kf.R[0, 0], self._initial_rate_sigma ** 2])
         self.t = float(t)
 
+    rate_input = 0.0
+    """Known range rate (m/s) added to zeta_2 during prediction (own-motion compensation)."""
+
     def predict(self, t: float) -> None:
-        """Propagate the state to time ``t`` (s); no-op before initialisation or backwards."""
+        """Propagate the state to time ``t`` (s); no-op before initialisation or backwards.
+
+        With a non-zero :attr:`rate_input` u the model is dzeta_1/dt = zeta_2 + u (the
+        follower's own contribution to the range rate, known from its speed and heading);
+        with u = 0 it is exactly (11.39)-(11.40).
+        """
         if self.t is None or t <= self.t:
             return
         dt = t - self.t
-        # (11.39) dzeta_1/dt = zeta_2, (11.40) dzeta_2/dt = w, discretised exactly over dt
+        # (11.39) dzeta_1/dt = zeta_2 (+ u), (11.40) dzeta_2/dt = w, discretised exactly
         self._kf.F = np.array([[1.0, dt], [0.0, 1.0]])
         self._kf.Q = Q_continuous_white_noise(dim=2, dt=dt, spectral_density=self._q)
-        self._kf.predict()
+        self._kf.predict(u=np.array([[self.rate_input]]), B=np.array([[dt], [0.0]]))
         self.t = float(t)
 
     def update(self, measurement: float, t: float) -> None:
@@ -90,7 +98,8 @@ class RangeKalmanFilter:
             return math.nan, math.nan
         dt = 0.0 if t is None else max(0.0, t - self.t)
         x = self._kf.x[:, 0]
-        return float(x[0] + dt * x[1]), float(x[1])
+        rate = float(x[1]) + self.rate_input
+        return float(x[0] + dt * rate), rate
 
     @property
     def variance(self) -> float:

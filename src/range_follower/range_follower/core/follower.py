@@ -29,7 +29,7 @@ from range_follower.core.filters import (CircularKalmanFilter, GateDecision, Out
 from range_follower.core.laws import (PISpeedController, common_mode_error,
                                       differential_mode_error,
                                       formation_heading_from_range_rates, heading_law,
-                                      wrap_angle)
+                                      interior_angles, wrap_angle)
 from range_follower.core.scale import (crosswind_scale_bound, default_upflow_offset,
                                        desired_range)
 from range_follower.core.tdma import POLICIES, RangingScheduler
@@ -67,6 +67,7 @@ class FollowerParams:
     heading_sigma: float = 0.05
     heading_process_noise: float = 0.002
     outlier_gate: bool = True
+    own_motion_compensation: bool = False
     relative_speed_bound: float = 1.5
     gate_accept_gain: float = 0.5
     gate_relax_gain: float = 0.25
@@ -341,6 +342,8 @@ class FollowerCore:
             return self._command
         for f in self.range_filters:
             f.predict(t)
+        if p.own_motion_compensation:
+            self._update_rate_inputs(own_heading, own_speed)
         range_a, rate_a = self.range_filters[0].estimate(t)
         range_b, rate_b = self.range_filters[1].estimate(t)
         psi_f = self._estimate_formation_heading(t, range_a, range_b, rate_a, rate_b,
@@ -360,6 +363,30 @@ class FollowerCore:
             heading = heading_law(psi_f, delta, p.kp_heading, p.gamma_limit)
         self._command = FollowerCommand(speed, heading, depth, True)
         return self._command
+
+    def _update_rate_inputs(self, own_heading: Optional[float],
+                            own_speed: Optional[float]) -> None:
+        """Set each range filter's known input u_i = -v cos(alpha_i - psi) from (11.5)-(11.7).
+
+        Deviation from 11.2.1 (option ``own_motion_compensation``, off by default): the thesis
+        filters model the range as a double integrator only. Between the sparse updates,
+        though, the follower's own speed changes move the ranges in a way the follower knows:
+        (11.5) splits z_i_dot into the leaders' part v_f cos(alpha_i - psi_f), left to the
+        filter's zeta_2, and the follower's part -v cos(alpha_i - psi), with alpha_i from the
+        interior angles (11.6)-(11.9), psi_f from the heading filter and psi from the compass.
+        """
+        psi_f = self._formation_heading
+        if own_heading is None or math.isnan(psi_f):
+            return
+        speed = self._command.speed if own_speed is None else own_speed
+        range_a = self.range_filters[0].estimate()[0]
+        range_b = self.range_filters[1].estimate()[0]
+        theta_a, theta_b = interior_angles(range_a, range_b,
+                                           self.params.leader_separation * self.crosswind_scale)
+        alpha_a = theta_a + psi_f - 0.5 * math.pi      # (11.6)
+        alpha_b = -theta_b + psi_f + 0.5 * math.pi     # (11.7)
+        self.range_filters[0].rate_input = -speed * math.cos(alpha_a - own_heading)
+        self.range_filters[1].rate_input = -speed * math.cos(alpha_b - own_heading)
 
     def _estimate_formation_heading(self, t: float, range_a: float, range_b: float,
                                     rate_a: float, rate_b: float,
