@@ -136,3 +136,21 @@ def test_decode_reply_fields_with_follower_codec():
     corrupt = bytearray(encode_reply(1, 1.0))
     corrupt[1] ^= 0x01  # one bit flipped: CRC-4 rejects it
     assert decode_reply_fields(bytes(corrupt))['heading'] is None
+
+
+def test_sim_modem_round_trip_fallback_and_lagging_clock():
+    c, r = 1500.0, 45.0
+    core = SimModemCore('auv', sound_speed=c, reply_latency=0.5, frame_duration=0.05)
+    # without a reply send stamp: two-way formula from this node's own request time
+    core.transmit('leader_a', KIND_RANGE_REQUEST, b'abcd', 10.0)
+    t_rx = 10.0 + 2 * r / c + 0.1 + 0.5
+    reply = {'source_id': 'leader_a', 'destination_id': 'auv', 'kind': KIND_RANGE_REPLY,
+             'payload': b'wxyz', 'receive_stamp': t_rx}
+    assert core.receive(reply)[1].range == pytest.approx(r)
+    # the world saw the request 0.064 s (two steps) after this node: the reply-leg range is
+    # unaffected, the round trip would have been 48 m too long
+    core.transmit('leader_a', KIND_RANGE_REQUEST, b'abcd', 20.0)
+    t_reply = 20.064 + r / c + 0.05 + 0.5
+    events = core.receive({**reply, 'send_stamp': t_reply,
+                           'receive_stamp': t_reply + r / c + 0.05})
+    assert events[1].range == pytest.approx(r)

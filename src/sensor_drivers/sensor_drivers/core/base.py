@@ -51,14 +51,14 @@ class DifferentialDriveBase:
     Parameters
     ----------
     axle_length : float
-        m, distance between the wheels (l of 17.1; Khepera III 0.0884 m).
+        m, distance between the wheels (l of 17.1; Khepera III 0.0841 m).
     ticks_per_metre : float
         Encoder counts per metre of wheel travel.
     max_wheel_speed : float
         m/s, wheel speed saturation (both wheels scaled together, keeping the curvature).
     """
 
-    def __init__(self, axle_length: float = 0.0884, ticks_per_metre: float = 147816.0,
+    def __init__(self, axle_length: float = 0.0841, ticks_per_metre: float = 147816.0,
                  max_wheel_speed: float = 0.3) -> None:
         if axle_length <= 0 or ticks_per_metre <= 0 or max_wheel_speed <= 0:
             raise ValueError('axle_length, ticks_per_metre and max_wheel_speed must be > 0')

@@ -310,9 +310,14 @@ class SimModemCore:
 
     The world (plume_sim ``AcousticMedium``) carries frames with time of flight, noise,
     outliers, loss, half duplex and transponder replies (``reply_latency`` after the request's
-    last bit). For a request sent at ``t_tx`` and its reply received (last bit) at ``t_rx``:
-    ``t_rx - t_tx = 2 r / c + d_request + d_reply + reply_latency`` with the air times
-    ``d = frame_duration + 8 len(payload) / bit_rate``, hence the two-way range.
+    last bit). The range of a reply carrying the world's ``send_stamp`` is its one-way time,
+    ``r = c (t_rx - t_reply_sent - d_reply)``, with the air time
+    ``d = frame_duration + 8 len(payload) / bit_rate``. Deviation from a two-way range: the
+    world stamps a request with its own time when it processes it, which can lag this node's
+    clock by a step or more, and ``c * dt / 2`` is 24 m at 32 ms; the reply leg only uses the
+    world's stamps. Its noise is one leg's (sqrt(2) x the world's two-way range_noise_std).
+    Without a reply send stamp: ``t_rx - t_tx = 2 r / c + d_request + d_reply +
+    reply_latency``.
 
     Parameters
     ----------
@@ -376,9 +381,16 @@ class SimModemCore:
                 and frame.get('destination_id', '') == self.own_id):
             t_tx, request = self.pending.pop(source)
             round_trip = t_rx - t_tx
-            flight = round_trip - self.reply_latency - self.duration(request) - \
-                self.duration(payload)
-            one_way = max(flight, 0.0) / 2.0
+            t_reply_sent = float(frame.get('send_stamp', 0.0) or 0.0)
+            if t_reply_sent > 0.0:
+                # one-way time of the reply leg, from the world's own stamps: immune to the
+                # lag between this node's clock and the world's when the request left
+                one_way = t_rx - t_reply_sent - self.duration(payload)
+            else:
+                flight = round_trip - self.reply_latency - self.duration(request) - \
+                    self.duration(payload)
+                one_way = flight / 2.0
+            one_way = max(one_way, 0.0)
             self.counters['ranges'] += 1
             events.append(ModemEvent('range', t_rx, payload=payload,
                                      range=self.sound_speed * one_way,

@@ -37,7 +37,7 @@ class SerialBaseNode(SerialDriverNode):
     def configure(self) -> None:
         """Declare the base parameters."""
         self.declare_parameter('platform', 'khepera')
-        self.declare_parameter('axle_length', 0.0884)
+        self.declare_parameter('axle_length', 0.0841)
         self.declare_parameter('ticks_per_metre', 147816.0)
         self.declare_parameter('max_wheel_speed', 0.3)
         self.declare_parameter('command_period', 0.1)

@@ -37,7 +37,7 @@ class WindCalibrationNode(Node):
         self.declare_parameter('turn_rate', 0.5)
         self.declare_parameter('initial_direction', 3.141592653589793)
         self.declare_parameter('normalise', True)
-        self.declare_parameter('axle_length', 0.0884)
+        self.declare_parameter('axle_length', 0.0841)
         self.declare_parameter('control_period', 0.05)
         self.recorder = WindCalibrationRecorder(
             int(self.get_parameter('directions').value),
