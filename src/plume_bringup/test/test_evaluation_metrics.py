@@ -1,0 +1,78 @@
+"""Statistics of the evaluation against hand-computed values."""
+
+import math
+
+import numpy as np
+import pytest
+
+from plume_bringup.evaluation import metrics as em
+
+
+@pytest.mark.parametrize('k, n, low, high', [
+    (0, 10, 0.0, 0.27753),        # upper = z^2 / (n + z^2)
+    (5, 10, 0.23659, 0.76341),
+    (10, 10, 0.72247, 1.0),
+])
+def test_wilson_interval_known_values(k, n, low, high):
+    assert em.wilson_interval(k, n) == pytest.approx((low, high), abs=2e-5)
+
+
+@pytest.mark.parametrize('k, n', [(1, 7), (81, 263), (99, 100), (30, 100)])
+def test_wilson_bounds_solve_the_score_equation(k, n):
+    # the bounds are the roots p of (k/n - p)^2 = z^2 p (1 - p) / n
+    z = 1.959963984540054
+    for p in em.wilson_interval(k, n):
+        assert (k / n - p) ** 2 == pytest.approx(z * z * p * (1 - p) / n, rel=1e-9)
+
+
+def test_wilson_interval_edges():
+    assert em.wilson_interval(0, 0) == (0.0, 1.0)
+    lo, hi = em.wilson_interval(50, 100)
+    assert lo < 0.5 < hi and hi - 0.5 == pytest.approx(0.5 - lo)
+    with pytest.raises(ValueError):
+        em.wilson_interval(3, 2)
+
+
+def test_alpha_on_a_hand_made_l_shaped_path():
+    # 3 m east then 4 m north: d = 7 m, Delta = 5 m, alpha = 0.4
+    track = np.array([[0.0, 0.0], [1.5, 0.0], [3.0, 0.0], [3.0, 2.0], [3.0, 4.0]])
+    assert em.path_length(track) == pytest.approx(7.0)
+    assert em.displacement(track) == pytest.approx(5.0)
+    assert em.distance_overhead(track) == pytest.approx(0.4)
+    # the tracer's metric (used by the harness for the formation) agrees
+    from formation_control.metrics import distance_overhead
+    assert distance_overhead(track) == pytest.approx(0.4)
+    assert math.isnan(em.distance_overhead(np.array([[1.0, 1.0], [2.0, 1.0], [1.0, 1.0]])))
+
+
+def test_team_overhead_counts_every_robot():
+    x = np.linspace(0.0, 5.0, 11)
+    left = np.c_[x, np.full_like(x, 1.0)]
+    right = np.c_[x, np.full_like(x, -1.0)]
+    centroid = (left + right) / 2
+    assert em.distance_overhead(centroid) == pytest.approx(0.0)
+    assert em.team_distance_overhead(centroid, [left, right]) == pytest.approx(1.0)
+    # a single robot: the team overhead is its own overhead
+    zig = np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 0.0]])
+    assert em.team_distance_overhead(zig, [zig]) == pytest.approx(em.distance_overhead(zig))
+    assert em.distance_overhead(zig) == pytest.approx(math.sqrt(2) - 1)
+
+
+def test_spl_hand_values():
+    assert em.spl(True, 10.0, 10.0) == 1.0
+    assert em.spl(True, 10.0, 20.0) == pytest.approx(0.5)
+    assert em.spl(True, 10.0, 8.0) == 1.0        # shorter than l (end before the source)
+    assert em.spl(False, 10.0, 10.0) == 0.0
+    # SPL = 1 / (1 + alpha) when the path starts at the start and ends at the source
+    track = np.array([[0.0, 0.0], [3.0, 0.0], [3.0, 4.0]])
+    assert em.spl(True, 5.0, em.path_length(track)) == pytest.approx(
+        1 / (1 + em.distance_overhead(track)))
+
+
+def test_describe_and_crosswind_error():
+    d = em.describe([1.0, 2.0, 3.0, 4.0, float('nan')])
+    assert d['n'] == 4 and d['mean'] == 2.5 and d['median'] == 2.5
+    assert d['sd'] == pytest.approx(np.std([1, 2, 3, 4], ddof=1))
+    assert d['q1'] == pytest.approx(1.75) and d['q3'] == pytest.approx(3.25)
+    assert math.isnan(em.describe([])['mean'])
+    assert em.crosswind_error(1.85, 1.9) == pytest.approx(0.05)
