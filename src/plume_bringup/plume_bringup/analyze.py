@@ -118,6 +118,7 @@ def analyse(bag: pathlib.Path, out: Optional[pathlib.Path] = None, plots: bool =
         result['scenario'] = info.scenario
         result['seed'] = int(info.seed)
     tracers = sorted(data['tracer'])
+    data['edges'] = _formation_edges(run_dir)
     if tracers and info is not None:
         track = centroid_track(data, tracers)
         source = np.array([info.source_position.x, info.source_position.y,
@@ -146,6 +147,27 @@ def analyse(bag: pathlib.Path, out: Optional[pathlib.Path] = None, plots: bool =
         from plume_bringup import plots as plotting
         result['plots'] = str(plotting.write_all(data, out / 'plots', tracers))
     return result
+
+
+def _formation_edges(run_dir: pathlib.Path) -> List[tuple]:
+    """Return the formation graph's edges (robot name pairs) of the recorded mission."""
+    import yaml
+    from plume_bringup.mission import MissionError, load_mission
+    try:
+        mission = load_mission(run_dir / 'mission.yaml', check_ports=False)
+    except MissionError:
+        return []
+    if mission.formation is None:
+        return []
+    body = yaml.safe_load(mission.formation.read_text()) or {}
+    body = body.get('formation', body)
+    names = body.get('robots', [])
+    edges = []
+    for a, b in body.get('edges', []) or []:
+        a = names[a] if isinstance(a, int) else a
+        b = names[b] if isinstance(b, int) else b
+        edges.append((a, b))
+    return edges
 
 
 def _mission_end(run_dir: pathlib.Path) -> Dict:

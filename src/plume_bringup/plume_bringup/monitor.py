@@ -30,8 +30,12 @@ class MissionMonitor:
         from rosgraph_msgs.msg import Clock
         for key in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE'):
             os.environ[key] = env[key]
+        from rclpy.executors import SingleThreadedExecutor
+        from rclpy.signals import SignalHandlerOptions
         self.context = rclpy.context.Context()
-        rclpy.init(context=self.context, args=[])
+        # The launcher handles SIGINT/SIGTERM itself (to stop its children in order).
+        rclpy.init(context=self.context, args=[],
+                   signal_handler_options=SignalHandlerOptions.NO)
         self.node = Node('launcher_monitor', context=self.context,
                          parameter_overrides=[Parameter('use_sim_time', value=simulated)])
         self.duration = duration
@@ -59,6 +63,8 @@ class MissionMonitor:
                 self.node.create_subscription(
                     FollowerStatus, f'/{robot.name}/follower/status', lambda msg: None, 10)
         self.tracers = [r.name for r in robots if r.role in ('tracer', 'marine_leader')]
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
 
     # -- callbacks ---------------------------------------------------------------------------
     def _on_clock(self, msg) -> None:
@@ -87,7 +93,7 @@ class MissionMonitor:
     # -- queries -----------------------------------------------------------------------------
     def spin_once(self, timeout: float) -> None:
         """Process pending callbacks for at most ``timeout`` s."""
-        rclpy.spin_once(self.node, timeout_sec=timeout)
+        self.executor.spin_once(timeout_sec=timeout)
 
     def centroid(self) -> Optional[np.ndarray]:
         """Return the tracers' (or all robots') current centroid, if known."""
@@ -149,5 +155,6 @@ class MissionMonitor:
 
     def close(self) -> None:
         """Destroy the node and shut its context down."""
+        self.executor.shutdown()
         self.node.destroy_node()
         rclpy.try_shutdown(context=self.context)

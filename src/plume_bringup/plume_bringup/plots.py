@@ -28,13 +28,16 @@ def trajectories(data: Dict, path: pathlib.Path, tracers: List[str]) -> None:
     for robot, track in sorted(odom.items()):
         ax.plot(track[:, 1], track[:, 2], lw=1.0, label=robot)
     members = [r for r in (tracers or sorted(odom)) if r in odom]
+    edges = [(a, b) for a, b in data.get('edges', []) if a in odom and b in odom]
     if members:
         t0 = max(odom[m][0, 0] for m in members)
         t1 = min(odom[m][-1, 0] for m in members)
         for t in np.arange(t0, t1 + 1e-9, FORMATION_DRAW_PERIOD):
-            points = np.array([[np.interp(t, odom[m][:, 0], odom[m][:, k]) for k in (1, 2)]
-                               for m in members])
-            ax.plot(*np.vstack([points, points[:1]]).T, 'k-', lw=0.6, alpha=0.6)
+            at = {m: [np.interp(t, odom[m][:, 0], odom[m][:, k]) for k in (1, 2)]
+                  for m in members}
+            for a, b in edges:                   # the formation graph's edges
+                ax.plot([at[a][0], at[b][0]], [at[a][1], at[b][1]], 'k-', lw=0.6, alpha=0.6)
+            points = np.array(list(at.values()))
             ax.plot(points[:, 0], points[:, 1], 'ko', ms=2.5)
     info = data.get('world_info')
     if info is not None:

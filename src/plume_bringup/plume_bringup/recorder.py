@@ -200,7 +200,10 @@ class Recorder(Node):
                 self.get_logger().warning(f'cannot import {type_name}; not recording {topic}')
                 self._topics[topic] = type_name
                 continue
-            qos = _matched_qos(self.get_publishers_info_by_topic(topic))
+            publishers = self.get_publishers_info_by_topic(topic)
+            if not publishers:
+                continue            # known only from a subscriber so far: match QoS later
+            qos = _matched_qos(publishers)
             self._topics[topic] = type_name
             self._add_connection(topic, type_name)
             self._subscriptions_by_topic[topic] = self.create_subscription(

@@ -53,6 +53,11 @@ def main(argv: List[str] = None) -> int:
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except RuntimeError:
+        # A take that races with the context being shut down by SIGINT surfaces as a
+        # RuntimeError from the C layer; only then is it part of a clean shutdown.
+        if rclpy.ok():
+            raise
     finally:
         for node in reversed(nodes):
             close = getattr(node, 'close', None)
