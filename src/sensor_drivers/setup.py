@@ -39,6 +39,7 @@ setup(
             'serial_modem_node = sensor_drivers.nodes.serial_modem_node:main',
             'serial_base_node = sensor_drivers.nodes.serial_base_node:main',
             'wind_calibration_node = sensor_drivers.nodes.wind_calibration_node:main',
+            'emulated_board_node = sensor_drivers.nodes.emulated_board_node:main',
         ],
     },
 )

@@ -24,7 +24,8 @@ class SerialOdourNode(SerialDriverNode):
 
     Parameters: ``protocol`` (binary/nmea), ``sensor_index`` (0..2), ``baseline_window`` (s),
     ``invert`` (bool: value = raw_air - raw), ``pump_id`` (0..2), ``pump_speed`` (0 fastest ..
-    4096 off), ``sample_interval_ms``.
+    4096 off), ``sample_interval_ms``, ``counts_per_unit`` (raw, baseline and value are
+    published in counts / counts_per_unit).
     """
 
     def __init__(self, **kwargs) -> None:
@@ -39,6 +40,11 @@ class SerialOdourNode(SerialDriverNode):
         self.declare_parameter('pump_id', 1)
         self.declare_parameter('pump_speed', 0)
         self.declare_parameter('sample_interval_ms', 50)
+        self.declare_parameter('counts_per_unit', 1.0)
+        self.counts_per_unit = float(self.get_parameter('counts_per_unit').value)
+        if not self.counts_per_unit > 0:
+            raise ValueError('odour_driver: parameter counts_per_unit must be > 0, got '
+                             f'{self.counts_per_unit}')
         self.protocol = self.get_parameter('protocol').value
         self.sensor_index = int(self.get_parameter('sensor_index').value)
         if self.sensor_index not in (0, 1, 2):
@@ -63,7 +69,7 @@ class SerialOdourNode(SerialDriverNode):
     def on_bytes(self, data: bytes, t: float) -> None:
         """Decode VOC records and publish readings."""
         for record in self.parser.feed(data):
-            raw = float(record.voc[self.sensor_index])
+            raw = float(record.voc[self.sensor_index]) / self.counts_per_unit
             if self.invert:
                 value, raw_air, ready = self.baseline.update(-raw, t)
                 raw_air = -raw_air
@@ -74,8 +80,9 @@ class SerialOdourNode(SerialDriverNode):
             msg.header.frame_id = f'{self.robot_id}/base_link'
             msg.robot_id = self.robot_id
             msg.technology = OdourReading.TECHNOLOGY_MOX
-            msg.manufacturer, msg.mpn, msg.raw_units = 'SGX Sensortech (e2v)', 'MiCS-5521', \
-                'adc_counts'
+            msg.manufacturer, msg.mpn = 'SGX Sensortech (e2v)', 'MiCS-5521'
+            msg.raw_units = 'adc_counts' if self.counts_per_unit == 1.0 else \
+                f'adc_counts/{self.counts_per_unit:g}'
             msg.raw, msg.raw_air, msg.value, msg.baseline_ready = raw, raw_air, value, ready
             msg.pump_state = pump_state_byte(min(record.pump))
             self.publisher.publish(msg)

@@ -1,0 +1,127 @@
+"""Emulated DISAL board on a pty, fed from the world's truth (hardware driver in the sim graph).
+
+Creates a pseudo-terminal behind ``link_path`` and, every ``1/rate`` s of sim time, writes the
+frames the real board's serial bridge would send (PROTOCOLS.md section 2):
+
+- ``device: odour``: the (7.17) concentration at the robot (``/world/filaments``,
+  ``ground_truth/odom``) through the MiCS first-order response (5.3.2), as ODOR_VOC counts
+  ``baseline_counts + counts_per_unit * c``;
+- ``device: wind``: the flow (``/world/info`` ``mean_flow``) seen from the robot, as six raw
+  NTC values of ``ThermistorRingModel``; with ``calibration_output`` set, the node first
+  writes a calibration file of that model (a simulated 64-heading turn, no noise on the
+  turntable) for ``serial_wind_node``.
+
+Run ``serial_odour_node`` / ``serial_wind_node`` with ``port:=<link_path>`` next to it.
+"""
+
+from __future__ import annotations
+
+import math
+
+import rclpy
+from plume_msgs.msg import FilamentArray
+from rclpy.executors import ExternalShutdownException
+
+from sensor_drivers.core.sim_models import OdourSensorModel, WindSensorModel, wrap_angle
+from sensor_drivers.core.wind_estimator import ThermistorRingModel, WindCalibrationRecorder
+from sensor_drivers.emulator import OdourBoardEmulator, PtyDevice, WindBoardEmulator
+from sensor_drivers.nodes.common import SNAPSHOT_QOS
+from sensor_drivers.nodes.sim_base import SimDriverNode
+from sensor_drivers.nodes.sim_odour_node import filament_concentration
+
+
+class EmulatedBoardNode(SimDriverNode):
+    """Emulated board.
+
+    Parameters: ``device`` (odour/wind), ``link_path`` (symlink to the pty), ``rate`` (Hz),
+    ``counts_per_unit``, ``baseline_counts`` (odour), ``rise_90``, ``decay_10`` (s, odour),
+    ``sigma_axis`` (m/s, wind), ``calibration_output`` (path, wind).
+    """
+
+    default_rate = 20.0
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__('emulated_board', **kwargs)
+        self.declare_parameter('device', 'odour')
+        self.declare_parameter('link_path', '/tmp/plume_emulated_board')
+        self.declare_parameter('counts_per_unit', 1000.0)
+        self.declare_parameter('baseline_counts', 0)
+        self.declare_parameter('rise_90', 0.13)
+        self.declare_parameter('decay_10', 0.41)
+        self.declare_parameter('sigma_axis', 0.1)
+        self.declare_parameter('calibration_output', '')
+        self.device_kind = self.get_parameter('device').value
+        if self.device_kind not in ('odour', 'wind'):
+            raise ValueError(f"emulated_board: parameter device must be 'odour' or 'wind', "
+                             f'got {self.device_kind!r}')
+        self.device = PtyDevice(self.get_parameter('link_path').value)
+        self.snapshot = None
+        self.model = None
+        self.board = None
+        self.create_subscription(FilamentArray, '/world/filaments', self._on_filaments,
+                                 SNAPSHOT_QOS)
+
+    def _on_filaments(self, msg: FilamentArray) -> None:
+        self.snapshot = msg
+
+    def on_world_ready(self, info) -> None:
+        """Build the board emulator with this node's generator."""
+        if self.device_kind == 'odour':
+            self.model = OdourSensorModel(self.rng, 1.0 / self.sample_rate,
+                                          float(self.get_parameter('rise_90').value),
+                                          float(self.get_parameter('decay_10').value))
+            self.board = OdourBoardEmulator(int(self.get_parameter('baseline_counts').value),
+                                            float(self.get_parameter('counts_per_unit').value))
+        else:
+            ring = ThermistorRingModel(self.rng)
+            self.model = WindSensorModel(self.rng, float(self.get_parameter('sigma_axis').value))
+            self.board = WindBoardEmulator(ring)
+            output = self.get_parameter('calibration_output').value
+            if output:
+                write_ring_calibration(ring, output)
+
+    def sample(self, t: float) -> None:
+        """Write one frame to the pty."""
+        t_ms = int(t * 1000.0)
+        if self.device_kind == 'odour':
+            c_true = filament_concentration(self.snapshot, self.pose[:3]) if self.snapshot \
+                else 0.0
+            self.device.write(self.board.frame(self.model.update(c_true, t), t_ms))
+        else:
+            f = self.world_info.mean_flow
+            direction, speed = self.model.sample((f.x, f.y, f.z), float(self.pose[3]))
+            self.device.write(self.board.frame(direction, speed, t_ms))
+        self.published()
+
+    def destroy_node(self) -> None:
+        """Remove the pty and its symlink."""
+        self.device.close()
+        super().destroy_node()
+
+
+def write_ring_calibration(ring: ThermistorRingModel, path: str, speed: float = 1.0) -> None:
+    """Write a 64-heading calibration of ``ring`` (ideal turntable, 1 m/s flow) to ``path``."""
+    recorder = WindCalibrationRecorder(samples_per_direction=10, settle_s=0.0)
+    heading, t = 0.0, 0.0
+    while not recorder.done:
+        omega = recorder.step(t, heading, ring.raw(wrap_angle(math.pi - heading), speed))
+        heading += omega * 0.05
+        t += 0.05
+    recorder.result().save(path)
+
+
+def main(args=None) -> None:
+    """Run the emulated board."""
+    rclpy.init(args=args)
+    node = EmulatedBoardNode()
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()
