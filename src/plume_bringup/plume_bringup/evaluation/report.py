@@ -186,7 +186,11 @@ def box_plots(path: pathlib.Path, rows: Sequence[Mapping], methods: Sequence[str
             ax.set_xticklabels(names, fontsize=7, rotation=30)
             ax.set_ylabel(label, fontsize=8)
             if key in ('alpha', 'alpha_team', 'epsilon'):
+                # symlog: zero-valued runs stay visible; only the non-negative half is drawn
                 ax.set_yscale('symlog', linthresh=0.01 if key == 'epsilon' else 0.1)
+                finite = [v for d in data for v in d if math.isfinite(v)]
+                if finite:
+                    ax.set_ylim(0.0, 2.0 * max(max(finite), 0.01))
             if i == 0:
                 ax.set_title(condition)
             ax.grid(True, alpha=0.3)
@@ -323,7 +327,84 @@ def markdown(sweeps: Mapping[str, List[RunSpec]], rows: Mapping[str, Mapping],
                              if hit else '')
             lines.append(f'| {FORMATION_LABEL.get(m, m)} | ' + ' | '.join(cells) + ' |')
         lines += ['', f"![offset sweep]({plots.get('offset', '')})", '']
+    lines += paired_markdown(sweeps.get('compare', []), rows)
+    lines += speed_markdown(sweeps.get('compare', []), rows)
+    lines += ['### Protocol notes and deviations', ''] + [f'- {d}' for d in DEVIATIONS] + ['']
     return '\n'.join(lines) + '\n'
+
+
+#: Deviations from the thesis and from the facts' protocol, printed under the results.
+DEVIATIONS = (
+    'Simulated, not real: the thesis Table 18.1 is 12 real wind-tunnel runs with '
+    'SwisTrack tracks (low-pass filtered); ours are ground-truth tracks of the plume_sim '
+    'replica sampled at 2 Hz, so our alpha has no tracking noise and is expected lower.',
+    'Start recipes are formation_control.headless.start_poses: E1/E2 a crosswind line '
+    '0.5 m right/left of the plume axis (spacing 0.25 m), E3 scattered in a 0.8 m x 2 m box; '
+    'the thesis gives no numbers. The comparison cycles E1, E2, E3 with the seed.',
+    'One end rule for every method: the final coordinate 0.1 m downwind of the source or the '
+    'timeout (3 x straight-line travel time at the tracer\'s nominal speed, 0.1 m/s in the '
+    'tunnel, 0.07 m/s in Webots). The issue\'s "within the success radius" end is the same '
+    'test here: success is eps <= 0.25 m at the final coordinate (<= 0.27 m from the source). '
+    'Time is counted from the plume release (t = 0): about 13 s of plume travel before the '
+    'first odour reaches the start line is included for every method.',
+    'Single-robot baselines are ours, clean-room from the facts\' descriptions: surge-cast '
+    'with an expanding crosswind zig-zag (0.5 m first leg, +50 % per leg, capped at 1.5 m) '
+    'instead of MAPIR\'s random exploration; casting at 45 deg to the wind; detection '
+    'threshold 50 sensor units (the tracer\'s finding threshold), loss after 1 s without '
+    'a detection; speed 0.1 m/s (the tracer\'s tunnel linear_gain).',
+    'Team alpha is sum_i d_i / Delta_centroid - 1, so an N-robot formation moving straight '
+    'scores (N - 1) x 100 %: it prices the extra robots, as the facts ask.',
+    'Table 20.1 uses the tracer\'s Webots 3D mission (tracer_webots_3d parameters, line3 vs '
+    'line3_flyer, start line 0.5 m off-centre); fewer seeds than the thesis\'s 100 per cell '
+    'where the report says so (n=).',
+)
+
+
+def speed_markdown(specs: Sequence[RunSpec], rows: Mapping[str, Mapping]) -> List[str]:
+    """Headless real-time factor (sim time / wall time per run, niced, shared CPU)."""
+    selected = [r for r in select(rows, specs) if not r.get('error')
+                and r['condition'] == 'tunnel']
+    out = []
+    for method in dict.fromkeys(r['method'] for r in selected):
+        rtf = [_float(r['end_time']) / _float(r['wall_s']) for r in selected
+               if r['method'] == method and _float(r['wall_s']) > 0]
+        if rtf:
+            out.append(f'{FORMATION_LABEL.get(method, method)} {np.median(rtf):.0f}x')
+    if not out:
+        return []
+    return ['Headless real-time factor per run (median sim time / wall time, tunnel, one '
+            'niced worker of two on a shared 2-core machine): ' + ', '.join(out) + '.', '']
+
+
+def paired_markdown(specs: Sequence[RunSpec], rows: Mapping[str, Mapping],
+                    reference: str = 'formation_rectangle5') -> List[str]:
+    """Paired Wilcoxon signed-rank tests of eps, reference formation vs every other method."""
+    from scipy.stats import wilcoxon
+    selected = [r for r in select(rows, specs) if not r.get('error')]
+    if not selected:
+        return []
+    out = ['### Paired comparison (same seeds): final crosswind error, '
+           f'{FORMATION_LABEL.get(reference, reference)} vs each method', '',
+           '| condition | method | pairs | median eps difference m (method - reference) | '
+           'Wilcoxon p |', '|---|---|---|---|---|']
+    for condition in dict.fromkeys(r['condition'] for r in selected):
+        ref = {r['seed']: _float(r['epsilon']) for r in selected
+               if r['method'] == reference and r['condition'] == condition}
+        for method in dict.fromkeys(r['method'] for r in selected):
+            if method == reference:
+                continue
+            pairs = [(_float(r['epsilon']), ref[r['seed']]) for r in selected
+                     if r['method'] == method and r['condition'] == condition
+                     and r['seed'] in ref]
+            pairs = [(a, b) for a, b in pairs if math.isfinite(a) and math.isfinite(b)]
+            if len(pairs) < 6:
+                continue
+            diff = np.array([a - b for a, b in pairs])
+            p_value = float(wilcoxon(diff).pvalue) if np.any(diff != 0) else 1.0
+            out.append(f'| {condition} | {FORMATION_LABEL.get(method, method)} | {len(pairs)} '
+                       f'| {np.median(diff):+.3f} | {p_value:.2g} |')
+    out.append('')
+    return out
 
 
 def table18_markdown(specs: Sequence[RunSpec], rows: Mapping[str, Mapping]) -> List[str]:
