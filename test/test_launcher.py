@@ -1,0 +1,167 @@
+"""The launcher runs missions in the ROS graph, records complete bags, and leaves no process.
+
+These start real multi-process missions (world, recorder, one robot host per robot), so they
+wait on files, process exits and launcher output with deadlines, never on sleeps.
+"""
+
+import json
+import os
+import pathlib
+import re
+import signal
+import subprocess
+import sys
+
+import pytest
+import yaml
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+pytestmark = pytest.mark.ros
+
+
+def short_mission(tmp_path, name='tunnel_line3', duration=25.0, **changes):
+    """Copy a shipped mission with a shorter duration (and other changes) into tmp_path."""
+    document = yaml.safe_load((ROOT / 'config' / 'missions' / f'{name}.yaml').read_text())
+    document['mission']['duration'] = duration
+    document['mission']['record']['segment_duration'] = 2.0
+    for key, value in changes.items():
+        document['mission'][key] = value
+    path = tmp_path / f'{name}.yaml'
+    path.write_text(yaml.safe_dump(document))
+    return path
+
+
+def launch(args, env, **kwargs):
+    """Start plume-launch as a child process in its own session."""
+    return subprocess.Popen([sys.executable, '-m', 'plume_bringup.launcher', *args], env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                            start_new_session=True, **kwargs)
+
+
+def descendants_alive(run_dir: pathlib.Path):
+    """Return pids of processes whose command line names this run directory."""
+    alive = []
+    for proc in pathlib.Path('/proc').iterdir():
+        if not proc.name.isdigit():
+            continue
+        try:
+            cmdline = (proc / 'cmdline').read_bytes().replace(b'\0', b' ').decode()
+        except OSError:
+            continue
+        if str(run_dir) in cmdline or (str(run_dir.parent) in cmdline and 'recorder' in cmdline):
+            alive.append(int(proc.name))
+    return alive
+
+
+def read_bag(bag: pathlib.Path):
+    """Open every segment with rosbags AnyReader and the mcap reader; return topic -> count."""
+    from mcap.reader import make_reader
+    from rosbags.highlevel import AnyReader
+
+    from plume_bringup.recorder import segment_paths
+    segments = segment_paths(bag)
+    assert segments, f'no complete segment in {bag}'
+    counts = {}
+    with AnyReader(segments) as reader:
+        for connection, _, raw in reader.messages():
+            reader.deserialize(raw, connection.msgtype)   # every type decodes
+            counts[connection.topic] = counts.get(connection.topic, 0) + 1
+    mcap_total, schemas = 0, set()
+    for segment in segments:
+        with open(next(segment.glob('*.mcap')), 'rb') as handle:
+            reader = make_reader(handle)
+            assert reader.get_header().profile == 'ros2'
+            schemas |= {s.name for s in reader.get_summary().schemas.values()}
+            mcap_total += sum(1 for _ in reader.iter_messages())
+    assert mcap_total == sum(counts.values())
+    assert 'plume_msgs/msg/TracerStatus' in schemas, sorted(schemas)
+    return counts
+
+
+def test_mission_runs_to_completion_and_records(ros_env, tmp_path):
+    """A short tracer mission ends on its timeout with a bag holding every mission topic."""
+    mission = short_mission(tmp_path)
+    summary_path = tmp_path / 'summary.json'
+    proc = launch([str(mission), '--bag-dir', str(tmp_path / 'bags'), '--json',
+                   str(summary_path), '--progress-period', '0'], ros_env)
+    out, _ = proc.communicate(timeout=240)
+    assert proc.returncode == 0, out
+    summary = json.loads(summary_path.read_text())
+    assert summary['reason'].startswith('timeout')
+    assert summary['sim_time'] >= 25.0
+    assert summary['exit_codes'] and all(c == 0 for c in summary['exit_codes'].values()), out
+    counts = read_bag(pathlib.Path(summary['bag']))
+    for topic in ['/clock', '/world/info', '/formation/share', '/k1/ground_truth/odom',
+                  '/k1/wind', '/k1/odour', '/k1/range_bearing', '/k1/cmd_vel',
+                  '/k1/tracer/status', '/k3/tracer/status']:
+        assert counts.get(topic, 0) > 0, f'{topic} missing from the bag: {sorted(counts)}'
+    assert not descendants_alive(pathlib.Path(summary['run_dir']))
+
+
+def test_sigint_mid_mission_leaves_complete_bag_and_no_process(ros_env, tmp_path):
+    """SIGINT to the launcher mid-mission: exit 130, every segment complete, nothing left."""
+    mission = short_mission(tmp_path, duration=600.0)
+    proc = launch([str(mission), '--bag-dir', str(tmp_path / 'bags'), '--progress-period',
+                   '0.5', '--real-time-factor', '2.0'], ros_env)
+    lines = []
+    for line in proc.stdout:                       # wait for progress past 10 s sim time
+        lines.append(line)
+        match = re.match(r'\[plume-launch\] t_sim=\s*([0-9.]+)', line)
+        if match and float(match.group(1)) > 10.0:
+            break
+    else:
+        pytest.fail('launcher ended before reaching 10 s sim time:\n' + ''.join(lines))
+    os.killpg(proc.pid, signal.SIGINT)
+    out, _ = proc.communicate(timeout=120)
+    assert proc.returncode == 130, ''.join(lines) + out
+    run_dir = next((tmp_path / 'bags').iterdir())
+    counts = read_bag(run_dir / 'bag')
+    assert counts.get('/k1/tracer/status', 0) > 0
+    assert not [p for p in (run_dir / 'bag').glob('segment_*')
+                if not (p / 'metadata.yaml').exists()], 'an unfinished segment was left'
+    assert not descendants_alive(run_dir)
+
+
+def test_dead_child_is_reported_and_the_rest_stopped(ros_env, tmp_path):
+    """A robot whose node cannot start makes the launcher print its log and exit 3."""
+    mission = short_mission(tmp_path, duration=600.0)
+    document = yaml.safe_load(mission.read_text())
+    # An invalid gain: the tracer node rejects it at start-up and its process exits.
+    document['mission']['robots'][1]['params'] = {'max_filter_samples': -4}
+    mission.write_text(yaml.safe_dump(document))
+    proc = launch([str(mission), '--bag-dir', str(tmp_path / 'bags'), '--progress-period',
+                   '0'], ros_env)
+    out, _ = proc.communicate(timeout=180)
+    assert proc.returncode == 3, out
+    assert 'child robot_k2 exited' in out
+    assert 'max_filter_samples' in out           # the tail of the child's log names the field
+    run_dir = next((tmp_path / 'bags').iterdir())
+    assert not descendants_alive(run_dir)
+
+
+@pytest.mark.parametrize('change, words', [
+    (lambda m: m['robots'][0].update(platfrom='khepera3'), 'mission.robots[0].platfrom'),
+    (lambda m: m['robots'][0].update(drivers={'odour': 'serial'},
+                                     hardware={'odour': {'port': '/dev/nonexistent_tty'}}),
+     'mission.robots[0].hardware.odour.port: cannot open serial port'),
+])
+def test_bad_mission_exits_before_starting(ros_env, tmp_path, change, words):
+    """A malformed mission names the file and field, exits 2 and starts nothing."""
+    mission = short_mission(tmp_path)
+    document = yaml.safe_load(mission.read_text())
+    change(document['mission'])
+    mission.write_text(yaml.safe_dump(document))
+    result = subprocess.run([sys.executable, '-m', 'plume_bringup.launcher', str(mission),
+                             '--bag-dir', str(tmp_path / 'bags')], env=ros_env,
+                            capture_output=True, text=True, timeout=60)
+    assert result.returncode == 2
+    assert str(mission) in result.stderr and words in result.stderr
+    assert not (tmp_path / 'bags').exists()
+
+
+def test_unknown_robot_for_vehicle_mode(ros_env, tmp_path):
+    """--robot with a name not in the mission is a configuration error."""
+    result = subprocess.run([sys.executable, '-m', 'plume_bringup.launcher',
+                             str(short_mission(tmp_path)), '--robot', 'k9'], env=ros_env,
+                            capture_output=True, text=True, timeout=60)
+    assert result.returncode == 2 and '--robot k9: no such robot' in result.stderr
