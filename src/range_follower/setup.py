@@ -24,6 +24,9 @@ setup(
     entry_points={
         'console_scripts': [
             # ENTRY_POINTS (keep one per line: 'name = module:main')
+            'follower_node = range_follower.follower_node:main',
+            'leader_node = range_follower.leader_node:main',
+            'follower_experiments = range_follower.experiments:main',
         ],
     },
 )

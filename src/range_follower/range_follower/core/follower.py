@@ -38,6 +38,53 @@ FORMATIONS = ('triangle', 'along_cross')
 HEADING_SOURCES = ('piggyback', 'range_rates')
 
 
+#: unit and meaning of every FollowerParams field (node parameter docs and README table)
+PARAMETER_DOCS: Dict[str, Tuple[str, str]] = {
+    'leader_ids': ('-', 'ids of leader A (vehicle 2, on the right) and B (3, left); in-line '
+                   'formation: front, back'),
+    'formation': ('-', "'triangle' (11.1-11.20) or 'along_cross' (13.1-13.4)"),
+    'heading_source': ('-', "'piggyback' (circular KF on reply headings, 11.2.3) or "
+                       "'range_rates' (11.37-11.38)"),
+    'leader_separation': ('m', 'd, base distance between the leaders (in-line: L)'),
+    'desired_range': ('m', 'd of (11.1) when scale_adjustment is off (24.3)'),
+    'kp_speed': ('1/s', 'K_p^s of (11.15) / (13.3)'),
+    'ki_speed': ('1/s^2', 'K_i^s of (11.15) / (13.3)'),
+    'kp_heading': ('rad/m', 'K_p^h of (11.20) / (13.4)'),
+    'gamma_limit': ('rad', 'gamma(y) = gamma_limit sat(y) in (11.20); thesis pi/2'),
+    'speed_min': ('m/s', 'lower saturation of the speed law'),
+    'speed_max': ('m/s', 'upper saturation of the speed law'),
+    'integral_initial': ('m/s', 'initial integral state xi (leader speed guess)'),
+    'continuous_ranges': ('-', 'ranges arrive continuously (12.1); no TDMA requests'),
+    'ranging_period': ('s', 'TDMA slot: one request every period, alternating (11.2.1)'),
+    'reply_timeout': ('s', 'a request without reply after this is counted missing'),
+    'ranging_policy': ('-', "'alternate' (thesis) or 'stalest' (retry a lost leader once)"),
+    'range_sigma': ('m', 'measurement noise of the range KFs (11.41); thesis 0.22'),
+    'range_process_noise': ('m^2/s^3', 'spectral density of w in (11.40)'),
+    'heading_sigma': ('rad', 'measurement noise of the heading KF (1-byte quantisation + '
+                      'compass)'),
+    'heading_process_noise': ('rad^2/s^3', 'spectral density of the heading KF'),
+    'outlier_gate': ('-', 'enable the gate of (11.42)-(11.43)'),
+    'own_motion_compensation': ('-', 'feed -v cos(alpha_i - psi) (11.5) to the range KFs '
+                                '(deviation, off = thesis)'),
+    'relative_speed_bound': ('m/s', 'v_sup of (11.42)'),
+    'gate_accept_gain': ('-', 'k_a of (11.42); thesis 0.5'),
+    'gate_relax_gain': ('-', 'k_r of (11.43); thesis 0.25'),
+    'min_speed_for_heading_estimate': ('m/s', 'below this (11.37)-(11.38) hold the last '
+                                       'estimate'),
+    'odour_window': ('s', 'sliding max filter of the relayed odour (24.1); thesis 4'),
+    'depth': ('m', 'D, nominal follower depth (positive down)'),
+    'scale_adjustment': ('-', 'use d_f of (26.1)/(26.2) with s_cw from the replies'),
+    'variable_depth': ('-', 'depth reference s_v D with s_v from the replies (26.2)'),
+    'upflow_offset': ('m', 'd_x of (26.1); NaN derives sqrt(3/4 d^2 - D^2)'),
+    'side': ('-', 'along_cross: -1 follower on the right, +1 left'),
+    'desired_along': ('m', 'along_cross: a_d of p_d in the front leader frame; NaN = -L/2'),
+    'desired_cross': ('m', 'along_cross: c_d of p_d (negative = right)'),
+    'ki_heading': ('rad/(m s)', 'along_cross: K_i^h of (13.4)'),
+    'nominal_speed': ('m/s', 'along_cross: v_nom of (13.3)'),
+    'heading_correction_limit': ('rad', 'along_cross: saturation of the PI term of (13.4)'),
+}
+
+
 @dataclass
 class FollowerParams:
     """Follower parameters; defaults are the thesis's full-simulation values (12.2).
@@ -258,26 +305,12 @@ class FollowerCore:
             What the outlier gate did with the range.
         """
         index = self.leader_index(leader)
-        if payload is not None and heading is None:
-            try:
-                reply = payload_codec.decode_reply(bytes(payload))
-            except payload_codec.PayloadError:
-                reply = None
-            if reply is not None:
-                heading = reply.heading
-                crosswind_scale = reply.crosswind_scale
-                vertical_scale = reply.vertical_scale
         if not self.params.continuous_ranges:
             self.scheduler.on_reply(index, t)
-        if heading is not None and math.isfinite(heading):
-            # (11.2.3) both leaders' headings are samples of the same variable psi_f
-            self.heading_filter.update(heading, t)
-        if crosswind_scale is not None:
-            self.crosswind_scale = float(crosswind_scale)
-            self.crosswind_scale_received = True
-        if vertical_scale is not None:
-            self.vertical_scale = float(vertical_scale)
-            self.vertical_scale_received = True
+        if payload is not None and heading is None:
+            self.on_reply_payload(index, payload, t)
+        else:
+            self._absorb_piggyback(t, heading, crosswind_scale, vertical_scale)
         if not math.isfinite(range_m) or range_m <= 0.0:
             self.outliers_rejected += 1
             self.last_decision = GateDecision.DISCARDED
@@ -293,6 +326,32 @@ class FollowerCore:
         else:
             self.outliers_rejected += 1
         return decision
+
+    def on_reply_payload(self, leader: Union[str, int], payload: bytes, t: float) -> bool:
+        """Absorb the piggybacked fields of a raw 4-byte reply from ``leader`` at ``t`` (s).
+
+        Returns False (and changes nothing) if the block is corrupted (CRC-4) or malformed.
+        """
+        self.leader_index(leader)
+        try:
+            reply = payload_codec.decode_reply(bytes(payload))
+        except payload_codec.PayloadError:
+            return False
+        self._absorb_piggyback(t, reply.heading, reply.crosswind_scale, reply.vertical_scale)
+        return True
+
+    def _absorb_piggyback(self, t: float, heading: Optional[float],
+                          crosswind_scale: Optional[float],
+                          vertical_scale: Optional[float]) -> None:
+        if heading is not None and math.isfinite(heading):
+            # (11.2.3) both leaders' headings are samples of the same variable psi_f
+            self.heading_filter.update(heading, t)
+        if crosswind_scale is not None:
+            self.crosswind_scale = float(crosswind_scale)
+            self.crosswind_scale_received = True
+        if vertical_scale is not None:
+            self.vertical_scale = float(vertical_scale)
+            self.vertical_scale_received = True
 
     # ----------------------------------------------------------------- control
     @property

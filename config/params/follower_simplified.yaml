@@ -1,0 +1,16 @@
+# Simplified simulation of thesis 12.1: unicycle, continuous ranges, heading from range rates
+# (11.37-11.38). Gains from 12.1. (Continuous ranges need a range source at the control rate;
+# the headless runner provides them: python -m range_follower.experiments.)
+/**/follower:
+  ros__parameters:
+    leader_ids: [leader_a, leader_b]
+    heading_source: range_rates
+    continuous_ranges: true
+    outlier_gate: false
+    range_sigma: 0.01              # m
+    range_process_noise: 1.0       # m^2/s^3
+    kp_speed: 1.0
+    ki_speed: 0.1
+    kp_heading: 1.0
+    speed_max: 1.5                 # m/s
+    odour_source: none
