@@ -24,8 +24,8 @@ import rclpy
 from builtin_interfaces.msg import Time as TimeMsg
 from geometry_msgs.msg import Point, Twist
 from nav_msgs.msg import Odometry
-from plume_msgs.msg import (AcousticFrame, FilamentArray, SpeedHeadingReference,
-                            WheelEncoders, WorldInfo)
+from plume_msgs.msg import (AcousticFrame, FilamentArray, FollowerStatus,
+                            SpeedHeadingReference, TracerStatus, WheelEncoders, WorldInfo)
 from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
@@ -233,6 +233,8 @@ class WorldNode(Node):
         p('marker_period', 0.5)
         p('command_timeout', 0.5)
         p('max_wall_per_callback', 0.05)
+        p('sync_lead', 0.25)
+        p('sync_timeout', 1.0)
         g = self.get_parameter
         mission_file = g('mission_file').value
         robots: List[dict] = []
@@ -259,13 +261,22 @@ class WorldNode(Node):
         if self.real_time_factor < 0:
             raise ValueError(f'real_time_factor: must be >= 0, got {self.real_time_factor}')
         for param in ('odometry_period', 'wheel_encoder_period', 'filament_period',
-                      'marker_period', 'command_timeout', 'max_wall_per_callback'):
+                      'marker_period', 'command_timeout', 'max_wall_per_callback',
+                      'sync_lead', 'sync_timeout'):
             if float(g(param).value) < 0:
                 raise ValueError(f'{param}: must be >= 0 s, got {g(param).value}')
         self.world = World.from_config(world_block, robots, seed)
         self.scenario_name = name
         self.command_timeout = float(g('command_timeout').value)
         self.max_wall = max(float(g('max_wall_per_callback').value), 1e-3)
+        # lockstep at real-time factor 0: run at most sync_lead ahead of the slowest commander
+        self.sync_lead = float(g('sync_lead').value)
+        self.sync_timeout = float(g('sync_timeout').value)
+        self._sync_wall: Optional[float] = None
+        self._witness_t: Dict[str, float] = {}
+        self._sync_exempt: set = set()
+        self._witness_topics: Dict[str, List[str]] = {}
+        self._sync_timeouts = 0
         dt = self.world.dt
         self._odom_schedule = Schedule(g('odometry_period').value)
         self._wheel_schedule = Schedule(g('wheel_encoder_period').value)
@@ -297,11 +308,21 @@ class WorldNode(Node):
             if platform in MARINE_PLATFORMS:
                 self.nav_pubs[robot] = self.create_publisher(
                     Odometry, f'{robot}/navigation/odom', reliable(10))
+            # sim-time witnesses of the robot's controller (stamped messages, for lockstep)
+            self._witness_t[robot] = self.world.t
+            self._witness_topics[robot] = [f'{robot}/tracer/status', f'{robot}/follower/status']
+            self.create_subscription(TracerStatus, f'{robot}/tracer/status',
+                                     lambda msg, r=robot: self._on_witness(r, msg.header.stamp),
+                                     reliable(10))
+            self.create_subscription(FollowerStatus, f'{robot}/follower/status',
+                                     lambda msg, r=robot: self._on_witness(r, msg.header.stamp),
+                                     reliable(10))
             if platform in TWIST_PLATFORMS:
                 self.create_subscription(Twist, f'{robot}/cmd_vel',
                                          lambda msg, r=robot: self._on_twist(r, msg),
                                          reliable(10))
             if platform in REFERENCE_PLATFORMS:
+                self._witness_topics[robot].append(f'{robot}/reference')
                 self.create_subscription(SpeedHeadingReference, f'{robot}/reference',
                                          lambda msg, r=robot: self._on_reference(r, msg),
                                          reliable(10))
@@ -334,9 +355,17 @@ class WorldNode(Node):
         try:
             self.world.command_reference(robot, msg.speed, msg.heading, msg.depth)
             self._last_command_t[robot] = self.world.t
+            self._on_witness(robot, msg.header.stamp)
         except ValueError as exc:
             self.get_logger().warn(f'{robot}/reference rejected: {exc}',
                                    throttle_duration_sec=5.0)
+
+    def _on_witness(self, robot: str, stamp: TimeMsg) -> None:
+        """Record the sim time a robot's controller has reached (from a stamped message)."""
+        t = from_time_msg(stamp)
+        if t > self._witness_t[robot]:
+            self._witness_t[robot] = t
+        self._sync_exempt.discard(robot)
 
     def _on_acoustic_tx(self, msg: AcousticFrame) -> None:
         frame = {'source_id': msg.source_id, 'destination_id': msg.destination_id,
@@ -361,7 +390,43 @@ class WorldNode(Node):
                                        f'real-time factor {self.real_time_factor:g}')
         else:
             while time.monotonic() - start < self.max_wall:
+                if not self._sync_ready():
+                    return                 # let the executor deliver the robots' commands
                 self.step_once()
+
+    def _sync_ready(self) -> bool:
+        """Lockstep gate at real-time factor 0 (as fast as the slowest controller allows).
+
+        A controller's progress in sim time is read from the stamps of its stamped outputs
+        (``tracer/status``, ``follower/status``, ``reference``). The world does not step more
+        than ``sync_lead`` sim seconds past the slowest controller (``sync_lead`` must exceed
+        the slowest control period plus one step, so a controller on a sim-time timer is
+        always released). A controller silent for ``sync_timeout`` wall seconds is not waited
+        for until it publishes again; robots without a controller are never waited for.
+        """
+        if self.sync_lead <= 0:
+            return True
+        t_next = self.world.t + self.world.dt
+        blocking = [r for r, t_seen in self._witness_t.items()
+                    if t_next - t_seen > self.sync_lead + 1e-9 and r not in self._sync_exempt
+                    and any(self.count_publishers(topic) > 0
+                            for topic in self._witness_topics[r])]
+        if not blocking:
+            self._sync_wall = None
+            return True
+        now = time.monotonic()
+        if self._sync_wall is None:
+            self._sync_wall = now
+        if now - self._sync_wall < self.sync_timeout:
+            return False
+        self._sync_timeouts += 1
+        self._sync_exempt.update(blocking)
+        self._sync_wall = None
+        self.get_logger().warn(f'lockstep: nothing stamped from {blocking} within '
+                               f'{self.sync_timeout:g} s; not waiting for them until they '
+                               f'publish again ({self._sync_timeouts} timeouts)',
+                               throttle_duration_sec=10.0)
+        return True
 
     # -- stepping and publishing -------------------------------------------------------
     def step_once(self) -> None:

@@ -117,3 +117,61 @@ def test_clock_odometry_rates_commands_and_info(world_process, rclpy_context, tm
     finally:
         executor.shutdown()
         node.destroy_node()
+
+
+def test_lockstep_waits_for_the_commanding_robot(ros_env, rclpy_context, tmp_path):
+    """At real-time factor 0 the world runs at most sync_lead ahead of k1's controller."""
+    import rclpy
+    from geometry_msgs.msg import Twist
+    from plume_msgs.msg import TracerStatus
+    from plume_bringup.testing import spin_until, start_process, stop_process
+    from rclpy.executors import SingleThreadedExecutor
+    from rosgraph_msgs.msg import Clock
+
+    proc = start_process(['-m', 'plume_sim.world_node', '--ros-args',
+                          '-p', 'scenario:=webots', '-p', 'robots:=["k1 khepera3 5 2 0 0"]',
+                          '-p', 'real_time_factor:=0.0', '-p', 'sync_lead:=0.25',
+                          '-p', 'sync_timeout:=20.0'], ros_env, str(tmp_path / 'world.log'))
+    node = rclpy.create_node('controller', context=rclpy_context)
+    executor = SingleThreadedExecutor(context=rclpy_context)
+    executor.add_node(node)
+    clocks = []
+    commanding = [True]
+    cmd = node.create_publisher(Twist, 'k1/cmd_vel', 10)
+    status = node.create_publisher(TracerStatus, 'k1/tracer/status', 10)
+    next_cycle = [0.0]
+    last_command = [0.0]
+
+    def control_cycle(clock_msg):
+        cmd.publish(Twist())
+        report = TracerStatus(robot_id='k1')
+        report.header.stamp = clock_msg
+        status.publish(report)
+
+    def on_clock(msg):
+        t = msg.clock.sec + msg.clock.nanosec * 1e-9
+        clocks.append(t)
+        if commanding[0] and t + 1e-9 >= next_cycle[0]:       # a 10 Hz controller
+            next_cycle[0] = t + 0.1
+            last_command[0] = t
+            control_cycle(msg.clock)
+    node.create_subscription(Clock, '/clock', on_clock, 10)
+    try:
+        assert spin_until(executor, lambda: clocks and clocks[-1] > 3.0, 60.0), \
+            (tmp_path / 'world.log').read_text()
+        commanding[0] = False
+        t_stop = last_command[0]
+        # without the controller the world stops sync_lead (0.25 s) after its last stamp
+        spin_until(executor, lambda: clocks[-1] > t_stop + 1.0, 3.0)
+        assert t_stop + 0.2 <= clocks[-1] <= t_stop + 0.25 + 0.032 + 1e-6
+        commanding[0] = True                 # the controller catches up: command at once
+        next_cycle[0] = clocks[-1] + 0.1
+        last = Clock().clock
+        last.sec, last.nanosec = int(clocks[-1]), int(round((clocks[-1] % 1) * 1e9)) % 10 ** 9
+        control_cycle(last)
+        assert spin_until(executor, lambda: clocks[-1] > t_stop + 2.0, 30.0), \
+            (clocks[-5:], t_stop, (tmp_path / 'world.log').read_text())
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        stop_process(proc)

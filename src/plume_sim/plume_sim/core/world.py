@@ -136,6 +136,11 @@ class World:
                 raise ValueError('world config needs either arena or scenario')
             overrides = dict(cfg.pop('overrides', None) or {})
             name = cfg.pop('scenario')
+            cfg.pop('real_time_factor', None)          # a node parameter, not physics
+            unknown = set(cfg) - {'time_step'}
+            if unknown:
+                raise ValueError(f'world block: unknown key(s) {sorted(unknown)}; expected '
+                                 'scenario, time_step, real_time_factor, overrides')
             overrides.update(cfg)
             cfg = build(name, **overrides)
         world = cls(cfg, seed)
