@@ -223,3 +223,26 @@ def test_nmea_gps_line_on_serial(rclpy_context, tmp_path):
     finally:
         harness.close()
         device.close()
+
+
+def test_missing_device_reports_error_and_bad_port_names_the_field(rclpy_context, tmp_path):
+    from sensor_drivers.nodes.serial_salinity_node import SerialSalinityNode
+    from sensor_drivers.nodes.serial_wind_node import SerialWindNode
+    with pytest.raises(ValueError, match='port'):
+        SerialSalinityNode(context=rclpy_context,
+                           parameter_overrides=_overrides(port='i2c:///dev/i2c-3'))
+    with pytest.raises(ValueError, match='calibration_file'):
+        SerialWindNode(context=rclpy_context, parameter_overrides=_overrides(
+            port='loop://', calibration_file=str(tmp_path / 'missing.cal')))
+    # an absent I2C bus: the driver runs, reports ERROR with open failures, never raises
+    driver = SerialWindNode(context=rclpy_context, parameter_overrides=_overrides(
+        port='i2c:///dev/i2c-99', diagnostic_period=0.2, reconnect_backoff_min=0.05,
+        reconnect_backoff_max=0.1))
+    harness = _Harness(rclpy_context, driver)
+    try:
+        assert harness.until(lambda: harness.diagnostics and
+                             int(harness.last_status()['open_failures']) >= 2)
+        status = harness.diagnostics[-1].status[0]
+        assert status.level == b'\x02' and '/dev/i2c-99' in status.message
+    finally:
+        harness.close()

@@ -23,7 +23,8 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from sensor_drivers.core.transport import ReconnectingLink, SerialTransport
+from sensor_drivers.core.i2c_bridge import ADDRESSES, I2CBoardStream, parse_i2c_url
+from sensor_drivers.core.transport import I2CTransport, ReconnectingLink, SerialTransport
 
 SENSOR_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                         reliability=ReliabilityPolicy.BEST_EFFORT,
@@ -138,7 +139,8 @@ class RateMeter:
 class SerialDriverNode(Node):
     """Base of the serial hardware drivers (not instantiated by itself).
 
-    Parameters declared here: ``robot_id`` (str), ``port`` (str, device or pyserial URL),
+    Parameters declared here: ``robot_id`` (str), ``port`` (str, device, pyserial URL, or
+    ``i2c:///dev/i2c-N[?address=0xNN]`` for the boards with an I2C interface),
     ``baud_rate`` (int), ``reconnect_backoff_min`` / ``reconnect_backoff_max`` (s),
     ``diagnostic_period`` (s), ``poll_period`` (s, how often received bytes are processed),
     ``stale_timeout`` (s, no valid record for this long -> WARN).
@@ -163,7 +165,7 @@ class SerialDriverNode(Node):
         if not port:
             raise ValueError(f'{node_name}: parameter port is empty (device path or URL)')
         self.port = port
-        transport = SerialTransport(port, int(self.get_parameter('baud_rate').value))
+        transport = self._make_transport(port)
         self.link = ReconnectingLink(transport,
                                      float(self.get_parameter('reconnect_backoff_min').value),
                                      float(self.get_parameter('reconnect_backoff_max').value),
@@ -182,6 +184,24 @@ class SerialDriverNode(Node):
         self._thread = threading.Thread(target=self._reader, name=f'{node_name}-reader',
                                         daemon=True)
         self._thread.start()
+
+    i2c_device: Optional[str] = None
+    """Board kind (wind/odour/ir) when the driver also accepts ``port: i2c:///dev/i2c-N``."""
+
+    def _make_transport(self, port: str):
+        if not port.startswith('i2c://'):
+            return SerialTransport(port, int(self.get_parameter('baud_rate').value))
+        if self.i2c_device is None:
+            raise ValueError(f'{self.get_name()}: parameter port: this device has no I2C '
+                             f'interface ({port})')
+        if getattr(self, 'protocol', 'binary') != 'binary':
+            raise ValueError(f'{self.get_name()}: parameter protocol must be binary with an '
+                             'i2c:// port')
+        bus_path, address = parse_i2c_url(port)
+        bus = I2CTransport(bus_path, address if address is not None
+                           else ADDRESSES[self.i2c_device])
+        interval = float(getattr(self, 'interval_ms', 50)) / 1000.0
+        return I2CBoardStream(bus, self.i2c_device, poll_interval=interval)
 
     # ---- subclass interface --------------------------------------------------------------
     def configure(self) -> None:
@@ -231,6 +251,9 @@ class SerialDriverNode(Node):
                 self.rx_queue.put((now, data))
             elif not self.link.connected:
                 self._stop.wait(min(max(self.link.seconds_until_retry(now), 0.01), 0.2))
+            else:
+                # register-polled transports (I2C) return at once: pace them
+                self._stop.wait(getattr(self.link.transport, 'poll_interval', 0.0))
 
     def _drain(self) -> None:
         if self._reconnected.is_set():

@@ -28,6 +28,8 @@ class SerialOdourNode(SerialDriverNode):
     published in counts / counts_per_unit).
     """
 
+    i2c_device = 'odour'
+
     def __init__(self, **kwargs) -> None:
         super().__init__('odour_driver', default_port='/dev/ttyS2', **kwargs)
 

@@ -30,6 +30,8 @@ class SerialRangeBearingNode(SerialDriverNode):
     ``sample_interval_ms``.
     """
 
+    i2c_device = 'ir'
+
     def __init__(self, **kwargs) -> None:
         super().__init__('range_bearing_driver', default_port='/dev/ttyS3', **kwargs)
 

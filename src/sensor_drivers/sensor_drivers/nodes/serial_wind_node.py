@@ -31,6 +31,8 @@ class SerialWindNode(SerialDriverNode):
     ``mounting_offset`` (rad, board zero direction in the robot frame).
     """
 
+    i2c_device = 'wind'
+
     def __init__(self, **kwargs) -> None:
         super().__init__('wind_driver', default_port='/dev/ttyS1', **kwargs)
 
