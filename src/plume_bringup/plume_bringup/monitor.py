@@ -16,6 +16,7 @@ from plume_bringup.mission import Mission, RobotSpec
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+END_GRACE = 1.0  # s (sim), recording continues this long after the centroid's arrival
 MODE_NAMES = {0: 'parked', 1: 'finding', 2: 'tracing', 3: 'windless', 4: 'declared',
               5: 'stopped'}
 
@@ -49,6 +50,7 @@ class MissionMonitor:
         self.modes: Dict[str, int] = {}
         self.declared: Dict[str, bool] = {}
         self.centroid_track: List[tuple] = []
+        self.arrival_time: Optional[float] = None
         self.node.create_subscription(Clock, '/clock', self._on_clock, 10)
         self.node.create_subscription(WorldInfo, '/world/info', self._on_info, LATCHED)
         for robot in robots:
@@ -130,6 +132,11 @@ class MissionMonitor:
                     and len(self.positions) >= len(self.tracers):
                 stop_distance = float(end_config.get('stop_distance', 0.1))
                 if float(np.dot(centroid[:2] - self.source[:2], self.upwind)) >= -stop_distance:
+                    if self.arrival_time is None:
+                        self.arrival_time = self.sim_time
+                # END_GRACE s of sim time after arrival, so the bag surely holds the crossing.
+                if self.arrival_time is not None and \
+                        self.sim_time >= self.arrival_time + END_GRACE:
                     return 'centroid reached the source'
         return None
 

@@ -148,3 +148,14 @@ def test_summary_csv_has_exactly_the_columns(tmp_path):
     text = written['summary_md'].read_text()
     assert '0.54 %' in text and 'Table 18.1' in text
     assert written['compare_plot'].stat().st_size > 0
+
+
+def test_thesis_table18_transcription_matches_the_thesis_overall_means():
+    # 18.2.2: mean alpha 0.54 % (sd 0.28 %), mean eps 0.04 m (sd 0.03 m) over the 12 runs
+    alpha = [a for cells in report.THESIS_TABLE18.values() for a, _ in cells.values()]
+    eps = [e for cells in report.THESIS_TABLE18.values() for _, e in cells.values()]
+    assert len(alpha) == 12
+    assert np.mean(alpha) == pytest.approx(0.54, abs=0.005)
+    assert np.std(alpha, ddof=1) == pytest.approx(0.28, abs=0.01)    # 0.286, as printed
+    assert np.mean(eps) == pytest.approx(0.04, abs=0.005)
+    assert np.std(eps, ddof=1) == pytest.approx(0.03, abs=0.006)
