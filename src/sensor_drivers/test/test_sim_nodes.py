@@ -189,3 +189,19 @@ def test_sim_modem_range_from_world_timestamps(rclpy_context):
         assert ranges[0].responder_id == 'leader_a' and ranges[0].requester_id == 'auv'
     finally:
         world.close()
+
+
+def test_filament_concentration_equals_the_worlds(rng):
+    from plume_sim.core.plume import concentration_from_filaments
+
+    from sensor_drivers.nodes.sim_odour_node import filament_arrays, filament_concentration
+    n = 2000
+    msg = FilamentArray(molecules_per_filament=8.3e9, concentration_scale=1e-10)
+    msg.x, msg.y = list(rng.uniform(0, 14, n)), list(rng.uniform(1.5, 2.3, n))
+    msg.z, msg.width = list(rng.uniform(0, 0.2, n)), list(rng.uniform(0.1, 0.12, n))
+    positions, widths = filament_arrays(msg)
+    for point in rng.uniform([0, 1.5, 0], [14, 2.3, 0.1], (100, 3)):
+        expected = concentration_from_filaments(positions, widths, point[None, :], 8.3e9,
+                                                1e-10)[0]
+        assert filament_concentration(msg, point) == pytest.approx(expected, rel=1e-12,
+                                                                   abs=1e-300)

@@ -19,21 +19,37 @@ from sensor_drivers.nodes.common import SENSOR_QOS, SNAPSHOT_QOS
 from sensor_drivers.nodes.sim_base import SimDriverNode
 
 
-def filament_concentration(msg: FilamentArray, point: np.ndarray) -> float:
-    """Concentration (7.17) of a filament snapshot at ``point`` (m, map frame)."""
+def filament_arrays(msg: FilamentArray):
+    """Return ``(positions (M, 3), widths (M,))`` of a snapshot (m)."""
+    return (np.column_stack([msg.x, msg.y, msg.z]).astype(float),
+            np.asarray(msg.width, dtype=float))
+
+
+def filament_concentration(msg: FilamentArray, point: np.ndarray, arrays=None,
+                           cutoff_widths: float = 3.0) -> float:
+    """Concentration (7.17) of a filament snapshot at ``point`` (m, map frame).
+
+    Filaments farther than ``cutoff_widths + 0.5`` widths are dropped before calling
+    ``plume_sim.core.plume.concentration_from_filaments`` (which itself cuts at
+    ``cutoff_widths``), so the value is the world's own, at a fraction of the cost.
+    """
     if len(msg.x) == 0:
         return 0.0
-    positions = np.column_stack([msg.x, msg.y, msg.z])
-    widths = np.asarray(msg.width, dtype=float)
+    positions, widths = arrays if arrays is not None else filament_arrays(msg)
+    d2 = np.sum((positions - np.asarray(point, dtype=float)[None, :3]) ** 2, axis=1)
+    near = d2 < ((cutoff_widths + 0.5) * widths) ** 2
+    if not np.any(near):
+        return 0.0
     try:
         from plume_sim.core.plume import concentration_from_filaments
     except ImportError:  # pragma: no cover - plume_sim is a sibling package
-        d2 = np.sum((positions - point[None, :]) ** 2, axis=1)
+        w = widths[near]
+        inside = d2[near] < (cutoff_widths * w) ** 2
         return float(msg.concentration_scale * msg.molecules_per_filament *
-                     np.sum(np.exp(-d2 / widths ** 2) / widths ** 3))
-    return float(concentration_from_filaments(positions, widths, point[None, :],
-                                              msg.molecules_per_filament,
-                                              msg.concentration_scale)[0])
+                     np.sum(np.where(inside, np.exp(-d2[near] / w ** 2) / w ** 3, 0.0)))
+    return float(concentration_from_filaments(
+        positions[near], widths[near], np.asarray(point, dtype=float)[None, :3],
+        msg.molecules_per_filament, msg.concentration_scale, cutoff_widths)[0])
 
 
 class SimOdourNode(SimDriverNode):
@@ -59,6 +75,7 @@ class SimOdourNode(SimDriverNode):
         window = float(self.get_parameter('baseline_window').value)
         self.baseline = BaselineSubtractor(window)  # validates window (names the field)
         self.snapshot = None
+        self.arrays = None
         self.publisher = self.create_publisher(OdourReading, 'odour', SENSOR_QOS)
         self.create_subscription(FilamentArray, '/world/filaments', self._on_filaments,
                                  SNAPSHOT_QOS)
@@ -71,12 +88,14 @@ class SimOdourNode(SimDriverNode):
 
     def _on_filaments(self, msg: FilamentArray) -> None:
         self.snapshot = msg
+        self.arrays = filament_arrays(msg)
 
     def sample(self, t: float) -> None:
         """Publish one odour reading."""
         point = np.array(self.pose[:3], dtype=float)
         point[2] += float(self.get_parameter('sensor_height').value)
-        c_true = filament_concentration(self.snapshot, point) if self.snapshot else 0.0
+        c_true = filament_concentration(self.snapshot, point, self.arrays) \
+            if self.snapshot else 0.0
         raw = self.model.update(c_true, t)
         value, raw_air, ready = self.baseline.update(raw, t)
         msg = OdourReading()
