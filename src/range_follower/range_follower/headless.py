@@ -41,7 +41,7 @@ from typing import Any, Dict, List, Optional
 import numpy as np
 
 from range_follower.core.follower import FollowerCore, FollowerParams
-from range_follower.core.payload import PayloadError, decode_request
+from range_follower.core.payload import decode_reply, decode_request, PayloadError
 from range_follower.leader import LawnmowerPath, LeaderCore, LeaderParams
 
 KIND_RANGE_REQUEST = 0
@@ -182,8 +182,13 @@ class _Mission:
                                             - air) / 2.0
                 decision = self.follower.on_range(leader, measured, t,
                                                   payload=frame['payload'])
+                try:
+                    heading = decode_reply(frame['payload']).heading
+                except PayloadError:
+                    heading = math.nan
                 self.events.append({'t': t, 'event': 'range', 'leader': leader,
-                                    'range': measured, 'decision': decision.value})
+                                    'range': measured, 'decision': decision.value,
+                                    'heading': heading})
 
     # ---------------------------------------------------------------- step
     def step(self, t: float, world: Any) -> None:

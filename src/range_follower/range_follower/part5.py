@@ -212,7 +212,12 @@ def run_mission(mission: Dict[str, Any], seed: int = 0) -> Dict[str, Any]:
     delta = np.array([s['delta'] for s in samples])
     settled = np.array([s['t'] for s in samples]) >= 60.0
     status = follower.status()
+    xs = np.linspace(world.arena[0][0], world.arena[1][0], 109)
+    ys = np.linspace(world.arena[0][1], world.arena[1][1], 41)
+    grid = np.array([[x, y, 0.0] for y in ys for x in xs])
+    field = world.salinity(grid).reshape(len(ys), len(xs))
     return {
+        'field': {'x': xs.tolist(), 'y': ys.tolist(), 'salinity': field.tolist()},
         'start_offset': cfg['start_offset'],
         'following_fraction': float(np.mean(following)),
         'arrival_time': state['arrived'],

@@ -1,0 +1,16 @@
+# Part V follower (24.3, 25): the Part III controller unchanged behind two tracer leaders in
+# marine leader mode (config/params/tracer_marine.yaml, formation marine_triangle: d = 10 m),
+# at depth D = 0.5 m, relaying its max-filtered freshness (24.1) in every ranging request.
+/**/follower:
+  ros__parameters:
+    leader_ids: [leader_a, leader_b]   # marine_triangle: leader_a at -d/2 (right), leader_b +d/2
+    leader_separation: 10.0            # m, d (base_distance of the tracer)
+    desired_range: 10.0                # m
+    depth: 0.5                         # m, D
+    kp_speed: 0.2
+    ki_speed: 0.005
+    kp_heading: 0.1
+    scale_adjustment: false            # true: d_f of (26.1) with s_cw from the replies
+    variable_depth: false              # true: depth s_v D (26.2)
+    odour_source: salinity
+    salinity_bound: 50.0               # ppt, S_max of (24.1); use the tracer's value
