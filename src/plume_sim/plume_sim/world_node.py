@@ -1,15 +1,20 @@
 """World node: the thin ROS 2 shell around :class:`plume_sim.core.world.World`.
 
 It owns ``/clock`` and advances the world in fixed steps (32 ms default) at a configurable
-real-time factor (0 = as fast as possible), driven by a steady (wall) timer so that it never
-depends on the clock it publishes. Per robot it subscribes to ``<robot>/cmd_vel``
-(geometry_msgs/Twist; Kheperas, flyer, unicycle) and ``<robot>/reference``
-(plume_msgs/SpeedHeadingReference; MEDUSA, unicycle) and publishes
-``<robot>/ground_truth/odom`` (nav_msgs/Odometry), ``<robot>/wheel_encoders`` (Kheperas and the
-flyer) and ``<robot>/navigation/odom`` (MEDUSA and unicycle). World-wide it publishes
-``world/filaments``, ``world/markers`` (low rate) and the latched ``world/info``, and carries
-``world/acoustic_tx`` frames through the acoustic medium to ``world/acoustic_rx``. Every stamp
-is world (sim) time. Topic names and QoS follow docs/CONTRACTS.md.
+real-time factor, driven by a steady (wall) timer so that it never depends on the clock it
+publishes. Real-time factor 0 runs as fast as the slowest controller allows (lockstep: the
+world stays within ``sync_lead`` of the controllers' stamped outputs).
+
+Per robot it subscribes to ``<robot>/cmd_vel`` (geometry_msgs/Twist; Kheperas, flyer,
+unicycle) and ``<robot>/reference`` (plume_msgs/SpeedHeadingReference; MEDUSA, unicycle), and
+publishes ``<robot>/ground_truth/odom`` (nav_msgs/Odometry), ``<robot>/wheel_encoders``
+(Kheperas and the flyer), ``<robot>/navigation/odom`` (MEDUSA and unicycle),
+``<robot>/ground_truth/flow`` (geometry_msgs/Vector3Stamped, local wind/current in the map
+frame, direction it blows to) and, in marine scenarios, ``<robot>/ground_truth/salinity``
+(plume_msgs/SalinityReading, noise-free). World-wide it publishes ``world/filaments``,
+``world/markers`` (low rate) and the latched ``world/info``, and carries ``world/acoustic_tx``
+frames through the acoustic medium to ``world/acoustic_rx``. Every stamp is world (sim) time.
+Topic names and QoS follow docs/CONTRACTS.md.
 """
 
 from __future__ import annotations
@@ -22,9 +27,9 @@ from typing import Dict, List, Optional
 import numpy as np
 import rclpy
 from builtin_interfaces.msg import Time as TimeMsg
-from geometry_msgs.msg import Point, Twist
+from geometry_msgs.msg import Point, Twist, Vector3Stamped
 from nav_msgs.msg import Odometry
-from plume_msgs.msg import (AcousticFrame, FilamentArray, FollowerStatus,
+from plume_msgs.msg import (AcousticFrame, FilamentArray, FollowerStatus, SalinityReading,
                             SpeedHeadingReference, TracerStatus, WheelEncoders, WorldInfo)
 from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException
@@ -120,6 +125,20 @@ def odometry_msg(world: World, name: str, stamp: TimeMsg) -> Odometry:
     msg.twist.twist.linear.x, msg.twist.twist.linear.y, msg.twist.twist.linear.z = \
         float(body[0]), float(body[1]), float(body[2])
     msg.twist.twist.angular.z = float(body[3])
+    return msg
+
+
+def salinity_msg(robot: str, salinity: float, z: float, stamp: TimeMsg) -> SalinityReading:
+    """Build the noise-free salinity truth at a vehicle (ppt; depth = -z, positive down)."""
+    msg = SalinityReading()
+    msg.header.stamp = stamp
+    msg.header.frame_id = f'{robot}/salinity_probe'
+    msg.robot_id = robot
+    msg.salinity = salinity
+    msg.salinity_variance = 0.0
+    msg.depth = max(-z, 0.0)
+    msg.temperature = 24.0          # degC, the Fluent set-up of 25.1
+    msg.conductivity = math.nan
     return msg
 
 
@@ -277,6 +296,7 @@ class WorldNode(Node):
         self._sync_exempt: set = set()
         self._witness_topics: Dict[str, List[str]] = {}
         self._sync_timeouts = 0
+        self._last_clock_wall = -math.inf
         dt = self.world.dt
         self._odom_schedule = Schedule(g('odometry_period').value)
         self._wheel_schedule = Schedule(g('wheel_encoder_period').value)
@@ -297,10 +317,17 @@ class WorldNode(Node):
         self.odom_pubs = {}
         self.nav_pubs = {}
         self.wheel_pubs = {}
+        self.flow_pubs = {}
+        self.salinity_pubs = {}
         for robot in self.world.robot_names:
             platform = self.world.vehicles[robot].platform
             self.odom_pubs[robot] = self.create_publisher(
                 Odometry, f'{robot}/ground_truth/odom', reliable(10))
+            self.flow_pubs[robot] = self.create_publisher(
+                Vector3Stamped, f'{robot}/ground_truth/flow', qos_profile_sensor_data)
+            if self.world.salinity_field is not None:
+                self.salinity_pubs[robot] = self.create_publisher(
+                    SalinityReading, f'{robot}/ground_truth/salinity', reliable(10))
             if platform in WHEELED_PLATFORMS:
                 self.wheel_pubs[robot] = self.create_publisher(
                     WheelEncoders, f'{robot}/wheel_encoders', qos_profile_sensor_data)
@@ -391,7 +418,11 @@ class WorldNode(Node):
         else:
             while time.monotonic() - start < self.max_wall:
                 if not self._sync_ready():
-                    return                 # let the executor deliver the robots' commands
+                    # waiting for a controller: repeat the current time now and then, so a
+                    # node that subscribed late to /clock still gets its timers running
+                    if start - self._last_clock_wall > 0.1:
+                        self._publish_clock()
+                    return                 # let the executor deliver the robots' outputs
                 self.step_once()
 
     def _sync_ready(self) -> bool:
@@ -449,6 +480,7 @@ class WorldNode(Node):
             vehicle.command_reference(0.0, float(vehicle.yaw), -float(vehicle.z))
 
     def _publish_clock(self) -> None:
+        self._last_clock_wall = time.monotonic()
         self.clock_pub.publish(ClockMsg(clock=to_time_msg(self.world.t)))
 
     def _publish_outputs(self, force: bool = False) -> None:
@@ -456,11 +488,22 @@ class WorldNode(Node):
         t = world.t
         stamp = to_time_msg(t)
         if self._odom_schedule.due(t) or force:
-            for robot, pub in self.odom_pubs.items():
+            names = list(self.odom_pubs)
+            points = np.array([world.pose(r)[:3] for r in names]).reshape(-1, 3)
+            flows = world.flow(points)
+            salinity = world.salinity(points) if self.salinity_pubs else None
+            for i, robot in enumerate(names):
                 msg = odometry_msg(world, robot, stamp)
-                pub.publish(msg)
+                self.odom_pubs[robot].publish(msg)
                 if robot in self.nav_pubs:
                     self.nav_pubs[robot].publish(msg)
+                flow = Vector3Stamped()
+                flow.header.stamp, flow.header.frame_id = stamp, 'map'
+                flow.vector.x, flow.vector.y, flow.vector.z = (float(v) for v in flows[i])
+                self.flow_pubs[robot].publish(flow)
+                if salinity is not None:
+                    self.salinity_pubs[robot].publish(
+                        salinity_msg(robot, float(salinity[i]), float(points[i, 2]), stamp))
         if self._wheel_schedule.due(t) or force:
             for robot, pub in self.wheel_pubs.items():
                 left, right = world.wheel_increments(robot)

@@ -43,7 +43,7 @@ def world_process(ros_env, tmp_path):
 def test_clock_odometry_rates_commands_and_info(world_process, rclpy_context, tmp_path):
     """/clock every 32 ms, odometry at 10 Hz of sim time, cmd_vel moves k1, info latched."""
     import rclpy
-    from geometry_msgs.msg import Twist
+    from geometry_msgs.msg import Twist, Vector3Stamped
     from nav_msgs.msg import Odometry
     from plume_bringup.testing import spin_until
     from plume_msgs.msg import AcousticFrame, FilamentArray, WheelEncoders, WorldInfo
@@ -61,6 +61,9 @@ def test_clock_odometry_rates_commands_and_info(world_process, rclpy_context, tm
         return stamp.sec + stamp.nanosec * 1e-9
     node.create_subscription(Clock, '/clock', lambda m: clocks.append(t_of(m.clock)), 10)
     node.create_subscription(Odometry, 'k1/ground_truth/odom', odoms.append, 10)
+    flows = []
+    node.create_subscription(Vector3Stamped, 'k1/ground_truth/flow', flows.append,
+                             qos_profile_sensor_data)
     node.create_subscription(WheelEncoders, 'k1/wheel_encoders', wheels.append,
                              qos_profile_sensor_data)
     latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
@@ -103,6 +106,7 @@ def test_clock_odometry_rates_commands_and_info(world_process, rclpy_context, tm
         assert last.pose.pose.position.x > 1.2                 # moved forward at 0.1 m/s
         assert last.twist.twist.linear.x == pytest.approx(0.1, abs=1e-6)
         assert wheels and wheels[-1].interval == pytest.approx(0.096, abs=0.04)
+        assert flows and flows[-1].vector.x == pytest.approx(-1.0)
         assert filaments and len(filaments[-1].x) == len(filaments[-1].width) > 10
         assert filaments[-1].molecules_per_filament == pytest.approx(8.3e9)
         # the range request reached m2 with time of flight ~3 m / 1500 m/s and the medium's
@@ -171,6 +175,48 @@ def test_lockstep_waits_for_the_commanding_robot(ros_env, rclpy_context, tmp_pat
         control_cycle(last)
         assert spin_until(executor, lambda: clocks[-1] > t_stop + 2.0, 30.0), \
             (clocks[-5:], t_stop, (tmp_path / 'world.log').read_text())
+        # the late-joining controller was picked up without a lockstep timeout
+        assert 'lockstep' not in (tmp_path / 'world.log').read_text()
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        stop_process(proc)
+
+
+def test_marine_world_publishes_salinity_and_navigation(ros_env, rclpy_context, tmp_path):
+    """Freshwater scenario: a MEDUSA follows its reference; salinity truth and nav odom flow."""
+    import rclpy
+    from nav_msgs.msg import Odometry
+    from plume_bringup.testing import spin_until, start_process, stop_process
+    from plume_msgs.msg import SalinityReading, SpeedHeadingReference
+    from rclpy.executors import SingleThreadedExecutor
+
+    proc = start_process(['-m', 'plume_sim.world_node', '--ros-args',
+                          '-p', 'scenario:=freshwater_plume', '-p', 'seed:=4',
+                          '-p', 'robots:=["auv medusa 60 20 0 0"]',
+                          '-p', 'real_time_factor:=4.0'], ros_env, str(tmp_path / 'world.log'))
+    node = rclpy.create_node('marine_probe', context=rclpy_context)
+    executor = SingleThreadedExecutor(context=rclpy_context)
+    executor.add_node(node)
+    salinity, nav = [], []
+    node.create_subscription(SalinityReading, 'auv/ground_truth/salinity', salinity.append, 10)
+    node.create_subscription(Odometry, 'auv/navigation/odom', nav.append, 10)
+    ref = node.create_publisher(SpeedHeadingReference, 'auv/reference', 10)
+    try:
+        assert spin_until(executor, lambda: nav and salinity, 30.0), \
+            (tmp_path / 'world.log').read_text()
+        start = nav[-1].pose.pose.position.x
+        command = SpeedHeadingReference(speed=0.5, heading=0.0, depth=0.5)
+        ref.publish(command)
+
+        def moved():
+            ref.publish(command)
+            return nav[-1].pose.pose.position.x > start + 1.0 and salinity[-1].depth > 0.05
+        assert spin_until(executor, moved, 30.0)
+        reading = salinity[-1]
+        # 40 m downstream of the hose, on the plume axis: fresher than the 35 ppt sea
+        assert 0.0 < reading.salinity < 35.0
+        assert reading.robot_id == 'auv' and reading.temperature == pytest.approx(24.0)
     finally:
         executor.shutdown()
         node.destroy_node()
