@@ -25,7 +25,7 @@
     max_linear_speed: 0.15         # m/s
     max_angular_speed: 1.0         # rad/s
     crosswind_scaling: integral    # (17.14)
-    crosswind_gain: 1.5e-6         # k_cw (18.2), per sensor unit per cycle in the thesis
+    crosswind_gain: 1.5e-5         # k_cw per s: the thesis 1.5e-6 per cycle (18.2) at 10 Hz
     crosswind_scale_initial: 1.0
     crosswind_scale_min: 0.4       # 0.2 m half-span: Khepera 0.13 m + margin
     crosswind_scale_max: 3.0       # 1.5 m half-span inside the 4 m tunnel

@@ -17,6 +17,7 @@ Mission keys (all optional but ``scenario``)::
     finding_formation: diagonal3   # overrides finding_formation_file
     platform: khepera3             # ground robots; robots with vertical bias use 'flyer'
     flyer_z_limits: [0.15, 0.6]    # m, vertical range of the flying robot
+    flyer_axle_length: 0.1054      # m, wheel base of the flyer (a Khepera IV, 20.2)
     start: {recipe: right, x: 0.7, offset: 0.5, spacing: 0.25, yaw_jitter: 0.2}
     duration: 400.0                # s, timeout
     stop_distance: 0.1             # m: the run ends when the centroid is this far downwind
@@ -33,6 +34,7 @@ Mission keys (all optional but ``scenario``)::
 from __future__ import annotations
 
 import copy
+import dataclasses
 import math
 from typing import Dict, List, Mapping, Optional
 
@@ -45,7 +47,8 @@ from formation_control.metrics import evaluate_run
 MISSION_KEYS = {'scenario', 'world_overrides', 'params', 'param_overrides', 'formation',
                 'finding_formation', 'platform', 'flyer_z_limits', 'start', 'duration',
                 'stop_distance', 'success_tolerance', 'sensor_period', 'sensors',
-                'record_period', 'events', 'name', 'record_status', 'stop_on_arrival'}
+                'record_period', 'events', 'name', 'record_status', 'stop_on_arrival',
+                'flyer_axle_length'}
 SENSOR_DEFAULTS = {'wind_sigma_axis': 0.1, 'wind_sigma_direction': 0.0, 'odour_gain': 1.0,
                    'odour_noise': 0.0, 'odour_rise_90': 0.13, 'odour_decay_10': 0.41,
                    'range_rel_sigma': 0.1, 'bearing_sigma': 0.15, 'elevation_sigma': 0.0,
@@ -290,8 +293,12 @@ def run_mission(mission: Mapping, seed: int) -> dict:
     finding_ok = finding if finding is not None and all(
         r in finding.robot_ids for r in formation.robot_ids) else None
     agents = {}
+    flyer_axle = float(mission.get('flyer_axle_length', 0.1054))
     for i, rid in enumerate(formation.robot_ids):
-        core = TracerCore(params, rid, formation, finding_ok)
+        robot_params = params
+        if formation.vertical_bias[i] > 0.0:  # the flyer is a Khepera IV (wheel base 0.1054 m)
+            robot_params = dataclasses.replace(params, axle_length=flyer_axle)
+        core = TracerCore(robot_params, rid, formation, finding_ok)
         agents[rid] = _RobotAgent(rid, core, sensors, seed, sensor_period, control_period,
                                   formation.vertical_bias[i] > 0.0)
     runner = HeadlessRunner(world)
@@ -307,6 +314,7 @@ def run_mission(mission: Mapping, seed: int) -> dict:
     events = sorted(mission.get('events') or [], key=lambda e: float(e['t']))
     pending = list(events)
     declared_time = [math.nan]
+    arena_hi = np.asarray(world_cfg['arena']['max'], dtype=float)
 
     def stop(w) -> bool:
         while pending and w.t >= float(pending[0]['t']):
@@ -318,6 +326,8 @@ def run_mission(mission: Mapping, seed: int) -> dict:
         if outputs and all(o.mode in (4, 5) for o in outputs):
             if math.isnan(declared_time[0]):
                 declared_time[0] = w.t
+            return True
+        if centroid_x >= arena_hi[0]:  # left the arena upwind (the world has no walls)
             return True
         return bool(mission.get('stop_on_arrival', True)) and centroid_x >= end_x
 
