@@ -227,3 +227,21 @@ def test_meandering_flow_keeps_mean_speed_and_wanders():
     near = flow.velocity(np.array([[10.0, 0.0, 0.0]]), 0.0)[0]
     lag = flow.series.at_lag(np.array([10.0]))[0]
     assert near[1] == pytest.approx(math.sin(lag[0]) * flow.cross[1])
+
+
+def test_scenario_files_derive_from_a_base(tmp_path):
+    """A YAML scenario with base + overrides builds; the shipped meandering one is valid."""
+    import pathlib
+    path = tmp_path / 'narrow.yaml'
+    path.write_text('base: webots\nplume: {growth_rate: 1.0e-5}\nwind_speed: 0.5\n')
+    cfg = scenarios.build(str(path))
+    assert cfg['scenario'] == 'narrow' and cfg['plume']['growth_rate'] == 1e-5
+    assert cfg['flow']['velocity'] == [-0.5, 0.0, 0.0]
+    shipped = pathlib.Path(__file__).resolve().parents[3] / 'config' / 'scenarios' / \
+        'wind_tunnel_meandering.yaml'
+    world = World.from_config({'scenario': str(shipped)}, FIVE[:1], seed=1)
+    assert isinstance(world.flow_model, MeanderingFlow)
+    with pytest.raises(ValueError, match='not found'):
+        scenarios.build('missing.yaml')
+    with pytest.raises(ValueError, match='duration'):
+        World.from_config({'scenario': 'webots', 'duration': 3.0}, [], seed=1)

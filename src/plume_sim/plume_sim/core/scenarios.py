@@ -10,6 +10,10 @@ see :data:`FLAT_OVERRIDES`) or whole sections merged into the config (``plume={.
 ``flow={...}``, ``acoustic={...}``, ``radio={...}``, ``salinity={...}``, ``arena={...}``,
 ``source={...}``). Unknown keys raise ``ValueError`` naming them.
 
+``name`` may also be a YAML file (``config/scenarios/*.yaml``): ``{base: <scenario>, <overrides>}``
+builds on a named scenario; a file without ``base`` is a complete config (it must have
+``arena``). Relative paths are tried as given, then under ``config/scenarios/``.
+
 =================  =========================================================================
 webots             Webots replica (18.1): arena 20 m x 4 m x 2 m, source 1 m from the inlet,
                    centred, floor level; 1 m/s laminar wind; robots start ~14 m downwind.
@@ -64,7 +68,8 @@ FLAT_OVERRIDES = {
 
 #: flat keys with special handling
 SPECIAL_OVERRIDES = ('time_step', 'wind_speed', 'current_speed', 'source_position',
-                     'source_height', 'source_crosswind', 'wide_plume')
+                     'source_height', 'source_crosswind', 'wide_plume', 'odour_from_salinity',
+                     'scenario', 'description')
 
 
 def _airborne(name: str, length: float, width: float, height: float, source_x: float,
@@ -175,6 +180,8 @@ def build(name: str, **overrides) -> dict:
         for an unknown scenario or override key, or a malformed override value.
     """
     builders = _builders()
+    if str(name).endswith(('.yaml', '.yml')):
+        return _from_file(str(name), overrides)
     if name not in builders:
         raise ValueError(f'unknown scenario {name!r}; known: {sorted(builders)}')
     cfg = builders[name]()
@@ -211,6 +218,8 @@ def build(name: str, **overrides) -> dict:
                 cfg['plume']['growth_rate'] = 1.0e-3
         elif key == 'odour_from_salinity':
             cfg['odour_from_salinity'] = bool(value)
+        elif key in ('scenario', 'description'):
+            cfg[key] = str(value)
         else:
             known = sorted(set(FLAT_OVERRIDES) | set(SPECIAL_OVERRIDES) | set(SECTIONS))
             raise ValueError(f'unknown world override {key!r}; known: {known}')
@@ -224,6 +233,45 @@ def build(name: str, **overrides) -> dict:
     return cfg
 
 
+def _from_file(path: str, overrides: dict) -> dict:
+    """Build a scenario from a YAML file (see the module docstring)."""
+    import pathlib
+
+    import yaml
+    candidates = [pathlib.Path(path), pathlib.Path('config/scenarios') / path]
+    found = next((p for p in candidates if p.is_file()), None)
+    if found is None:
+        tried = [str(c) for c in candidates]
+        raise ValueError(f'scenario file {path!r} not found (tried {tried})')
+    with open(found) as f:
+        data = yaml.safe_load(f) or {}
+    if not isinstance(data, dict):
+        raise ValueError(f'scenario file {found}: expected a mapping')
+    data = dict(data)
+    if 'base' in data:
+        base = data.pop('base')
+        merged = {**data, **overrides}
+        cfg = build(base, **merged)
+        cfg['scenario'] = str(data.get('scenario', found.stem))
+        return cfg
+    if 'arena' not in data:
+        raise ValueError(f'scenario file {found}: needs either base (a scenario name) or arena')
+    cfg = copy.deepcopy(data)
+    cfg.setdefault('scenario', found.stem)
+    for key, value in overrides.items():
+        if key in SECTIONS and isinstance(value, dict):
+            cfg.setdefault(key, {}).update(value)
+        elif key in TOP_LEVEL_KEYS:
+            cfg[key] = value
+        else:
+            raise ValueError(f'override {key!r} is not a top-level key or section of a complete '
+                             f'scenario file; known: {sorted(TOP_LEVEL_KEYS)}')
+    unknown = set(cfg) - TOP_LEVEL_KEYS
+    if unknown:
+        raise ValueError(f'scenario file {found}: unknown top-level key(s) {sorted(unknown)}')
+    return cfg
+
+
 def _positive(key: str, value) -> float:
     try:
         v = float(value)
@@ -232,3 +280,19 @@ def _positive(key: str, value) -> float:
     if not v > 0:
         raise ValueError(f'override {key} must be > 0, got {value!r}')
     return v
+
+
+def main(argv=None) -> None:
+    """Print the full config of a scenario as YAML: ``python -m plume_sim.core.scenarios``."""
+    import argparse
+
+    import yaml
+    parser = argparse.ArgumentParser(description='Print a world scenario config as YAML.')
+    parser.add_argument('name', nargs='?', default='wind_tunnel',
+                        help=f'scenario name ({", ".join(SCENARIOS)}) or YAML file')
+    args = parser.parse_args(argv)
+    print(yaml.safe_dump(build(args.name), sort_keys=False), end='')
+
+
+if __name__ == '__main__':
+    main()
