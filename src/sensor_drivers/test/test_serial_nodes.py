@@ -48,6 +48,12 @@ class _Harness:
     def until(self, predicate, timeout=10.0):
         return spin_until(self.executor, predicate, timeout)
 
+    def ready(self, *publishers):
+        """Wait until the device is open (pyserial flushes input on open) and every
+        publisher has matched the listener (volatile QoS drops earlier messages)."""
+        return self.until(lambda: self.driver.link.connected and all(
+            p.get_subscription_count() >= 1 for p in publishers))
+
     def last_status(self):
         return {kv.key: kv.value for kv in self.diagnostics[-1].status[0].values}
 
@@ -79,6 +85,7 @@ def test_serial_odour_decodes_counts_bad_frames_and_survives_replug(rclpy_contex
         assert [(c.type, c.payload) for c in commands] == [
             (CMD_STREAM, b'\x01\x32\x00'),           # enable, 50 ms
             (CMD_PUMP, b'\x01\x00\x00\x00')]        # middle pump, full speed
+        assert harness.ready(driver.publisher)
         frame = record_frame(OdourVoc(10, 7, (18234, 5, 6), (4096, 0, 4096)), 1)
         device.write(frame)
         assert harness.until(lambda: len(readings) >= 1)
@@ -134,6 +141,7 @@ def test_serial_wind_with_calibration_and_nmea_lines(rclpy_context, tmp_path, rn
     readings = harness.listen(WindReading, 'wind')
     board = WindBoardEmulator(ring)
     try:
+        assert harness.ready(driver.publisher)
         truths = [0.3, -2.0, 2.9]
         for truth in truths:
             device.write(board.frame(truth, 1.0))
@@ -180,6 +188,8 @@ def test_serial_modem_master_ranging(rclpy_context, tmp_path):
     ranges = harness.listen(AcousticRange, 'modem/range', RELIABLE_QOS)
     tx = harness.listener.create_publisher(AcousticFrame, 'modem/tx', RELIABLE_QOS)
     try:
+        assert harness.ready(driver.range_pub) and harness.until(
+            lambda: tx.get_subscription_count() >= 1)
         written = bytearray()
 
         def request_written():
@@ -212,6 +222,7 @@ def test_nmea_gps_line_on_serial(rclpy_context, tmp_path):
     fixes = harness.listen(NavSatFix, 'gps/fix')
     headings = harness.listen(CompassHeading, 'compass')
     try:
+        assert harness.ready(driver.fix_publisher, driver.compass_publisher)
         device.write(b'$GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,*47\r\n'
                      b'$GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,*48\r\n' +
                      encode_sentence('HEHDT', ['90.0', 'T']))

@@ -59,6 +59,14 @@ class _SimWorld:
             for _ in range(3):
                 self.executor.spin_once(timeout_sec=0.002)
 
+    def run_until(self, predicate, dt, wall_timeout=20.0):
+        """Advance sim time until ``predicate()`` (discovery done), with a wall deadline."""
+        import time
+        deadline = time.monotonic() + wall_timeout
+        while not predicate():
+            assert time.monotonic() < deadline, 'driver never produced output'
+            self.run(self.t + dt, dt)
+
     def close(self):
         self.executor.remove_node(self.driver)
         self.driver.destroy_node()
@@ -79,7 +87,7 @@ def test_sim_wind_rate_and_noise_in_sim_time(rclpy_context):
     readings = []
     world.node.create_subscription(WindReading, '/k1/wind', readings.append, SENSOR_QOS)
     try:
-        world.run(2.0, 0.02)  # discovery and first samples
+        world.run_until(lambda: len(readings) >= 2, 0.02)  # discovery and first samples
         start = len(readings)
         t0 = world.t
         world.run(t0 + 30.0, 0.02)
@@ -104,7 +112,7 @@ def test_sim_odour_response_and_recovery_in_sim_time(rclpy_context):
     filaments = world.node.create_publisher(FilamentArray, '/world/filaments', SNAPSHOT_QOS)
     readings = []
     world.node.create_subscription(OdourReading, '/k1/odour', readings.append, SENSOR_QOS)
-    on, off = 3.0, 5.0
+    on, off = math.inf, math.inf
 
     def plume(t):
         msg = FilamentArray(molecules_per_filament=1.0, concentration_scale=1.0)
@@ -112,7 +120,9 @@ def test_sim_odour_response_and_recovery_in_sim_time(rclpy_context):
             msg.x, msg.y, msg.z, msg.width = [0.0], [0.0], [0.0], [1.0]
         filaments.publish(msg)
     try:
-        world.run(7.0, 0.005, plume)
+        world.run_until(lambda: len(readings) >= 2, 0.005)
+        on, off = world.t + 1.0, world.t + 3.0
+        world.run(world.t + 5.0, 0.005, plume)
         series = [(stamp_to_sec(m.header.stamp), m.raw) for m in readings]
         rise = next(t for t, v in series if t > on and v >= 0.9) - on
         decay = next(t for t, v in series if t > off and v <= 0.1) - off
@@ -136,7 +146,8 @@ def test_sim_range_bearing_occlusion_and_noise(rclpy_context):
     world.node.create_subscription(RangeBearingArray, '/k1/range_bearing', arrays.append,
                                    SENSOR_QOS)
     try:
-        world.run(40.0, 0.02)
+        world.run_until(lambda: any(len(a.measurements) == 2 for a in arrays), 0.02)
+        world.run(world.t + 40.0, 0.02)
         seen = [a for a in arrays if len(a.measurements) == 2]
         assert len(seen) > 300
         names = {m.neighbour_id for a in seen for m in a.measurements}
