@@ -231,7 +231,7 @@ class LeaderCore:
 
     @property
     def coordination_state(self) -> float:
-        """gamma = s - along_offset (m), the value exchanged with the other leader."""
+        """Return gamma = s - along_offset (m), the value exchanged with the other leader."""
         return self.s - self.params.along_offset
 
     def step(self, position: Sequence[float], partner_state: Optional[float] = None
