@@ -164,7 +164,7 @@ class TracerNode(Node):
         if msg.kind != AcousticFrame.KIND_RANGE_REQUEST or not self.core.formation.follower_id:
             return
         try:
-            from range_follower.core.payload import decode_request, PayloadError
+            from sensor_drivers.core.acoustic_payload import decode_request, PayloadError
         except ImportError:  # follower package absent: nothing to relay
             return
         try:

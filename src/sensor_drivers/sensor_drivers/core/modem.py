@@ -416,7 +416,7 @@ def decode_reply_fields(payload: bytes) -> Dict[str, Optional[float]]:
     """
     empty = {'heading': None, 'crosswind_scale': None, 'vertical_scale': None}
     try:
-        from range_follower.core.payload import PayloadError, decode_reply
+        from sensor_drivers.core.acoustic_payload import PayloadError, decode_reply
     except ImportError:
         return empty
     try:
