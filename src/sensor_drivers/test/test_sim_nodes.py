@@ -49,14 +49,14 @@ class _SimWorld:
             odom.pose.pose.orientation.w = math.cos(yaw / 2)
             self.odom[name].publish(odom)
 
-    def run(self, until, dt, on_step=None):
+    def run(self, until, dt, on_step=None, spins=3):
         while self.t < until - 1e-9:
             self.t = round(self.t + dt, 9)
             self.clock.publish(Clock(clock=sec_to_stamp(self.t)))
             if on_step is not None:
                 on_step(self.t)
             self.publish_poses()
-            for _ in range(3):
+            for _ in range(spins):
                 self.executor.spin_once(timeout_sec=0.002)
 
     def run_until(self, predicate, dt, wall_timeout=20.0):
@@ -216,3 +216,52 @@ def test_filament_concentration_equals_the_worlds(rng):
                                                 1e-10)[0]
         assert filament_concentration(msg, point) == pytest.approx(expected, rel=1e-12,
                                                                    abs=1e-300)
+
+
+def test_wind_calibration_node_on_a_simulated_turntable(rclpy_context, tmp_path, rng):
+    """The calibration command turns the robot (cmd_vel -> encoders), records, writes a file
+    with which the estimator recovers the direction."""
+    from geometry_msgs.msg import Twist
+    from plume_msgs.msg import WheelEncoders
+
+    from sensor_drivers.core.sim_models import wrap_angle
+    from sensor_drivers.core.wind_estimator import (ThermistorRingModel, WindCalibration,
+                                                    WindDirectionEstimator)
+    from sensor_drivers.nodes.wind_calibration_node import WindCalibrationNode
+    output = tmp_path / 'board.cal'
+    node = WindCalibrationNode(context=rclpy_context, namespace='k1', parameter_overrides=[
+        *_sim_params(output_file=str(output), directions=16, samples_per_direction=4,
+                     settle_s=0.1, turn_rate=2.0, control_period=0.05)])
+    world = _SimWorld(rclpy_context, {'k1': (0.0, 0.0, 0.0)}, node)
+    ring = ThermistorRingModel(rng, noise=5.0)
+    wind_pub = world.node.create_publisher(WindReading, '/k1/wind', SENSOR_QOS)
+    enc_pub = world.node.create_publisher(WheelEncoders, '/k1/wheel_encoders', SENSOR_QOS)
+    state = {'omega': 0.0, 'heading': 0.0}
+    world.node.create_subscription(Twist, '/k1/cmd_vel',
+                                   lambda m: state.update(omega=m.angular.z), RELIABLE_QOS)
+    axle, dt = 0.0841, 0.05
+
+    def turntable(t):
+        turn = state['omega'] * dt
+        state['heading'] += turn
+        enc_pub.publish(WheelEncoders(left_increment=-turn * axle / 2,
+                                      right_increment=turn * axle / 2, interval=dt))
+        raw = ring.raw(wrap_angle(math.pi - state['heading']), 1.0)
+        wind_pub.publish(WindReading(thermistor_raw=[int(v) for v in raw]))
+    try:
+        import time
+        deadline = time.monotonic() + 60.0
+        while not node.finished and time.monotonic() < deadline:
+            # enough spins per step that no best-effort encoder increment is dropped
+            world.run(world.t + 1.0, dt, turntable, spins=8)
+        assert node.finished and output.exists()
+        assert state['heading'] == pytest.approx(15 * 2 * math.pi / 16, abs=0.02)
+        estimator = WindDirectionEstimator(WindCalibration.load(output))
+        errors = [wrap_angle(estimator.estimate(ring.raw(a, 1.0))[0] - a)
+                  for a in np.linspace(-3.0, 3.0, 25)]
+        # 16 directions, 22.5 deg apart: the refinement beats nearest-direction rounding
+        # (at most 11.25 deg) everywhere, and is a few degrees on average
+        assert np.max(np.abs(errors)) < math.radians(11.25)
+        assert np.sqrt(np.mean(np.square(errors))) < math.radians(5.0)
+    finally:
+        world.close()

@@ -5,7 +5,8 @@ Run it next to ``serial_wind_node`` (which publishes the raw thermistors in
 (``initial_direction`` = pi, as the toolbox procedure). Subscribes ``wind`` and
 ``wheel_encoders`` (heading change (17.1): (delta_r - delta_l) / l), publishes ``cmd_vel``;
 when all headings are recorded writes ``output_file`` (format in
-``sensor_drivers.core.wind_estimator``), stops the robot and exits.
+``sensor_drivers.core.wind_estimator``), stops the robot and exits (``main`` spins until
+``finished``).
 """
 
 from __future__ import annotations
@@ -79,16 +80,16 @@ class WindCalibrationNode(Node):
             self.get_logger().info(f'wind calibration written to {path}')
             self.cmd.publish(Twist())
             self.finished = True
-            raise SystemExit(0)
 
 
 def main(args=None) -> None:
-    """Run the driver."""
+    """Run the calibration until it has written its file (or is interrupted)."""
     rclpy.init(args=args)
     node = WindCalibrationNode()
     try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException, SystemExit):
+        while rclpy.ok() and not node.finished:
+            rclpy.spin_once(node, timeout_sec=0.1)
+    except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
         node.destroy_node()
