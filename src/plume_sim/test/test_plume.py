@@ -39,6 +39,19 @@ def test_hashed_sum_equals_brute_force(rng):
     np.testing.assert_allclose(fast, brute, rtol=1e-10, atol=1e-12)
 
 
+def test_dense_and_hashed_paths_agree(rng):
+    """Few points use a dense sum, many use the grid hash: both give the same values."""
+    positions = rng.uniform([0, 0, 0], [5, 2, 0.5], size=(1500, 3))
+    widths = rng.uniform(0.05, 0.2, size=1500)
+    points = rng.uniform([0, 0, 0], [5, 2, 0.5], size=(5, 3))
+    index = FilamentIndex(positions, widths)
+    dense = index.kernel_sum(points)                       # 7500 pairs: dense
+    many = index.kernel_sum(np.repeat(points, 20, axis=0))  # 150000 pairs: hashed
+    np.testing.assert_allclose(many.reshape(5, 20), np.repeat(dense[:, None], 20, axis=1),
+                               rtol=1e-12)
+    assert index._grid_built
+
+
 def test_empty_snapshot_and_empty_points():
     """No filaments -> zeros; no points -> empty result."""
     assert concentration_from_filaments(np.zeros((0, 3)), np.zeros(0),

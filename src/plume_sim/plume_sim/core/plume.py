@@ -130,6 +130,18 @@ class FilamentIndex:
         if self.positions.shape[0] != self.widths.shape[0]:
             raise ValueError('filament positions and widths must have the same length')
         self.cutoff_widths = float(cutoff_widths)
+        w = self.widths
+        self._inv_w2 = 1.0 / (w * w)
+        self._inv_w3 = self._inv_w2 / w
+        self._r2_cut = (self.cutoff_widths * w) ** 2
+        self._grid_built = False
+
+    #: below this many point-filament pairs a dense evaluation beats building the hash
+    DENSE_PAIRS = 40000
+
+    def _build_grid(self) -> None:
+        """Sort the filaments by x-y cell (done once, on the first large query)."""
+        self._grid_built = True
         m = self.widths.shape[0]
         if m == 0:
             self.cell = 1.0
@@ -140,14 +152,25 @@ class FilamentIndex:
         ij -= self._origin
         self._ny = int(ij[:, 1].max()) + 3
         keys = ij[:, 0] * self._ny + ij[:, 1]
-        self._order = np.argsort(keys, kind='stable')
+        self._order = np.argsort(keys)
         self._sorted_keys = keys[self._order]
         # Per-filament kernel constants in hash order.
         self._p = self.positions[self._order]
-        w = self.widths[self._order]
-        self._inv_w2 = 1.0 / (w * w)
-        self._inv_w3 = 1.0 / (w * w * w)
-        self._r2_cut = (self.cutoff_widths * w) ** 2
+        self._g_inv_w2 = self._inv_w2[self._order]
+        self._g_inv_w3 = self._inv_w3[self._order]
+        self._g_r2_cut = self._r2_cut[self._order]
+
+    def _kernel_sum_dense(self, pts: np.ndarray) -> np.ndarray:
+        # |p - q|^2 = |p|^2 + |q|^2 - 2 p.q as one small matrix product (centred on the first
+        # point to keep the cancellation error far below w^2); exp only inside the cut-off.
+        origin = pts[0]
+        p = pts - origin
+        q = self.positions - origin
+        r2 = (p * p).sum(1)[:, None] + (q * q).sum(1)[None, :] - 2.0 * (p @ q.T)
+        rows, cols = np.nonzero(r2 < self._r2_cut)
+        contrib = self._inv_w3[cols] * np.exp(-np.maximum(r2[rows, cols], 0.0) *
+                                              self._inv_w2[cols])
+        return np.bincount(rows, weights=contrib, minlength=pts.shape[0])
 
     def kernel_sum(self, points: np.ndarray) -> np.ndarray:
         """Return ``sum_i w_i^-3 exp(-|p - p_i|^2 / w_i^2)`` at each point (7.17, squared).
@@ -167,6 +190,10 @@ class FilamentIndex:
         out = np.zeros(n)
         if n == 0 or self.widths.shape[0] == 0:
             return out
+        if n * self.widths.shape[0] <= self.DENSE_PAIRS:
+            return self._kernel_sum_dense(pts)
+        if not self._grid_built:
+            self._build_grid()
         ij = np.floor(pts[:, :2] / self.cell).astype(np.int64) - self._origin
         offsets = np.array([(a, b) for a in (-1, 0, 1) for b in (-1, 0, 1)], dtype=np.int64)
         cells = ij[:, None, :] + offsets[None, :, :]                      # (N, 9, 2)
@@ -185,8 +212,8 @@ class FilamentIndex:
         point_of = np.repeat(np.repeat(np.arange(n), 9), counts)
         d = pts[point_of] - self._p[idx]
         r2 = np.einsum('ij,ij->i', d, d)
-        inside = r2 < self._r2_cut[idx]
-        contrib = np.where(inside, self._inv_w3[idx] * np.exp(-r2 * self._inv_w2[idx]), 0.0)
+        inside = r2 < self._g_r2_cut[idx]
+        contrib = np.where(inside, self._g_inv_w3[idx] * np.exp(-r2 * self._g_inv_w2[idx]), 0.0)
         return np.bincount(point_of, weights=contrib, minlength=n)
 
 
