@@ -33,6 +33,7 @@ from plume_msgs.msg import (AcousticFrame, FilamentArray, FollowerStatus, Salini
                             SpeedHeadingReference, TracerStatus, WheelEncoders, WorldInfo)
 from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy,
                        qos_profile_sensor_data)
@@ -364,12 +365,37 @@ class WorldNode(Node):
         self._sim0 = self.world.t
         self._behind_logged = 0.0
         self.timer = self.create_timer(min(period, 0.01), self._on_timer, clock=self._steady)
+        self.add_on_set_parameters_callback(self._on_set_parameters)
         self.get_logger().info(
             f'world {self.scenario_name!r} ({self.world.scenario}), seed {seed}, '
             f'dt {dt * 1e3:.1f} ms, real-time factor {self.real_time_factor:g}, robots '
             f'{self.world.robot_names}')
 
     # -- callbacks ---------------------------------------------------------------------
+    def _on_set_parameters(self, params) -> SetParametersResult:
+        """Allow ``real_time_factor`` (>= 0) to change at run time; the rest is read once."""
+        for param in params:
+            if param.name == 'use_sim_time':
+                continue
+            if param.name != 'real_time_factor':
+                return SetParametersResult(successful=False,
+                                           reason=f'{param.name} is read once at start-up')
+            value = param.value
+            if not isinstance(value, (int, float)) or value < 0:
+                return SetParametersResult(successful=False,
+                                           reason='real_time_factor must be a number >= 0')
+        for param in params:
+            if param.name == 'real_time_factor':
+                self.real_time_factor = float(param.value)
+                self._wall0, self._sim0 = time.monotonic(), self.world.t
+                self.timer.cancel()
+                period = self.world.dt / self.real_time_factor if self.real_time_factor > 0 \
+                    else 0.001
+                self.timer = self.create_timer(min(period, 0.01), self._on_timer,
+                                               clock=self._steady)
+                self.get_logger().info(f'real-time factor now {self.real_time_factor:g}')
+        return SetParametersResult(successful=True)
+
     def _on_twist(self, robot: str, msg: Twist) -> None:
         try:
             self.world.command_twist(robot, msg.linear.x, msg.angular.z, msg.linear.z)

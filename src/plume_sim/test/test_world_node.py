@@ -118,6 +118,22 @@ def test_clock_odometry_rates_commands_and_info(world_process, rclpy_context, tm
         assert spin_until(executor, lambda: any(f.kind == 1 and f.header.frame_id == 'm1'
                                                 for f in frames), 10.0)
         assert math.isfinite(t_of(frames[-1].receive_stamp))
+        # run-time parameter changes: the real-time factor may change, the step may not
+        from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+        from rcl_interfaces.srv import SetParameters
+        client = node.create_client(SetParameters, 'world/set_parameters')
+        assert client.wait_for_service(timeout_sec=10.0)
+
+        def set_param(name, value):
+            request = SetParameters.Request(parameters=[Parameter(
+                name=name, value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE,
+                                                double_value=value))])
+            future = client.call_async(request)
+            assert spin_until(executor, future.done, 10.0)
+            return future.result().results[0]
+        assert not set_param('time_step', 0.01).successful
+        assert not set_param('real_time_factor', -1.0).successful
+        assert set_param('real_time_factor', 4.0).successful
     finally:
         executor.shutdown()
         node.destroy_node()
