@@ -71,8 +71,9 @@ def _overrides(**values):
 def test_serial_odour_decodes_counts_bad_frames_and_survives_replug(rclpy_context, tmp_path):
     from sensor_drivers.nodes.serial_odour_node import SerialOdourNode
     device = PtyDevice(tmp_path / 'ttyVOC')
+    # the launcher passes mission hardware settings as <sensor>_port etc. (port stays unset)
     driver = SerialOdourNode(context=rclpy_context, parameter_overrides=_overrides(
-        port=str(tmp_path / 'ttyVOC'), baseline_window=0.0, robot_id='k1',
+        odour_port=str(tmp_path / 'ttyVOC'), baseline_window=0.0, robot_id='k1',
         reconnect_backoff_min=0.05, reconnect_backoff_max=0.2, diagnostic_period=0.2))
     harness = _Harness(rclpy_context, driver)
     readings = harness.listen(OdourReading, 'odour')
@@ -247,7 +248,7 @@ def test_missing_device_reports_error_and_bad_port_names_the_field(rclpy_context
             port='loop://', calibration_file=str(tmp_path / 'missing.cal')))
     # an absent I2C bus: the driver runs, reports ERROR with open failures, never raises
     driver = SerialWindNode(context=rclpy_context, parameter_overrides=_overrides(
-        port='i2c:///dev/i2c-99', diagnostic_period=0.2, reconnect_backoff_min=0.05,
+        wind_i2c_bus='/dev/i2c-99', diagnostic_period=0.2, reconnect_backoff_min=0.05,
         reconnect_backoff_max=0.1))
     harness = _Harness(rclpy_context, driver)
     try:

@@ -147,12 +147,22 @@ class SerialDriverNode(Node):
     """
 
     default_baud = 115200
+    sensor_key = ''
+    """Mission sensor name (wind, odour, ...): the launcher passes the mission's
+    ``hardware: {<sensor>: {port, baud, calibration_file, i2c_bus}}`` as the shared parameters
+    ``<sensor>_port``, ``<sensor>_baud``, ``<sensor>_calibration_file``, ``<sensor>_i2c_bus``;
+    when set they take precedence over ``port``, ``baud_rate`` and ``calibration_file``."""
 
     def __init__(self, node_name: str, default_port: str = '', **kwargs) -> None:
         super().__init__(node_name, **kwargs)
         self.declare_parameter('robot_id', '')
         self.declare_parameter('port', default_port)
         self.declare_parameter('baud_rate', self.default_baud)
+        if self.sensor_key:
+            self.declare_parameter(f'{self.sensor_key}_port', '')
+            self.declare_parameter(f'{self.sensor_key}_baud', 0)
+            self.declare_parameter(f'{self.sensor_key}_calibration_file', '')
+            self.declare_parameter(f'{self.sensor_key}_i2c_bus', '')
         self.declare_parameter('reconnect_backoff_min', 0.5)
         self.declare_parameter('reconnect_backoff_max', 5.0)
         self.declare_parameter('diagnostic_period', 1.0)
@@ -161,9 +171,11 @@ class SerialDriverNode(Node):
         self.robot_id = robot_id_of(self)
         self._parser = None
         self.configure()
-        port = self.get_parameter('port').value
+        port = self.setting('port')
         if not port:
-            raise ValueError(f'{node_name}: parameter port is empty (device path or URL)')
+            raise ValueError(f'{node_name}: parameter port (or {self.sensor_key}_port / '
+                             f'{self.sensor_key}_i2c_bus) is empty: give a device path, a '
+                             'pyserial URL or i2c:///dev/i2c-N')
         self.port = port
         transport = self._make_transport(port)
         self.link = ReconnectingLink(transport,
@@ -188,9 +200,23 @@ class SerialDriverNode(Node):
     i2c_device: Optional[str] = None
     """Board kind (wind/odour/ir) when the driver also accepts ``port: i2c:///dev/i2c-N``."""
 
+    def setting(self, name: str):
+        """Value of ``port``, ``baud_rate`` or ``calibration_file``, mission setting first."""
+        if self.sensor_key:
+            if name == 'port':
+                bus = self.get_parameter(f'{self.sensor_key}_i2c_bus').value
+                if bus:
+                    return bus if bus.startswith('i2c://') else f'i2c://{bus}'
+            mission_name = {'port': 'port', 'baud_rate': 'baud',
+                            'calibration_file': 'calibration_file'}[name]
+            value = self.get_parameter(f'{self.sensor_key}_{mission_name}').value
+            if value:
+                return value
+        return self.get_parameter(name).value
+
     def _make_transport(self, port: str):
         if not port.startswith('i2c://'):
-            return SerialTransport(port, int(self.get_parameter('baud_rate').value))
+            return SerialTransport(port, int(self.setting('baud_rate')))
         if self.i2c_device is None:
             raise ValueError(f'{self.get_name()}: parameter port: this device has no I2C '
                              f'interface ({port})')

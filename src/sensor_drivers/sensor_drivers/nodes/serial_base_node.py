@@ -31,8 +31,10 @@ class SerialBaseNode(SerialDriverNode):
     ``max_wheel_speed`` (m/s), ``command_period`` (s), ``command_timeout`` (s).
     """
 
+    sensor_key = 'base'
+
     def __init__(self, **kwargs) -> None:
-        super().__init__('base_driver', default_port='/dev/ttyS0', **kwargs)
+        super().__init__('base_driver', **kwargs)
 
     def configure(self) -> None:
         """Declare the base parameters."""

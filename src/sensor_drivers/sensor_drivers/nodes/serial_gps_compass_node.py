@@ -24,10 +24,12 @@ class SerialGpsCompassNode(SerialDriverNode):
     Parameters: ``heading_offset`` (rad), ``heading_sigma`` (rad), ``position_sigma`` (m).
     """
 
+    sensor_key = 'gps_compass'
+
     default_baud = 9600
 
     def __init__(self, **kwargs) -> None:
-        super().__init__('gps_compass_driver', default_port='/dev/ttyUSB0', **kwargs)
+        super().__init__('gps_compass_driver', **kwargs)
 
     def configure(self) -> None:
         """Declare the GPS/compass parameters."""

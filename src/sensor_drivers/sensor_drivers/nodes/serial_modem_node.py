@@ -30,10 +30,12 @@ class SerialModemNode(SerialDriverNode):
     ``%MS``/``%SL`` on connect).
     """
 
+    sensor_key = 'modem'
+
     default_baud = 9600
 
     def __init__(self, **kwargs) -> None:
-        super().__init__('modem_driver', default_port='/dev/ttyUSB2', **kwargs)
+        super().__init__('modem_driver', **kwargs)
 
     def configure(self) -> None:
         """Declare the modem parameters."""

@@ -28,10 +28,12 @@ class SerialOdourNode(SerialDriverNode):
     published in counts / counts_per_unit).
     """
 
+    sensor_key = 'odour'
+
     i2c_device = 'odour'
 
     def __init__(self, **kwargs) -> None:
-        super().__init__('odour_driver', default_port='/dev/ttyS2', **kwargs)
+        super().__init__('odour_driver', **kwargs)
 
     def configure(self) -> None:
         """Declare the odour parameters."""

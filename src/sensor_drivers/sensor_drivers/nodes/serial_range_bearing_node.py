@@ -30,10 +30,12 @@ class SerialRangeBearingNode(SerialDriverNode):
     ``sample_interval_ms``.
     """
 
+    sensor_key = 'range_bearing'
+
     i2c_device = 'ir'
 
     def __init__(self, **kwargs) -> None:
-        super().__init__('range_bearing_driver', default_port='/dev/ttyS3', **kwargs)
+        super().__init__('range_bearing_driver', **kwargs)
 
     def configure(self) -> None:
         """Declare the IR parameters; load the calibration."""
@@ -52,7 +54,7 @@ class SerialRangeBearingNode(SerialDriverNode):
         rate = float(self.get_parameter('rate').value)
         if not rate > 0:
             raise ValueError(f'range_bearing_driver: parameter rate must be > 0 Hz, got {rate}')
-        path = self.get_parameter('calibration_file').value
+        path = self.setting('calibration_file')
         self.model = IrBoardModel.from_file(path, board_id) if path else IrBoardModel()
         self.names = list(self.get_parameter('robot_ids').value)
         self.protocol = self.get_parameter('protocol').value

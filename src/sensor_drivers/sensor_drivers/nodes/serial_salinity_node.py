@@ -16,10 +16,12 @@ from sensor_drivers.nodes.common import SENSOR_QOS, SerialDriverNode
 class SerialSalinityNode(SerialDriverNode):
     """Serial salinity driver (parameters ``protocol``, ``probe_depth`` m, ``sigma`` ppt)."""
 
+    sensor_key = 'salinity'
+
     default_baud = 9600
 
     def __init__(self, **kwargs) -> None:
-        super().__init__('salinity_driver', default_port='/dev/ttyUSB1', **kwargs)
+        super().__init__('salinity_driver', **kwargs)
 
     def configure(self) -> None:
         """Declare the probe parameters."""

@@ -31,10 +31,12 @@ class SerialWindNode(SerialDriverNode):
     ``mounting_offset`` (rad, board zero direction in the robot frame).
     """
 
+    sensor_key = 'wind'
+
     i2c_device = 'wind'
 
     def __init__(self, **kwargs) -> None:
-        super().__init__('wind_driver', default_port='/dev/ttyS1', **kwargs)
+        super().__init__('wind_driver', **kwargs)
 
     def configure(self) -> None:
         """Declare the wind parameters; load the calibration file."""
@@ -46,7 +48,7 @@ class SerialWindNode(SerialDriverNode):
         self.interval_ms = int(self.get_parameter('sample_interval_ms').value)
         stream_command(0, True, self.interval_ms)  # validates the interval
         self.offset = float(self.get_parameter('mounting_offset').value)
-        path = self.get_parameter('calibration_file').value
+        path = self.setting('calibration_file')
         self.estimator = WindDirectionEstimator(WindCalibration.load(path)) if path else None
         self._parser = DeviceParser('wind', self.protocol)
         self.publisher = self.create_publisher(WindReading, 'wind', SENSOR_QOS)

@@ -18,8 +18,9 @@ from sensor_drivers.nodes.common import (LATCHED_QOS, OK, RELIABLE_QOS, WARN, Di
 class SimDriverNode(Node):
     """Common part of every ``sim_*_node`` (not instantiated by itself).
 
-    Parameters declared here: ``robot_id`` (str, default: namespace), ``seed`` (int, -1: from
-    ``/world/info`` seed and the robot id), ``rate`` (Hz), ``diagnostic_period`` (s).
+    Parameters declared here: ``robot_id`` (str, default: namespace), ``seed`` (int, -1: the
+    ``/world/info`` seed; mixed with robot id and driver name), ``rate`` (Hz),
+    ``diagnostic_period`` (s).
     """
 
     default_rate = 10.0
@@ -54,11 +55,11 @@ class SimDriverNode(Node):
         self.world_info = msg
         if self.rng is None:
             seed = int(self.get_parameter('seed').value)
-            if seed < 0:
-                # independent, reproducible stream per (world seed, robot, driver)
-                seed = (int(msg.seed) * 1000003 + zlib.crc32(
-                    f'{self.robot_id}/{self.get_name()}'.encode())) % (2 ** 32)
-            self.rng = np.random.default_rng(seed)
+            # one independent, reproducible stream per (seed, robot, driver): the launcher
+            # gives every node of a robot the same ``seed``, so the driver name is mixed in
+            base = int(msg.seed) if seed < 0 else seed
+            self.rng = np.random.default_rng(
+                [base, zlib.crc32(f'{self.robot_id}/{self.get_name()}'.encode())])
             self.on_world_ready(msg)
 
     def now(self) -> float:
