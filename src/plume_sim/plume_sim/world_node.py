@@ -254,7 +254,7 @@ class WorldNode(Node):
         p('command_timeout', 0.5)
         p('max_wall_per_callback', 0.05)
         p('sync_lead', 0.25)
-        p('sync_timeout', 1.0)
+        p('sync_timeout', 2.0)
         g = self.get_parameter
         mission_file = g('mission_file').value
         robots: List[dict] = []

@@ -245,3 +245,23 @@ def test_scenario_files_derive_from_a_base(tmp_path):
         scenarios.build('missing.yaml')
     with pytest.raises(ValueError, match='duration'):
         World.from_config({'scenario': 'webots', 'duration': 3.0}, [], seed=1)
+
+
+def test_per_platform_vehicle_defaults():
+    """Scenario vehicle defaults reach the vehicles; per-robot options override them."""
+    flyer = {'name': 'f1', 'platform': 'flyer', 'start': {'x': 5, 'y': 2, 'z': 0.1}}
+    tunnel = World.from_config({'scenario': 'wind_tunnel_3d'}, [flyer], seed=1)
+    assert tunnel.vehicles['f1'].z_limits == (0.23, 0.53) and tunnel.pose('f1')[2] == 0.23
+    webots = World.from_config({'scenario': 'webots_3d'}, [flyer], seed=1)
+    assert webots.vehicles['f1'].z_limits == (0.0, 2.0)
+    custom = World.from_config({'scenario': 'webots_3d',
+                                'overrides': {'vehicles': {'flyer': {'z_limits': [0.15, 0.6]}}}},
+                               [flyer], seed=1)
+    assert custom.vehicles['f1'].z_limits == (0.15, 0.6)
+    custom.command_twist('f1', 0.0, 0.0, 0.1)
+    for _ in range(200):
+        custom.step()
+    assert custom.pose('f1')[2] == pytest.approx(0.6)
+    with pytest.raises(ValueError, match='hovercraft'):
+        World.from_config({'scenario': 'webots', 'overrides': {
+            'vehicles': {'hovercraft': {}}}}, [], seed=1)

@@ -8,7 +8,9 @@ current also flows towards -x (the vehicles move up-flow = +x).
 (``growth_rate=1e-3``, ``wind_speed=0.5``, ``source_height=0.25``, ``time_step=0.016``, ...,
 see :data:`FLAT_OVERRIDES`) or whole sections merged into the config (``plume={...}``,
 ``flow={...}``, ``acoustic={...}``, ``radio={...}``, ``salinity={...}``, ``arena={...}``,
-``source={...}``). Unknown keys raise ``ValueError`` naming them.
+``source={...}``, ``vehicles={platform: {option: value}}`` for per-platform vehicle defaults,
+e.g. ``vehicles={'flyer': {'z_limits': [0.15, 0.6]}}``). Unknown keys raise ``ValueError``
+naming them.
 
 ``name`` may also be a YAML file (``config/scenarios/*.yaml``): ``{base: <scenario>, <overrides>}``
 builds on a named scenario; a file without ``base`` is a complete config (it must have
@@ -35,10 +37,11 @@ from __future__ import annotations
 import copy
 from typing import Any, Dict
 
-SECTIONS = ('plume', 'flow', 'acoustic', 'radio', 'salinity', 'arena', 'source')
+SECTIONS = ('plume', 'flow', 'acoustic', 'radio', 'salinity', 'arena', 'source', 'vehicles')
 
 TOP_LEVEL_KEYS = {'scenario', 'description', 'time_step', 'arena', 'source', 'plume', 'flow',
-                  'salinity', 'acoustic', 'radio', 'odour_from_salinity', 'suggested_start'}
+                  'salinity', 'acoustic', 'radio', 'odour_from_salinity', 'suggested_start',
+                  'vehicles'}
 
 #: flat override key -> (section, field)
 FLAT_OVERRIDES = {
@@ -140,6 +143,8 @@ def _builders() -> Dict[str, Any]:
         cfg['scenario'] = 'webots_3d'
         cfg['description'] = 'Webots replica with a raised source (20.2)'
         cfg['source']['position'][2] = 0.18
+        # the Webots supervisor moved the flyer freely (z bias from 0.15 m, sources up to 1 m)
+        cfg['vehicles'] = {'flyer': {'z_limits': [0.0, 2.0]}}
         return cfg
 
     def wind_tunnel_3d():
@@ -192,6 +197,11 @@ def build(name: str, **overrides) -> dict:
             section = cfg.setdefault(key, {})
             if key == 'salinity' and 'model' in value and value['model'] != section.get('model'):
                 cfg[key] = copy.deepcopy(value)
+            elif key == 'vehicles':
+                for platform, options in value.items():
+                    if not isinstance(options, dict):
+                        raise ValueError(f'override vehicles.{platform} must be a mapping')
+                    section.setdefault(platform, {}).update(copy.deepcopy(options))
             else:
                 section.update(copy.deepcopy(value))
         elif key in FLAT_OVERRIDES:

@@ -111,6 +111,10 @@ class World:
                                 float(radio.get('loss_probability', 0.0)),
                                 float(radio.get('max_range', float('inf'))))
         self.robot_configs: Dict[str, dict] = {}
+        self.vehicle_defaults = {k: dict(v) for k, v in dict(cfg.get('vehicles', {})).items()}
+        unknown = set(self.vehicle_defaults) - set(PLATFORMS)
+        if unknown:
+            raise ValueError(f'world.vehicles: unknown platform(s) {sorted(unknown)}')
 
     # -- construction ------------------------------------------------------------------
     @classmethod
@@ -177,7 +181,8 @@ class World:
         if platform not in PLATFORMS:
             raise ValueError(f'robot {name}: unknown platform {platform!r}; known: '
                              f'{list(PLATFORMS)}')
-        self.vehicles[name] = make_vehicle(name, platform, pose, options)
+        merged = {**self.vehicle_defaults.get(platform, {}), **dict(options or {})}
+        self.vehicles[name] = make_vehicle(name, platform, pose, merged)
         if modem if modem is not None else platform in MARINE_PLATFORMS:
             self.acoustic.add_modem(name)
 
