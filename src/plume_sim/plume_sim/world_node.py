@@ -19,6 +19,7 @@ Topic names and QoS follow docs/CONTRACTS.md.
 
 from __future__ import annotations
 
+import array
 import math
 import pathlib
 import time
@@ -129,6 +130,13 @@ def odometry_msg(world: World, name: str, stamp: TimeMsg) -> Odometry:
     return msg
 
 
+def float64_array(values: np.ndarray) -> array.array:
+    """Return ``values`` as ``array.array('d')``, what rclpy stores float64[] fields as."""
+    out = array.array('d')
+    out.frombytes(np.ascontiguousarray(values, dtype=np.float64).tobytes())
+    return out
+
+
 def salinity_msg(robot: str, salinity: float, z: float, stamp: TimeMsg) -> SalinityReading:
     """Build the noise-free salinity truth at a vehicle (ppt; depth = -z, positive down)."""
     msg = SalinityReading()
@@ -152,10 +160,10 @@ def filament_msg(world: World, stamp: TimeMsg) -> FilamentArray:
     msg.header.frame_id = 'map'
     msg.molecules_per_filament = float(info['molecules_per_filament'])
     msg.concentration_scale = float(info['concentration_scale'])
-    msg.x = pos[:, 0].tolist()
-    msg.y = pos[:, 1].tolist()
-    msg.z = pos[:, 2].tolist()
-    msg.width = width.tolist()
+    msg.x = float64_array(pos[:, 0])
+    msg.y = float64_array(pos[:, 1])
+    msg.z = float64_array(pos[:, 2])
+    msg.width = float64_array(width)
     return msg
 
 
