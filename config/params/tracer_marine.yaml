@@ -7,7 +7,10 @@
     control_period: 0.5            # s
     odour_input: salinity          # freshness from the salinity probe (24.1)
     marine_leader: true
-    salinity_bound: 50.0           # S_max, ppt (24.1)
+    # S_max of (24.1), ppt. The thesis suggests 50 ppt without local data; with a known ambient
+    # of 35 ppt (25.1) we use it: with 50, every vehicle reads ~15 outside the plume and (24.8)
+    # grows s_cw to the (24.16) bound before the plume is reached (range_follower part5).
+    salinity_bound: 35.0
     max_filter_window: 4.0         # s (24.1)
     share_expiry: 3.0              # s
     upwind_weight: 1.0             # k_w
@@ -20,7 +23,7 @@
     crosswind_scale_initial: 1.0
     crosswind_scale_min: 0.5
     crosswind_scale_max: 3.0       # further clipped by (24.16)
-    current_direction: 3.141592653589793  # rad, up-flow (current comes from -x... see mission)
+    current_direction: 0.0         # rad, map: the current flows to -x, so it comes from +x
     current_speed: 0.05            # m/s (25.1)
     speed_gain: 0.5                # m/s per unit urge
     max_speed: 1.0                 # m/s

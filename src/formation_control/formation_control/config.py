@@ -24,6 +24,8 @@ NODE_PARAMETERS: Dict[str, Tuple[Any, str]] = {
     'finding_formation_file': ('', 'diagonal formation for plume finding (19.1), or empty'),
     'control_period': (0.1, 's, control cycle'),
     'odour_input': ('odour', "'odour' (OdourReading) or 'salinity' (marine, 24.1)"),
+    'gps_origin_latitude': (38.7, 'deg, latitude of the map origin (gps/fix -> map)'),
+    'gps_origin_longitude': (-9.3, 'deg, longitude of the map origin (gps/fix -> map)'),
 }
 
 PathLike = Union[str, os.PathLike]

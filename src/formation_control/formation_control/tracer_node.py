@@ -46,11 +46,6 @@ STRUCTURAL = {'axle_length', 'max_filter_samples', 'max_filter_window', 'marine_
               'initial_mode', 'robot_id', 'formation_file', 'finding_formation_file',
               'control_period', 'odour_input', 'gps_origin_latitude', 'gps_origin_longitude'}
 
-EXTRA_PARAMETERS = {
-    'gps_origin_latitude': (38.7, 'deg, latitude of the map origin (gps/fix -> map)'),
-    'gps_origin_longitude': (-9.3, 'deg, longitude of the map origin'),
-}
-
 
 def _stamp_seconds(stamp) -> float:
     return float(stamp.sec) + 1e-9 * float(stamp.nanosec)
@@ -65,7 +60,7 @@ class TracerNode(Node):
         for name, value in defaults.items():
             self.declare_parameter(name, value, ParameterDescriptor(
                 description=f'TracerParams.{name} (see formation_control README)'))
-        for name, (value, description) in {**NODE_PARAMETERS, **EXTRA_PARAMETERS}.items():
+        for name, (value, description) in NODE_PARAMETERS.items():
             self.declare_parameter(name, value, ParameterDescriptor(description=description))
         values = {name: self.get_parameter(name).value
                   for name in list(defaults) + list(NODE_PARAMETERS)}

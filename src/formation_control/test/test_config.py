@@ -30,7 +30,7 @@ def test_every_shipped_parameter_file_loads(name):
 def test_thesis_gains_in_parameter_files():
     tunnel, _ = load_params('tracer_tunnel')
     assert (tunnel.crosswind_gain, tunnel.centring_gain, tunnel.max_filter_samples) == \
-        (1.5e-6, 4000.0, 5)
+        (1.5e-5, 4000.0, 5)  # 1.5e-6 per cycle at 10 Hz
     webots, _ = load_params('tracer_webots')
     assert (webots.centring_gain, webots.crosswind_gain, webots.max_filter_samples) == \
         (200.0, 0.2, 50)

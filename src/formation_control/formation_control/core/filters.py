@@ -109,6 +109,7 @@ class SlidingMaxFilter:
         self.window = float(window)
         maxlen = None if self.window > 0.0 else self.samples
         self._buffer: Deque[Tuple[float, float]] = collections.deque(maxlen=maxlen)
+        self._value = 0.0
 
     def update(self, value: float, t: float) -> float:
         """Add one sample taken at ``t`` (s) and return the current maximum."""
@@ -116,11 +117,10 @@ class SlidingMaxFilter:
         if self.window > 0.0:
             while self._buffer and self._buffer[0][0] <= t - self.window:
                 self._buffer.popleft()
-        return self.value
+        self._value = max(v for _, v in self._buffer)
+        return self._value
 
     @property
     def value(self) -> float:
         """Current maximum (0 before the first sample)."""
-        if not self._buffer:
-            return 0.0
-        return max(v for _, v in self._buffer)
+        return self._value

@@ -9,6 +9,7 @@ front / back and top / bottom for the odour means of 17.1.1, 19.2 and 20.1.
 from __future__ import annotations
 
 import dataclasses
+import functools
 from typing import Dict, FrozenSet, List, Mapping, Sequence, Tuple
 
 import numpy as np
@@ -129,24 +130,40 @@ class Formation:
         """True when any robot has a non-zero vertical bias (Chapter 20)."""
         return any(abs(z) > CENTRE_TOLERANCE for z in self.vertical_bias)
 
+    @functools.cached_property
+    def _indices(self) -> Dict[str, int]:
+        return {r: i for i, r in enumerate(self.robot_ids)}
+
+    @functools.cached_property
+    def _biases(self) -> Dict[str, np.ndarray]:
+        return {r: np.array([self.upwind_bias[i], self.crosswind_bias[i],
+                             self.vertical_bias[i]]) for i, r in enumerate(self.robot_ids)}
+
+    @functools.cached_property
+    def _neighbours(self) -> Dict[str, List[str]]:
+        out = {}
+        for rid in self.robot_ids:
+            linked = {b if a == rid else a for a, b in self.edges if rid in (a, b)}
+            out[rid] = [r for r in self.robot_ids if r in linked]
+        return out
+
     def index(self, robot_id: str) -> int:
         """Position of ``robot_id`` in the formation; ValueError naming the id if absent."""
         try:
-            return self.robot_ids.index(robot_id)
-        except ValueError:
+            return self._indices[robot_id]
+        except KeyError:
             raise ValueError(f'robot_id {robot_id!r} is not in formation {self.name!r} '
                              f'({list(self.robot_ids)})') from None
 
     def bias(self, robot_id: str) -> np.ndarray:
-        """Wind-frame bias (b_uw, b_cw, b_z) of one robot, m."""
-        i = self.index(robot_id)
-        return np.array([self.upwind_bias[i], self.crosswind_bias[i], self.vertical_bias[i]])
+        """Wind-frame bias (b_uw, b_cw, b_z) of one robot, m (a copy)."""
+        self.index(robot_id)
+        return self._biases[robot_id].copy()
 
     def neighbours(self, robot_id: str) -> List[str]:
         """Static-graph neighbours of ``robot_id``, in formation order."""
         self.index(robot_id)
-        linked = {b if a == robot_id else a for a, b in self.edges if robot_id in (a, b)}
-        return [r for r in self.robot_ids if r in linked]
+        return list(self._neighbours[robot_id])
 
     def laplacian(self) -> np.ndarray:
         """Laplacian matrix (17.4) of the static graph: degree on the diagonal, -1 per edge."""
@@ -180,6 +197,14 @@ class Formation:
         return [i for i, z in enumerate(self.vertical_bias) if z <= lowest + CENTRE_TOLERANCE]
 
     def classes(self) -> Dict[str, List[str]]:
+        """Robot ids per odour class (cached); see :meth:`_classes`."""
+        return self._class_table
+
+    @functools.cached_property
+    def _class_table(self) -> Dict[str, List[str]]:
+        return self._classes()
+
+    def _classes(self) -> Dict[str, List[str]]:
         """Robot ids per odour class: left, centre, right, front, back, top, bottom.
 
         Left / centre / right follow the sign of b_cw (17.1.1); in 3D only the bottom

@@ -44,7 +44,7 @@ class TracerParams:
     """
 
     # --- sensing (17.1.1)
-    axle_length: float = 0.0884                 #: m, l of (17.1) (Khepera III)
+    axle_length: float = 0.0841                 #: m, l of (17.1) (Khepera III wheel base)
     wind_process_variance: float = 0.02         #: rad^2/s, w_k of (17.1)
     wind_measurement_variance: float = 0.1      #: rad^2, n_k of (17.2) if a reading has none
     wind_speed_time_constant: float = 2.0       #: s, smoothing of the wind speed estimate
@@ -94,9 +94,9 @@ class TracerParams:
     declaration_ratio: float = 0.3              #: declare when mean c_f < ratio * mean c_b
     declaration_min_back: float = 1.0           #: mean c_b must exceed this (sensor units)
     windless_heading: float = 0.0               #: rad, initial formation heading (map frame)
-    windless_kp: float = 1.0                    #: PID gains on delta_c (19.4) -> psi_f
-    windless_ki: float = 0.0
-    windless_kd: float = 0.0
+    windless_kp: float = 1.0                    #: PID on delta_c (19.4) -> psi_f, rad per unit
+    windless_ki: float = 0.0                    #: integral gain, rad per (unit s)
+    windless_kd: float = 0.0                    #: derivative gain, rad s per unit
     # --- marine leader mode (24.1-24.16)
     marine_leader: bool = False                 #: absolute positions, (v, psi) output
     salinity_bound: float = 50.0                #: S_max of (24.1), ppt
@@ -372,7 +372,7 @@ class TracerCore:
         means = {}
         for key, members in formation.classes().items():
             vals = [values[r] for r in members if r in values]
-            means[key] = float(np.mean(vals)) if vals else math.nan
+            means[key] = sum(vals) / len(vals) if vals else math.nan
         return means
 
     def _stale_after(self) -> float:
