@@ -264,3 +264,34 @@ def test_marine_leader_absolute_positions_and_heading_output():
     assert abs(abs(out.heading) - math.pi) < 1e-6
     assert out.speed == pytest.approx(1.0)
     assert math.isnan(out.status['wind_direction'])
+
+
+def test_flyer_vertical_feedback_scale_and_limits():
+    formation = load_formation('line3_flyer')
+    params = _params(vertical_gain=1e-3, vertical_scale_initial=0.2, vertical_scale_min=0.15,
+                     vertical_scale_max=0.5, vertical_speed_gain=0.1, max_vertical_speed=0.1,
+                     altitude_min=0.15, altitude_max=0.5)
+    core = TracerCore(params, 'f1', formation)
+    assert core.dims == 3
+    core.add_wind(0.0, 1.0, 0.0)
+    core.add_odour(300.0, 0.0)  # top reads 300, bottom mean 100: (20.6) 0.66*300 - 100 = 98
+    for rid in ('k1', 'k2', 'k3'):
+        core.add_share(_share(rid, 100.0), 0.0)
+        # ground robots 0.1 m below, directly under the flyer (elevation -90 deg)
+        core.add_range(NeighbourMeasurement(rid, 0.1, 0.0, -math.pi / 2, 0.0))
+    core.add_pose(altitude=0.1)
+    core.step(0.0)
+    core.add_share(_share('k1', 100.0), 0.5)
+    core.add_share(_share('k2', 100.0), 0.5)
+    core.add_share(_share('k3', 100.0), 0.5)
+    for rid in ('k1', 'k2', 'k3'):
+        core.add_range(NeighbourMeasurement(rid, 0.1, 0.0, -math.pi / 2, 0.5))
+    out = core.step(0.5)
+    assert core.vertical_scale == pytest.approx(0.2 + 1e-3 * 98 * 0.5)  # (20.6)
+    # (20.3): u_z = sum_j (z_j - beta_j^z) = 3 * (-0.1 + s_v) > 0 -> climb
+    assert out.vertical_velocity == pytest.approx(min(0.1 * 3 * (core.vertical_scale - 0.1),
+                                                      0.1))
+    core.add_pose(altitude=0.5)  # at the top limit: no further climb
+    assert core.step(0.6).vertical_velocity == 0.0
+    assert out.status['mean_top'] == pytest.approx(300.0)
+    assert out.status['mean_bottom'] == pytest.approx(100.0)
