@@ -14,7 +14,7 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),
         ('share/' + PACKAGE + '/config', glob('config/*.yaml')),
-        ('share/' + PACKAGE, ['PROTOCOLS.md']),
+        ('share/' + PACKAGE, ['PROTOCOLS.md', 'README.md']),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
