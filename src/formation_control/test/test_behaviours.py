@@ -100,3 +100,24 @@ def test_range_bearing_to_position():
                                atol=1e-12)
     p = bh.range_bearing_to_position(2.0, 0.0, math.pi / 6, 3)
     np.testing.assert_allclose(p, [math.sqrt(3), 0.0, 1.0])
+
+
+from hypothesis import given, settings, strategies as st  # noqa: E402
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.floats(-1e4, 1e4), st.floats(-1e4, 1e4), st.floats(1e-3, 1e4))
+def test_logistic_centring_is_bounded_and_antisymmetric(c_l, c_r, k_l):
+    value = bh.centring_error(c_l, c_r, k_l)
+    assert -0.5 <= value <= 0.5
+    assert value == pytest.approx(-bh.centring_error(c_r, c_l, k_l), abs=1e-12)
+    assert (value > 0) == (c_l - c_r > 1e-9 * k_l) or abs(value) < 1e-9
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.floats(-50.0, 50.0))
+def test_wrap_angle_preserves_direction(angle):
+    wrapped = bh.wrap_angle(angle)
+    assert -math.pi < wrapped <= math.pi
+    assert math.cos(wrapped) == pytest.approx(math.cos(angle), abs=1e-9)
+    assert math.sin(wrapped) == pytest.approx(math.sin(angle), abs=1e-9)
