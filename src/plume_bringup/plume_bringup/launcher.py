@@ -36,7 +36,7 @@ from typing import Dict, List, Optional
 import yaml
 
 from plume_bringup.mission import Mission, MissionError, RobotSpec, load_mission
-from plume_bringup.nodes_registry import nodes_for_robot
+from plume_bringup.nodes_registry import drivers_of, nodes_for_robot
 
 EXIT_OK = 0
 EXIT_CONFIG = 2
@@ -101,12 +101,18 @@ class Child:
 
 
 def robot_parameters(mission: Mission, robot: RobotSpec, seed: int) -> Dict:
-    """Return the generated ROS parameter file content for one robot (all its nodes)."""
+    """Return the generated ROS parameter file content for one robot.
+
+    Values shared by all the robot's nodes go under ``/**``; a per-robot ``params`` entry
+    whose value is a mapping is scoped to the node of that name (``/**/<node>``), e.g.
+    ``params: {leader: {leader_index: 1}}``. A modem driver is the acoustic master on a
+    follower and a slave (responder) on leaders, unless the mission says otherwise.
+    """
     tracers = [r.name for r in mission.robots if r.role in ('tracer', 'marine_leader')]
-    params = {
+    shared = {
         'robot_id': robot.name,
-        'platform': robot.platform,
-        'role': robot.role,
+        'mission_platform': robot.platform,
+        'mission_role': robot.role,
         'seed': seed + 1000 * (1 + mission.robots.index(robot)),
         'team': [r.name for r in mission.robots],
         'tracers': tracers or [''],
@@ -115,12 +121,22 @@ def robot_parameters(mission: Mission, robot: RobotSpec, seed: int) -> Dict:
         'start_z': robot.start['z'], 'start_yaw': robot.start['yaw'],
     }
     if mission.formation is not None:
-        params['formation_file'] = str(mission.formation)
+        shared['formation_file'] = str(mission.formation)
     for sensor, settings in robot.hardware.items():
         for key, value in settings.items():
-            params[f'{sensor}_{key}'] = value
-    params.update(robot.params)
-    return {'/**': {'ros__parameters': params}}
+            shared[f'{sensor}_{key}'] = value
+    scoped: Dict[str, Dict] = {}
+    if 'modem' in drivers_of(robot):
+        scoped['modem_driver'] = {'role': 'master' if robot.role == 'follower' else 'slave'}
+    for key, value in robot.params.items():
+        if isinstance(value, dict):
+            scoped.setdefault(key, {}).update(value)
+        else:
+            shared[key] = value
+    document = {'/**': {'ros__parameters': shared}}
+    for node, values in scoped.items():
+        document[f'/**/{node}'] = {'ros__parameters': values}
+    return document
 
 
 def build_environment(args) -> Dict[str, str]:
@@ -168,13 +184,19 @@ def start_children(mission: Mission, args, env: Dict[str, str], run_dir: pathlib
     logs = run_dir / 'logs'
     rtf = args.real_time_factor if args.real_time_factor is not None else float(
         mission.world.get('real_time_factor', 0.0))
+    recording = mission.record.get('enabled', True) and not args.no_record
+    # The world holds at t = 0 until every sim-time node subscribes to /clock: one per robot
+    # node, two for the recorder (its clock and the recorded topic), two for the monitor.
+    clock_subscribers = sum(len(nodes_for_robot(r)) for r in robots) + 2 + \
+        (2 if recording else 0)
     if not args.robot:
         children.append(Child('world', [
             '-m', 'plume_sim.world_node', '--ros-args',
             '-p', f'mission_file:={mission.path}', '-p', f'seed:={seed}',
             '-p', f'time_step:={float(mission.world.get("time_step", 0.032))}',
-            '-p', f'real_time_factor:={float(rtf)}'], env, logs))
-    if mission.record.get('enabled', True) and not args.no_record:
+            '-p', f'real_time_factor:={float(rtf)}',
+            '-p', f'start_clock_subscribers:={clock_subscribers}'], env, logs))
+    if recording:
         children.append(Child('recorder', [
             '-m', 'plume_bringup.recorder', '--ros-args',
             '-p', f'bag_path:={run_dir / "bag"}',

@@ -44,7 +44,7 @@ DEFAULT_SENSORS: Dict[str, List[str]] = {
     'tracer': ['wind', 'odour', 'range_bearing'],
     'marine_leader': ['salinity', 'gps_compass', 'modem'],
     'follower': ['salinity', 'modem'],
-    'leader': ['gps_compass', 'modem'],
+    'leader': ['modem'],
     'passive': [],
 }
 

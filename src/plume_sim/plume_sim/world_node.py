@@ -263,6 +263,8 @@ class WorldNode(Node):
         p('max_wall_per_callback', 0.05)
         p('sync_lead', 0.25)
         p('sync_timeout', 2.0)
+        p('start_clock_subscribers', 0)
+        p('start_timeout', 60.0)
         g = self.get_parameter
         mission_file = g('mission_file').value
         robots: List[dict] = []
@@ -371,6 +373,12 @@ class WorldNode(Node):
         period = dt / self.real_time_factor if self.real_time_factor > 0 else 0.001
         self._wall0 = time.monotonic()
         self._sim0 = self.world.t
+        # Start gate (set by the launcher): hold at t = 0 until /clock has this many
+        # subscriptions (every robot node and the recorder are up), or start_timeout passes.
+        self.start_clock_subscribers = int(g('start_clock_subscribers').value)
+        self.start_timeout = float(g('start_timeout').value)
+        self._gate_wall0 = time.monotonic()
+        self._started = self.start_clock_subscribers <= 0
         self._behind_logged = 0.0
         self.timer = self.create_timer(min(period, 0.01), self._on_timer, clock=self._steady)
         self.add_on_set_parameters_callback(self._on_set_parameters)
@@ -431,13 +439,33 @@ class WorldNode(Node):
     def _on_acoustic_tx(self, msg: AcousticFrame) -> None:
         frame = {'source_id': msg.source_id, 'destination_id': msg.destination_id,
                  'kind': int(msg.kind), 'payload': bytes(msg.payload)}
+        # The frame left the modem at its send_stamp (the driver's sim time), which may be a
+        # few steps behind the world when it is processed; ranges are computed from that
+        # stamp, so the medium must use it (bounded to the last second, never the future).
+        t_send = self.world.t
+        stamp = from_time_msg(msg.send_stamp)
+        if stamp > 0.0:
+            t_send = min(max(stamp, self.world.t - 1.0), self.world.t)
         try:
-            self.world.acoustic.send(frame, self.world.t)
+            self.world.acoustic.send(frame, t_send)
         except ValueError as exc:
             self.get_logger().warn(f'acoustic frame rejected: {exc}', throttle_duration_sec=5.0)
 
     def _on_timer(self) -> None:
         start = time.monotonic()
+        if not self._started:
+            subscribers = self.count_subscribers('/clock')
+            waited = start - self._gate_wall0
+            if subscribers < self.start_clock_subscribers and waited < self.start_timeout:
+                if start - self._last_clock_wall > 0.1:
+                    self._publish_clock()          # t = 0, so late nodes see the clock
+                return
+            if subscribers < self.start_clock_subscribers:
+                self.get_logger().warn(f'start gate: {subscribers} of '
+                                       f'{self.start_clock_subscribers} /clock subscribers after '
+                                       f'{waited:.0f} s; starting anyway')
+            self._started = True
+            self._wall0, self._sim0 = start, self.world.t
         if self.real_time_factor > 0:
             target = self._sim0 + (start - self._wall0) * self.real_time_factor
             while self.world.t + self.world.dt <= target + 1e-9:

@@ -1,0 +1,17 @@
+# Waterborne plume tracing (Part V, 24-25, Fig 25.3), start b: two ASV leaders run the tracer in
+# marine leader mode on GPS positions and the current direction (24.2-24.13), the AUV follows
+# 0.5 m deep behind them from acoustic ranges and relays its freshness in each request (24.1).
+mission:
+  name: marine_triangle_b
+  description: "Marine triangle (two MEDUSA leaders + AUV) tracing the freshwater plume, start offset y = 20.0 m (Fig 25.3)."
+  seed: 1
+  duration: 2000.0
+  world: {scenario: freshwater_plume, time_step: 0.05, real_time_factor: 0.0}
+  formation: formations/marine_triangle.yaml
+  params: [params/tracer_marine.yaml, params/follower_marine.yaml]
+  end: {source_declared: true, reach_source_x: true, stop_distance: 5.0}
+  record: {enabled: true, segment_duration: 30.0, storage: mcap}
+  robots:
+    - {name: leader_a, platform: medusa, role: marine_leader, start: {x: 15.0, y: 15.0, yaw: 0.0}}
+    - {name: leader_b, platform: medusa, role: marine_leader, start: {x: 15.0, y: 25.0, yaw: 0.0}}
+    - {name: auv, platform: medusa, role: follower, start: {x: 6.3, y: 20.0, z: -0.5, yaw: 0.0}}
