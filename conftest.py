@@ -29,7 +29,7 @@ def _pick_domain_id() -> int:
     fixed = os.environ.get('PLUME_TEST_DOMAIN_ID')
     if fixed:
         return int(fixed)
-    return random.SystemRandom().randint(1, 100)
+    return random.SystemRandom().randint(1, 232)
 
 
 TEST_DOMAIN_ID = _pick_domain_id()

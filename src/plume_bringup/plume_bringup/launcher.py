@@ -147,7 +147,7 @@ def build_environment(args) -> Dict[str, str]:
     if args.domain_id is not None:
         env['ROS_DOMAIN_ID'] = str(args.domain_id)
     elif 'ROS_DOMAIN_ID' not in env:
-        env['ROS_DOMAIN_ID'] = str(random.SystemRandom().randint(1, 100))
+        env['ROS_DOMAIN_ID'] = str(random.SystemRandom().randint(1, 232))
     env['PYTHONUNBUFFERED'] = '1'
     env['RCUTILS_COLORIZED_OUTPUT'] = '0'
     return env
