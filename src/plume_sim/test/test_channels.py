@@ -153,3 +153,15 @@ def test_radio_loss_rate_and_range():
     assert not any(radio.transmit('a', 'far', k) for k in range(10))
     with pytest.raises(ValueError, match='loss_probability'):
         RadioLinks(rng, POSITIONS.__getitem__, loss_probability=-0.1)
+
+
+def test_backdated_send_keeps_timing_relative_to_the_send_stamp(rng):
+    """A frame handed over late but stamped earlier is timed from its stamp."""
+    m = medium(rng, frame_duration=0.05)
+    run(m, 0.0, 3.0, dt=0.5)                      # the medium has already reached t = 3 s
+    m.send({'source_id': 'auv', 'destination_id': 'a', 'kind': KIND_DATA}, 2.98)
+    frames = m.deliver(3.1)
+    r = math.dist(POSITIONS['auv'], POSITIONS['a'])
+    heard = [f for f in frames if f['receiver_id'] == 'a']
+    assert heard[0]['send_stamp'] == 2.98
+    assert heard[0]['receive_stamp'] == pytest.approx(2.98 + r / 1500.0 + 0.05, abs=1e-12)

@@ -59,8 +59,9 @@ def test_clock_odometry_rates_commands_and_info(world_process, rclpy_context, tm
 
     def t_of(stamp):
         return stamp.sec + stamp.nanosec * 1e-9
-    node.create_subscription(Clock, '/clock', lambda m: clocks.append(t_of(m.clock)), 10)
-    node.create_subscription(Odometry, 'k1/ground_truth/odom', odoms.append, 10)
+    # deep queues: a busy test process must not drop samples (the rates are what we check)
+    node.create_subscription(Clock, '/clock', lambda m: clocks.append(t_of(m.clock)), 500)
+    node.create_subscription(Odometry, 'k1/ground_truth/odom', odoms.append, 100)
     flows = []
     node.create_subscription(Vector3Stamped, 'k1/ground_truth/flow', flows.append,
                              qos_profile_sensor_data)
@@ -89,6 +90,9 @@ def test_clock_odometry_rates_commands_and_info(world_process, rclpy_context, tm
             cmd.publish(twist)
             spin_until(executor, lambda: False, 0.05)
         frame = AcousticFrame(source_id='m1', destination_id='m2', kind=0, payload=[1, 2])
+        sent_at = clocks[-1]                 # the modem's clock: the world may be ahead
+        frame.send_stamp.sec = int(sent_at)
+        frame.send_stamp.nanosec = int(round((sent_at - int(sent_at)) * 1e9))
         tx.publish(frame)
         n0 = len(odoms)
         assert spin_until(executor, lambda: clocks[-1] > start_clock + 5.0, 30.0)
@@ -113,8 +117,9 @@ def test_clock_odometry_rates_commands_and_info(world_process, rclpy_context, tm
         # transponder answered after the reply latency
         heard = [f for f in frames if f.header.frame_id == 'm2' and f.kind == 0]
         assert len(heard) == 1 and bytes(heard[0].payload) == b'\x01\x02'
+        assert t_of(heard[0].send_stamp) == pytest.approx(sent_at, abs=1e-6)
         flight = t_of(heard[0].receive_stamp) - t_of(heard[0].send_stamp)
-        assert flight == pytest.approx(3.0 / 1500.0 + 0.05, abs=0.01)
+        assert flight == pytest.approx(3.0 / 1500.0 + 0.05, abs=0.002)
         assert spin_until(executor, lambda: any(f.kind == 1 and f.header.frame_id == 'm1'
                                                 for f in frames), 10.0)
         assert math.isfinite(t_of(frames[-1].receive_stamp))
