@@ -209,3 +209,29 @@ def test_unknown_parameter_is_rejected():
     """An unknown plume key is named in the error."""
     with pytest.raises(ValueError, match='growth_rat'):
         FilamentPlumeParams.from_dict({'growth_rat': 1e-3})
+
+
+from hypothesis import given, settings, strategies as st  # noqa: E402
+
+
+@settings(max_examples=40, deadline=None)
+@given(n_filaments=st.integers(1, 400), n_points=st.integers(1, 150),
+       seed=st.integers(0, 2 ** 31 - 1), spread=st.floats(0.1, 20.0))
+def test_kernel_sum_properties(n_filaments, n_points, seed, spread):
+    """Non-negative, additive over filaments, equal on both evaluation paths."""
+    rng = np.random.default_rng(seed)
+    pos = rng.uniform(-spread, spread, size=(n_filaments, 3))
+    widths = rng.uniform(0.02, 0.5, size=n_filaments)
+    pts = rng.uniform(-spread, spread, size=(n_points, 3))
+    index = FilamentIndex(pos, widths)
+    total = index.kernel_sum(pts)
+    assert np.all(total >= 0)
+    half = n_filaments // 2
+    parts = FilamentIndex(pos[:half], widths[:half]).kernel_sum(pts) + \
+        FilamentIndex(pos[half:], widths[half:]).kernel_sum(pts)
+    np.testing.assert_allclose(total, parts, rtol=1e-9, atol=1e-9)
+    index._build_grid()
+    hashed = index.kernel_sum(np.repeat(pts, max(1, FilamentIndex.DENSE_PAIRS //
+                                                 (n_points * n_filaments) + 1), axis=0))
+    np.testing.assert_allclose(hashed.reshape(n_points, -1)[:, 0], total, rtol=1e-9,
+                               atol=1e-9)
