@@ -2,6 +2,7 @@
 
 import math
 
+from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest
 
@@ -209,9 +210,6 @@ def test_unknown_parameter_is_rejected():
     """An unknown plume key is named in the error."""
     with pytest.raises(ValueError, match='growth_rat'):
         FilamentPlumeParams.from_dict({'growth_rat': 1e-3})
-
-
-from hypothesis import given, settings, strategies as st  # noqa: E402
 
 
 @settings(max_examples=40, deadline=None)
