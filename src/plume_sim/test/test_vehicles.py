@@ -165,3 +165,21 @@ def test_make_vehicle_rejects_unknown_platform_and_options():
         make_vehicle('x', 'khepera4', (0, 0, 0))
     slow = make_vehicle('x', 'khepera4', (0, 0, 0, 0), {'max_wheel_speed': 0.1})
     assert slow.geometry.max_wheel_speed == 0.1
+
+
+def test_medusa_steady_state_and_delay_do_not_depend_on_the_step():
+    """Same speed response for world steps of 8, 32 and 64 ms (delay line in time)."""
+    speeds = []
+    for dt in (0.008, 0.032, 0.064):
+        boat = Medusa('a', 'medusa', (0, 0, 0, 0))
+        boat.command_thrusters(60.0, 60.0)
+        t = 0.0
+        while t < 0.3 - 1e-9:
+            boat.step(t, dt, still)
+            t += dt
+        assert boat.u == 0.0                      # still inside the 0.345 s delay
+        while t < 5.0 - 1e-9:
+            boat.step(t, dt, still)
+            t += dt
+        speeds.append(boat.u)
+    assert max(speeds) - min(speeds) < 0.01 * max(speeds)

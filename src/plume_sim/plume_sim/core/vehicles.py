@@ -430,8 +430,9 @@ class Medusa(Vehicle):
         self._open_loop = (0.0, 0.0)         # (left %, right %)
         self._speed_integral = 0.0
         self._heading_integral = 0.0
-        n_delay = int(round(self.p.thruster_delay / self.p.substep))
-        self._delay = deque([(0.0, 0.0)] * n_delay, maxlen=max(n_delay, 1)) if n_delay else None
+        # pure delay as a time-stamped line (independent of the integration step)
+        self._delay: deque = deque()
+        self._delayed = np.zeros(2)
         self._thruster_state = np.zeros(2)    # lagged % command (left, right)
         self.thrust = np.zeros(2)            # N, current thrust (left, right)
 
@@ -491,14 +492,14 @@ class Medusa(Vehicle):
             force *= self.p.max_thrust / peak
         return self._thrust_to_percent(force)
 
-    def _thrusters(self, command: np.ndarray, dt: float) -> np.ndarray:
+    def _thrusters(self, command: np.ndarray, t: float, dt: float) -> np.ndarray:
         cmd = np.clip(command, -100.0, 100.0)
         cmd = np.where(np.abs(cmd) < self.p.thruster_dead_zone, 0.0, cmd)
-        if self._delay is not None:
-            delayed = np.array(self._delay[0])
-            self._delay.append(tuple(cmd))
-        else:
-            delayed = cmd
+        # the command issued at t acts from t + delay (farol: a delay line of round(d / Ts))
+        self._delay.append((t + self.p.thruster_delay, cmd))
+        while self._delay and self._delay[0][0] <= t + 1e-9:
+            self._delayed = self._delay.popleft()[1]
+        delayed = self._delayed
         a = math.exp(-self.p.thruster_pole * dt)
         self._thruster_state = a * self._thruster_state + (1.0 - a) * delayed
         self.thrust = self._percent_to_thrust(self._thruster_state)
@@ -512,7 +513,7 @@ class Medusa(Vehicle):
             command = np.array(self._open_loop)
         else:
             command = np.zeros(2)
-        t_left, t_right = self._thrusters(command, dt)
+        t_left, t_right = self._thrusters(command, t, dt)
         tau_u = t_left + t_right
         tau_r = p.thruster_arm * (t_right - t_left)
         u, v, r = self.u, self.v, self.r
