@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import math
 import time
+from typing import List, Optional
 
 import numpy as np
 
@@ -27,7 +28,7 @@ def _rate(count: int, seconds: float) -> str:
     return f'{count / seconds:12.0f} /s'
 
 
-def main(argv=None) -> None:
+def main(argv: Optional[List[str]] = None) -> None:
     """Run the benchmarks and print one line each."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('-n', type=int, default=20000, help='items per benchmark')

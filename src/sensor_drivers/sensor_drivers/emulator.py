@@ -13,10 +13,11 @@ import os
 import pathlib
 import select
 import tty
-from typing import Optional, Sequence
+from typing import Optional, Sequence, Union
 
 from sensor_drivers.core.ir_board import IrBoardModel
 from sensor_drivers.core.records import OdourVoc, RabRaw, SalinitySample, WindRaw, record_frame
+from sensor_drivers.core.wind_estimator import ThermistorRingModel
 
 
 class PtyDevice:
@@ -28,7 +29,7 @@ class PtyDevice:
         Symlink created (and re-pointed on replug) to the current pty slave.
     """
 
-    def __init__(self, link_path) -> None:
+    def __init__(self, link_path: Union[str, pathlib.Path]) -> None:
         self.link_path = pathlib.Path(link_path)
         self.master: Optional[int] = None
         self.slave: Optional[int] = None
@@ -115,7 +116,7 @@ class OdourBoardEmulator:
 class WindBoardEmulator:
     """Wind board: raw NTC vectors (from any ``raw(direction, speed)`` model) as frames."""
 
-    def __init__(self, ring) -> None:
+    def __init__(self, ring: ThermistorRingModel) -> None:
         self.ring = ring
         self.sample = 0
         self.seq = 0

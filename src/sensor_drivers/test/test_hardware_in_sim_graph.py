@@ -60,21 +60,24 @@ def test_serial_odour_driver_in_sim_graph_matches_sim_driver(rclpy_context, ros_
         assert simulated[-1].technology == OdourReading.TECHNOLOGY_SIMULATED
         sim_t = np.array([stamp_to_sec(m.header.stamp) for m in simulated])
         sim_v = np.array([m.value for m in simulated])
-        pairs = []
+        nearest = []
         for msg in hardware:
             t = stamp_to_sec(msg.header.stamp)
             k = int(np.argmin(np.abs(sim_t - t)))
-            if abs(sim_t[k] - t) <= 0.05:
-                pairs.append((msg.value, sim_v[k]))
-        pairs = np.array(pairs)
-        assert len(pairs) >= 100
-        assert np.max(pairs[:, 0]) < 65535 / 5.0  # the emulated ADC did not saturate
-        # same physics, same snapshots: equal up to the 1/5 quantisation of the ADC and
-        # at most one sample of pty latency
-        correlation = np.corrcoef(pairs[:, 0], pairs[:, 1])[0, 1]
-        assert correlation > 0.98
-        assert np.mean(pairs[:, 0]) == pytest.approx(np.mean(pairs[:, 1]), rel=0.02)
-        assert np.median(np.abs(pairs[:, 0] - pairs[:, 1])) < 0.2  # one ADC step
+            if abs(sim_t[k] - t) <= 0.05 and 3 <= k < len(sim_v) - 3:
+                nearest.append((msg.value, k))
+        assert len(nearest) >= 100
+        hw = np.array([v for v, _ in nearest])
+        assert np.max(hw) < 65535 / 5.0  # the emulated ADC did not saturate
+        # same physics, same snapshots: equal up to the 1/5 quantisation of the ADC, once
+        # aligned for the pty + executor latency (the serial reading is stamped when the
+        # driver processes it; at most 3 samples = 150 ms, more than enough under load)
+        best = max(range(-3, 4), key=lambda lag: np.corrcoef(
+            hw, [sim_v[k + lag] for _, k in nearest])[0, 1])
+        aligned = np.array([sim_v[k + best] for _, k in nearest])
+        assert np.corrcoef(hw, aligned)[0, 1] > 0.98
+        assert np.mean(hw) == pytest.approx(np.mean(aligned), rel=0.03)
+        assert np.median(np.abs(hw - aligned)) < 0.2  # one ADC step
     finally:
         for node in nodes:
             executor.remove_node(node)

@@ -21,7 +21,7 @@ pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 
 def test_sim_modems_range_through_the_world(rclpy_context, ros_env, tmp_path):
-    from range_follower.core.payload import encode_reply
+    from sensor_drivers.core.acoustic_payload import encode_reply
     distance = 50.0
     world = start_process(
         ['-m', 'plume_sim.world_node', '--ros-args', '-p', 'scenario:=lagoon',
@@ -46,11 +46,13 @@ def test_sim_modems_range_through_the_world(rclpy_context, ros_env, tmp_path):
     try:
         assert spin_until(executor, lambda: follower_tx.get_subscription_count() >= 1 and
                           leader_tx.get_subscription_count() >= 1, 30.0)
-        leader_tx.publish(AcousticFrame(destination_id='auv', kind=1, payload=list(reply)))
-        # one request every ~2 s of wall time until three ranges came back
+        # one request at a time until three ranges came back; the leader re-arms its reply
+        # (as a leader does whenever its heading changes): an arm published before the
+        # world matched the modem's /world/acoustic_tx publisher is lost (volatile QoS)
         sent = []
 
         def three_ranges():
+            leader_tx.publish(AcousticFrame(destination_id='auv', kind=1, payload=list(reply)))
             if len(sent) <= len(ranges) and len(sent) < 10:
                 follower_tx.publish(AcousticFrame(destination_id='leader_a', kind=0,
                                                   payload=[0x21, 0x3C, 0x00, 0x05]))
@@ -63,8 +65,9 @@ def test_sim_modems_range_through_the_world(rclpy_context, ros_env, tmp_path):
         for msg in ranges:
             # one leg of the world's 0.2 m two-way noise (sqrt 2), plus rare multipath outliers
             assert msg.range == pytest.approx(distance, abs=3.0) or msg.range > distance
-            assert msg.responder_id == 'leader_a' and msg.has_heading
-            assert msg.responder_heading == pytest.approx(1.25, abs=2 * math.pi / 256)
+            assert msg.responder_id == 'leader_a'
+        assert ranges[-1].has_heading
+        assert ranges[-1].responder_heading == pytest.approx(1.25, abs=2 * math.pi / 256)
         assert min(abs(m.range - distance) for m in ranges) < 1.0
     finally:
         executor.remove_node(node)

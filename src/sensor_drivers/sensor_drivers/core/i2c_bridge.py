@@ -20,7 +20,7 @@ writes.
 from __future__ import annotations
 
 import struct
-from typing import Dict, Optional, Protocol
+from typing import Dict, Optional, Protocol, Tuple
 
 from sensor_drivers.core.framing import FrameDecoder
 from sensor_drivers.core.records import CMD_PUMP, OdourVoc, RabRaw, WindRaw, record_frame
@@ -138,7 +138,7 @@ class I2CBoardStream:
                 self.bus.write_register(0x8C, frame.payload)
 
 
-def parse_i2c_url(url: str):
+def parse_i2c_url(url: str) -> Tuple[str, Optional[int]]:
     """Parse ``i2c:///dev/i2c-3[?address=0x50]``; return ``(bus_path, address or None)``."""
     if not url.startswith('i2c://'):
         raise ValueError(f'port: {url!r} is not an i2c:// URL')

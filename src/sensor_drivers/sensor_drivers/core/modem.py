@@ -30,6 +30,8 @@ import math
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional
 
+from sensor_drivers.core.acoustic_payload import PayloadError, decode_reply
+
 BLOCK_BYTES = 4
 BUFFER_BYTES = 256
 BIT_RATE = 40.0
@@ -409,16 +411,12 @@ class SimModemCore:
 
 
 def decode_reply_fields(payload: bytes) -> Dict[str, Optional[float]]:
-    """Decode the follower's reply payload (range_follower codec) if that package is present.
+    """Decode a reply payload with the shared codec (``core.acoustic_payload``).
 
     Returns a dict with ``heading``, ``crosswind_scale``, ``vertical_scale`` (None when absent
     or undecodable); the raw payload is always published as well.
     """
     empty = {'heading': None, 'crosswind_scale': None, 'vertical_scale': None}
-    try:
-        from sensor_drivers.core.acoustic_payload import PayloadError, decode_reply
-    except ImportError:
-        return empty
     try:
         reply = decode_reply(bytes(payload))
     except (PayloadError, ValueError):

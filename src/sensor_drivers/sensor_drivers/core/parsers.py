@@ -236,7 +236,7 @@ class GpsCompassParser:
         return None
 
 
-def feed_all(parser, chunks: Iterable[bytes]) -> list:
+def feed_all(parser: Union[DeviceParser, GpsCompassParser], chunks: Iterable[bytes]) -> list:
     """Feed every chunk to ``parser``; return all outputs (test and tool convenience)."""
     out: list = []
     for chunk in chunks:

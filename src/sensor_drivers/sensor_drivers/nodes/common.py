@@ -16,7 +16,7 @@ import math
 import queue
 import threading
 import time
-from typing import Callable, Dict, List, Optional, Tuple
+from typing import Any, Callable, Dict, List, Optional, Tuple
 
 from builtin_interfaces.msg import Time as TimeMsg
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -46,7 +46,7 @@ OK, WARN, ERROR, STALE = (DiagnosticStatus.OK, DiagnosticStatus.WARN, Diagnostic
                           DiagnosticStatus.STALE)
 
 
-def stamp_to_sec(stamp) -> float:
+def stamp_to_sec(stamp: TimeMsg) -> float:
     """Convert a builtin_interfaces/Time to seconds."""
     return stamp.sec + 1e-9 * stamp.nanosec
 
@@ -57,7 +57,7 @@ def sec_to_stamp(t: float) -> TimeMsg:
     return TimeMsg(sec=int(sec), nanosec=int(round((t - sec) * 1e9)) % 1000000000)
 
 
-def yaw_from_quaternion(q) -> float:
+def yaw_from_quaternion(q: Any) -> float:
     """Yaw (rad) of a geometry_msgs/Quaternion (rotation about z)."""
     return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
 
@@ -153,7 +153,7 @@ class SerialDriverNode(Node):
     ``<sensor>_port``, ``<sensor>_baud``, ``<sensor>_calibration_file``, ``<sensor>_i2c_bus``;
     when set they take precedence over ``port``, ``baud_rate`` and ``calibration_file``."""
 
-    def __init__(self, node_name: str, default_port: str = '', **kwargs) -> None:
+    def __init__(self, node_name: str, default_port: str = '', **kwargs: Any) -> None:
         super().__init__(node_name, **kwargs)
         self.declare_parameter('robot_id', '')
         self.declare_parameter('port', default_port)
@@ -200,7 +200,7 @@ class SerialDriverNode(Node):
     i2c_device: Optional[str] = None
     """Board kind (wind/odour/ir) when the driver also accepts ``port: i2c:///dev/i2c-N``."""
 
-    def setting(self, name: str):
+    def setting(self, name: str) -> Any:
         """Value of ``port``, ``baud_rate`` or ``calibration_file``, mission setting first."""
         if self.sensor_key:
             if name == 'port':
@@ -214,7 +214,7 @@ class SerialDriverNode(Node):
                 return value
         return self.get_parameter(name).value
 
-    def _make_transport(self, port: str):
+    def _make_transport(self, port: str) -> Any:
         if not port.startswith('i2c://'):
             return SerialTransport(port, int(self.setting('baud_rate')))
         if self.i2c_device is None:
@@ -239,7 +239,7 @@ class SerialDriverNode(Node):
         raise NotImplementedError
 
     @property
-    def parser(self):
+    def parser(self) -> Any:
         """The stream parser (subclasses set ``self._parser``)."""
         return self._parser
 

@@ -16,10 +16,11 @@ Run ``serial_odour_node`` / ``serial_wind_node`` with ``port:=<link_path>`` next
 
 from __future__ import annotations
 
+from typing import Any, List, Optional
 import math
 
 import rclpy
-from plume_msgs.msg import FilamentArray
+from plume_msgs.msg import FilamentArray, WorldInfo
 from rclpy.executors import ExternalShutdownException
 
 from sensor_drivers.core.sim_models import OdourSensorModel, WindSensorModel, wrap_angle
@@ -40,7 +41,7 @@ class EmulatedBoardNode(SimDriverNode):
 
     default_rate = 20.0
 
-    def __init__(self, **kwargs) -> None:
+    def __init__(self, **kwargs: Any) -> None:
         super().__init__('emulated_board', **kwargs)
         self.declare_parameter('device', 'odour')
         self.declare_parameter('link_path', '/tmp/plume_emulated_board')
@@ -64,7 +65,7 @@ class EmulatedBoardNode(SimDriverNode):
     def _on_filaments(self, msg: FilamentArray) -> None:
         self.snapshot = msg
 
-    def on_world_ready(self, info) -> None:
+    def on_world_ready(self, info: WorldInfo) -> None:
         """Build the board emulator with this node's generator."""
         if self.device_kind == 'odour':
             self.model = OdourSensorModel(self.rng, 1.0 / self.sample_rate,
@@ -110,7 +111,7 @@ def write_ring_calibration(ring: ThermistorRingModel, path: str, speed: float = 
     recorder.result().save(path)
 
 
-def main(args=None) -> None:
+def main(args: Optional[List[str]] = None) -> None:
     """Run the emulated board."""
     rclpy.init(args=args)
     node = EmulatedBoardNode()

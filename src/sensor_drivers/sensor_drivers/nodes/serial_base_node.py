@@ -11,6 +11,7 @@ s is replaced by a stop. Protocols: ``sensor_drivers.core.base`` and PROTOCOLS.m
 
 from __future__ import annotations
 
+from typing import Any, List, Optional
 import math
 import time
 
@@ -33,7 +34,7 @@ class SerialBaseNode(SerialDriverNode):
 
     sensor_key = 'base'
 
-    def __init__(self, **kwargs) -> None:
+    def __init__(self, **kwargs: Any) -> None:
         super().__init__('base_driver', **kwargs)
 
     def configure(self) -> None:
@@ -109,7 +110,7 @@ class SerialBaseNode(SerialDriverNode):
             self.record_received()
 
 
-def main(args=None) -> None:
+def main(args: Optional[List[str]] = None) -> None:
     """Run the driver."""
     rclpy.init(args=args)
     node = SerialBaseNode()

@@ -6,6 +6,7 @@ heading in rad, CCW from east = map x) with sensor-data QoS, and ``/diagnostics`
 
 from __future__ import annotations
 
+from typing import Any, List, Optional
 import math
 
 import rclpy
@@ -28,7 +29,7 @@ class SerialGpsCompassNode(SerialDriverNode):
 
     default_baud = 9600
 
-    def __init__(self, **kwargs) -> None:
+    def __init__(self, **kwargs: Any) -> None:
         super().__init__('gps_compass_driver', **kwargs)
 
     def configure(self) -> None:
@@ -70,7 +71,7 @@ class SerialGpsCompassNode(SerialDriverNode):
             self.record_received()
 
 
-def main(args=None) -> None:
+def main(args: Optional[List[str]] = None) -> None:
     """Run the driver."""
     rclpy.init(args=args)
     node = SerialGpsCompassNode()

@@ -10,6 +10,7 @@ budget enforced). Publishes ``modem/rx`` (every received block), ``modem/range``
 
 from __future__ import annotations
 
+from typing import Any, List, Optional
 import rclpy
 from plume_msgs.msg import AcousticFrame, AcousticRange
 from rclpy.executors import ExternalShutdownException
@@ -34,7 +35,7 @@ class SerialModemNode(SerialDriverNode):
 
     default_baud = 9600
 
-    def __init__(self, **kwargs) -> None:
+    def __init__(self, **kwargs: Any) -> None:
         super().__init__('modem_driver', **kwargs)
 
     def configure(self) -> None:
@@ -111,7 +112,7 @@ class SerialModemNode(SerialDriverNode):
                 self.record_received()
 
 
-def main(args=None) -> None:
+def main(args: Optional[List[str]] = None) -> None:
     """Run the driver."""
     rclpy.init(args=args)
     node = SerialModemNode()

@@ -9,6 +9,7 @@ stream and sets the pump speed (binary protocol).
 
 from __future__ import annotations
 
+from typing import Any, List, Optional
 import rclpy
 from plume_msgs.msg import OdourReading
 from rclpy.executors import ExternalShutdownException
@@ -32,7 +33,7 @@ class SerialOdourNode(SerialDriverNode):
 
     i2c_device = 'odour'
 
-    def __init__(self, **kwargs) -> None:
+    def __init__(self, **kwargs: Any) -> None:
         super().__init__('odour_driver', **kwargs)
 
     def configure(self) -> None:
@@ -93,7 +94,7 @@ class SerialOdourNode(SerialDriverNode):
             self.record_received()
 
 
-def main(args=None) -> None:
+def main(args: Optional[List[str]] = None) -> None:
     """Run the driver."""
     rclpy.init(args=args)
     node = SerialOdourNode()

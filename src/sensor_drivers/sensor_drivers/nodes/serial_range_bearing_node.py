@@ -9,6 +9,7 @@ during the cycle. Emitter ids are mapped to robot names by ``robot_ids`` (index 
 
 from __future__ import annotations
 
+from typing import Any, List, Optional
 import math
 
 import rclpy
@@ -34,7 +35,7 @@ class SerialRangeBearingNode(SerialDriverNode):
 
     i2c_device = 'ir'
 
-    def __init__(self, **kwargs) -> None:
+    def __init__(self, **kwargs: Any) -> None:
         super().__init__('range_bearing_driver', **kwargs)
 
     def configure(self) -> None:
@@ -100,7 +101,7 @@ class SerialRangeBearingNode(SerialDriverNode):
         self.publisher.publish(out)
 
 
-def main(args=None) -> None:
+def main(args: Optional[List[str]] = None) -> None:
     """Run the driver."""
     rclpy.init(args=args)
     node = SerialRangeBearingNode()

@@ -5,6 +5,7 @@ Publishes ``salinity`` (plume_msgs/SalinityReading, sensor data) and ``/diagnost
 
 from __future__ import annotations
 
+from typing import Any, List, Optional
 import rclpy
 from plume_msgs.msg import SalinityReading
 from rclpy.executors import ExternalShutdownException
@@ -20,7 +21,7 @@ class SerialSalinityNode(SerialDriverNode):
 
     default_baud = 9600
 
-    def __init__(self, **kwargs) -> None:
+    def __init__(self, **kwargs: Any) -> None:
         super().__init__('salinity_driver', **kwargs)
 
     def configure(self) -> None:
@@ -47,7 +48,7 @@ class SerialSalinityNode(SerialDriverNode):
             self.record_received()
 
 
-def main(args=None) -> None:
+def main(args: Optional[List[str]] = None) -> None:
     """Run the driver."""
     rclpy.init(args=args)
     node = SerialSalinityNode()

@@ -10,6 +10,7 @@ board does not measure it) and ``/diagnostics``.
 
 from __future__ import annotations
 
+from typing import Any, List, Optional
 import math
 
 import rclpy
@@ -35,7 +36,7 @@ class SerialWindNode(SerialDriverNode):
 
     i2c_device = 'wind'
 
-    def __init__(self, **kwargs) -> None:
+    def __init__(self, **kwargs: Any) -> None:
         super().__init__('wind_driver', **kwargs)
 
     def configure(self) -> None:
@@ -85,7 +86,7 @@ class SerialWindNode(SerialDriverNode):
         self.record_received()
 
 
-def main(args=None) -> None:
+def main(args: Optional[List[str]] = None) -> None:
     """Run the serial wind driver."""
     rclpy.init(args=args)
     node = SerialWindNode()

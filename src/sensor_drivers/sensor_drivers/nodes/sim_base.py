@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 import zlib
-from typing import Dict, Optional, Tuple
+from typing import Any, Dict, Optional, Tuple
 
 import numpy as np
 from nav_msgs.msg import Odometry
@@ -25,7 +25,7 @@ class SimDriverNode(Node):
 
     default_rate = 10.0
 
-    def __init__(self, node_name: str, **kwargs) -> None:
+    def __init__(self, node_name: str, **kwargs: Any) -> None:
         super().__init__(node_name, **kwargs)
         self.declare_parameter('robot_id', '')
         self.declare_parameter('seed', -1)

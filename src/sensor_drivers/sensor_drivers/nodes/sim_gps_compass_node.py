@@ -7,6 +7,7 @@ Subscribes ``ground_truth/odom`` and ``/world/info``; publishes ``gps/fix``
 
 from __future__ import annotations
 
+from typing import Any, List, Optional
 import rclpy
 from plume_msgs.msg import CompassHeading, WorldInfo
 from rclpy.executors import ExternalShutdownException
@@ -26,7 +27,7 @@ class SimGpsCompassNode(SimDriverNode):
 
     default_rate = 5.0
 
-    def __init__(self, **kwargs) -> None:
+    def __init__(self, **kwargs: Any) -> None:
         super().__init__('gps_compass_driver', **kwargs)
         self.declare_parameter('position_sigma', 0.02)
         self.declare_parameter('heading_sigma', 0.01)
@@ -62,7 +63,7 @@ class SimGpsCompassNode(SimDriverNode):
         self.published()
 
 
-def main(args=None) -> None:
+def main(args: Optional[List[str]] = None) -> None:
     """Run the simulated GPS/compass driver."""
     rclpy.init(args=args)
     node = SimGpsCompassNode()

@@ -12,6 +12,7 @@ arms the transponder reply payload (the world sends it automatically).
 
 from __future__ import annotations
 
+from typing import Any, List, Optional
 import rclpy
 from plume_msgs.msg import AcousticFrame, AcousticRange
 from rclpy.executors import ExternalShutdownException
@@ -32,7 +33,7 @@ class SimModemNode(Node):
     ``diagnostic_period`` (s).
     """
 
-    def __init__(self, **kwargs) -> None:
+    def __init__(self, **kwargs: Any) -> None:
         super().__init__('modem_driver', **kwargs)
         self.declare_parameter('robot_id', '')
         self.declare_parameter('role', 'master')
@@ -95,7 +96,7 @@ class SimModemNode(Node):
         self.core.poll(self._now())
 
 
-def main(args=None) -> None:
+def main(args: Optional[List[str]] = None) -> None:
     """Run the simulated modem driver."""
     rclpy.init(args=args)
     node = SimModemNode()

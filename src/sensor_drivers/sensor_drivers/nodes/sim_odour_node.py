@@ -9,6 +9,7 @@ subtracted values (5.3.2).
 
 from __future__ import annotations
 
+from typing import Any, List, Optional, Tuple
 import numpy as np
 import rclpy
 from plume_msgs.msg import FilamentArray, OdourReading, WorldInfo
@@ -19,13 +20,14 @@ from sensor_drivers.nodes.common import SENSOR_QOS, SNAPSHOT_QOS
 from sensor_drivers.nodes.sim_base import SimDriverNode
 
 
-def filament_arrays(msg: FilamentArray):
+def filament_arrays(msg: FilamentArray) -> Tuple[np.ndarray, np.ndarray]:
     """Return ``(positions (M, 3), widths (M,))`` of a snapshot (m)."""
     return (np.column_stack([msg.x, msg.y, msg.z]).astype(float),
             np.asarray(msg.width, dtype=float))
 
 
-def filament_concentration(msg: FilamentArray, point: np.ndarray, arrays=None,
+def filament_concentration(msg: FilamentArray, point: np.ndarray,
+                           arrays: Optional[Tuple[np.ndarray, np.ndarray]] = None,
                            cutoff_widths: float = 3.0) -> float:
     """Concentration (7.17) of a filament snapshot at ``point`` (m, map frame).
 
@@ -62,7 +64,7 @@ class SimOdourNode(SimDriverNode):
 
     default_rate = 20.0
 
-    def __init__(self, **kwargs) -> None:
+    def __init__(self, **kwargs: Any) -> None:
         super().__init__('odour_driver', **kwargs)
         self.declare_parameter('rise_90', 0.13)
         self.declare_parameter('decay_10', 0.41)
@@ -111,7 +113,7 @@ class SimOdourNode(SimDriverNode):
         self.published()
 
 
-def main(args=None) -> None:
+def main(args: Optional[List[str]] = None) -> None:
     """Run the simulated odour driver."""
     rclpy.init(args=args)
     node = SimOdourNode()

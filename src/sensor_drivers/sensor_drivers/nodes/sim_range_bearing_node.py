@@ -10,6 +10,7 @@ bias (``emitter_bias_ids`` / ``emitter_bias_factors``), occlusion by a third rob
 
 from __future__ import annotations
 
+from typing import Any, List, Optional
 import math
 
 import numpy as np
@@ -31,7 +32,7 @@ class SimRangeBearingNode(SimDriverNode):
     ``emitter_bias_ids`` (string[]), ``emitter_bias_factors`` (double[]), ``rate`` (Hz).
     """
 
-    def __init__(self, **kwargs) -> None:
+    def __init__(self, **kwargs: Any) -> None:
         super().__init__('range_bearing_driver', **kwargs)
         self.declare_parameter('range_rel_sigma', 0.1)
         self.declare_parameter('bearing_sigma', 0.15)
@@ -98,7 +99,7 @@ class SimRangeBearingNode(SimDriverNode):
         self.published()
 
 
-def main(args=None) -> None:
+def main(args: Optional[List[str]] = None) -> None:
     """Run the simulated IR range-and-bearing driver."""
     rclpy.init(args=args)
     node = SimRangeBearingNode()

@@ -8,6 +8,7 @@ at ``rate`` Hz.
 
 from __future__ import annotations
 
+from typing import Any, List, Optional
 import math
 
 import rclpy
@@ -22,7 +23,7 @@ from sensor_drivers.nodes.sim_base import SimDriverNode
 class SimSalinityNode(SimDriverNode):
     """Simulated probe (parameters ``sigma`` ppt, ``tau`` s, ``noise``, ``ambient`` ppt)."""
 
-    def __init__(self, **kwargs) -> None:
+    def __init__(self, **kwargs: Any) -> None:
         super().__init__('salinity_driver', **kwargs)
         self.declare_parameter('sigma', 0.1)
         self.declare_parameter('tau', 0.0)
@@ -63,7 +64,7 @@ class SimSalinityNode(SimDriverNode):
         self.published()
 
 
-def main(args=None) -> None:
+def main(args: Optional[List[str]] = None) -> None:
     """Run the simulated salinity driver."""
     rclpy.init(args=args)
     node = SimSalinityNode()

@@ -8,6 +8,7 @@ Subscribes ``ground_truth/odom`` (nav_msgs/Odometry), ``/world/info`` (plume_msg
 
 from __future__ import annotations
 
+from typing import Any, List, Optional
 import numpy as np
 import rclpy
 from geometry_msgs.msg import Vector3Stamped
@@ -22,7 +23,7 @@ from sensor_drivers.nodes.sim_base import SimDriverNode
 class SimWindNode(SimDriverNode):
     """Simulated wind sensor (parameters: ``sigma_axis`` m/s, ``sigma_direction`` rad)."""
 
-    def __init__(self, **kwargs) -> None:
+    def __init__(self, **kwargs: Any) -> None:
         super().__init__('wind_driver', **kwargs)
         self.declare_parameter('sigma_axis', 0.1)
         self.declare_parameter('sigma_direction', 0.0)
@@ -64,7 +65,7 @@ class SimWindNode(SimDriverNode):
         self.published()
 
 
-def main(args=None) -> None:
+def main(args: Optional[List[str]] = None) -> None:
     """Run the simulated wind driver."""
     rclpy.init(args=args)
     node = SimWindNode()

@@ -11,6 +11,7 @@ when all headings are recorded writes ``output_file`` (format in
 
 from __future__ import annotations
 
+from typing import Any, List, Optional
 import rclpy
 from geometry_msgs.msg import Twist
 from plume_msgs.msg import WheelEncoders, WindReading
@@ -29,7 +30,7 @@ class WindCalibrationNode(Node):
     ``axle_length`` (m), ``control_period`` (s).
     """
 
-    def __init__(self, **kwargs) -> None:
+    def __init__(self, **kwargs: Any) -> None:
         super().__init__('wind_calibration', **kwargs)
         self.declare_parameter('output_file', 'wind_calibration.txt')
         self.declare_parameter('directions', 64)
@@ -82,7 +83,7 @@ class WindCalibrationNode(Node):
             self.finished = True
 
 
-def main(args=None) -> None:
+def main(args: Optional[List[str]] = None) -> None:
     """Run the calibration until it has written its file (or is interrupted)."""
     rclpy.init(args=args)
     node = WindCalibrationNode()
