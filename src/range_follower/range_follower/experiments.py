@@ -20,10 +20,10 @@ Rows of ``results/follower.csv`` (columns fixed by issue 6)::
   1 - (1 - loss_rate)^2: 19 %, 36 %, 51 %, reported per run in ``follower_runs.csv``).
 - ``full_compensated``: the same with ``own_motion_compensation`` (deviation, see
   :meth:`range_follower.core.follower.FollowerCore._update_rate_inputs`).
-- ``full_outliers`` / ``full_compensated_outliers``: 10 % of receptions take a multipath path
-  5-40 m longer.
+- ``full_outliers`` / ``full_compensated_outliers``: 5 % of receptions take a multipath path
+  2-20 m longer (the world's defaults), i.e. ~10 % of ranges are 1-10 m too long.
 - ``full_outlier_burst`` / ``full_compensated_outlier_burst``: every reception between 300 s
-  and 330 s is multipath (burst), otherwise clean.
+  and 330 s takes a path 10-40 m longer (burst: ranges 5-20 m too long), otherwise clean.
 - ``sideways``: 13.1 (in-line leaders, follower 10 m to the right); epsilon/delta are the
   along/cross-track errors p_eps/p_delta.
 - ``part5`` / ``part5_scaled``: Fig 25.3, tracer leaders on the freshwater plume, runs = the
@@ -71,10 +71,12 @@ def row_specs(quick: bool = False) -> List[Tuple[str, float, Dict[str, Any]]]:
                                         'follower': follower}))
     for label, follower in (('full', {}), ('full_compensated', COMPENSATED)):
         specs.append((f'{label}_outliers', 0.0, {'scenario': 'full', 'follower': follower,
-                                                 'outlier_probability': 0.1}))
+                                                 'outlier_probability': 0.05}))
         specs.append((f'{label}_outlier_burst', 0.0, {'scenario': 'full',
                                                       'follower': follower,
-                                                      'outlier_burst': BURST}))
+                                                      'outlier_burst': BURST,
+                                                      'outlier_min': 10.0,
+                                                      'outlier_max': 40.0}))
     specs.append(('sideways', 0.0, {'scenario': 'sideways'}))
     if quick:
         specs = [s for s in specs if s[1] in (0.0, 0.2)]

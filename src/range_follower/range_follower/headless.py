@@ -75,8 +75,8 @@ DEFAULT_MISSION: Dict[str, Any] = {
     'follower_start': {'back': 6.0, 'left': 2.0, 'yaw': 0.0},
     'loss_rate': 0.0,             # per-reception acoustic loss probability
     'outlier_probability': 0.0,   # per-reception multipath probability
-    'outlier_min': 5.0,           # m, extra multipath length
-    'outlier_max': 40.0,
+    'outlier_min': 2.0,           # m, extra multipath path length (world default)
+    'outlier_max': 20.0,
     'outlier_burst': None,        # {'start': s, 'end': s}: every reception is multipath
     'range_noise_std': 0.2,       # m
     'reply_latency': 0.5,         # s

@@ -48,8 +48,8 @@ def test_twenty_percent_loss_stays_in_formation_with_compensation():
 
 def test_gate_recovers_after_an_outlier_burst():
     result = run_mission({'scenario': 'full', 'outlier_burst': {'start': 300.0, 'end': 320.0},
-                          'record': True, 'follower': {'own_motion_compensation': True}},
-                         seed=3)
+                          'outlier_min': 10.0, 'outlier_max': 40.0, 'record': True,
+                          'follower': {'own_motion_compensation': True}}, seed=3)
     assert result['outliers_rejected'] >= 5
     events = [e for e in result['events'] if e['event'] == 'range' and e['t'] > 330.0]
     assert all(e['decision'] == 'accepted' for e in events[2:])
