@@ -188,7 +188,7 @@ def world_info_msg(world: World, scenario: str, stamp: TimeMsg) -> WorldInfo:
 
 
 def marker_msg(world: World, stamp: TimeMsg, max_points: int = 1500) -> MarkerArray:
-    """Build plume, source, arena and robot markers for RViz/Foxglove."""
+    """Build plume (filament points), source, arena box and robot markers for RViz/Foxglove."""
     markers = MarkerArray()
     pos, _ = world.filaments()
     if pos.shape[0] > max_points:
@@ -210,6 +210,21 @@ def marker_msg(world: World, stamp: TimeMsg, max_points: int = 1500) -> MarkerAr
     source.scale.x = source.scale.y = source.scale.z = max(2 * world.source_radius, 0.05)
     source.color.r, source.color.a = 1.0, 1.0
     markers.markers.append(source)
+    arena = Marker()
+    arena.header.stamp, arena.header.frame_id = stamp, 'map'
+    arena.ns, arena.id, arena.type, arena.action = 'arena', 0, Marker.LINE_LIST, Marker.ADD
+    arena.pose.orientation.w = 1.0
+    arena.scale.x = 0.02 if float(np.max(world.arena[1] - world.arena[0])) < 50 else 0.3
+    arena.color.r = arena.color.g = arena.color.b = 0.8
+    arena.color.a = 1.0
+    lo, hi = world.arena
+    corners = [(x, y, z) for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
+    for i, a in enumerate(corners):
+        for b in corners[i + 1:]:
+            if sum(u != v for u, v in zip(a, b)) == 1:          # the 12 box edges
+                arena.points += [Point(x=float(a[0]), y=float(a[1]), z=float(a[2])),
+                                 Point(x=float(b[0]), y=float(b[1]), z=float(b[2]))]
+    markers.markers.append(arena)
     for i, name in enumerate(world.robot_names):
         vehicle = world.vehicles[name]
         m = Marker()

@@ -1,0 +1,76 @@
+"""Message builders and parameter parsing of the world node (no processes, no DDS)."""
+
+import math
+
+import numpy as np
+import pytest
+
+pytest.importorskip('plume_msgs.msg', reason='needs the colcon install (tools/with_env.sh)')
+
+from plume_sim.core.world import World  # noqa: E402
+from plume_sim.world_node import (filament_msg, from_time_msg, load_mission,  # noqa: E402
+                                  marker_msg, odometry_msg, parse_robot_spec, salinity_msg,
+                                  Schedule, to_time_msg, world_info_msg)
+
+
+def _world():
+    robots = [{'name': 'k1', 'platform': 'khepera4', 'start': {'x': 1.0, 'y': 1.9, 'yaw': 0.5}}]
+    world = World.from_config({'scenario': 'wind_tunnel'}, robots, seed=2)
+    world.command_twist('k1', 0.1, 0.2)
+    for _ in range(50):
+        world.step()
+    return world
+
+
+def test_time_conversion_round_trips():
+    """Seconds <-> builtin_interfaces/Time, including the nanosecond carry."""
+    for t in (0.0, 0.032, 1.999999999, 12345.6789):
+        assert from_time_msg(to_time_msg(t)) == pytest.approx(t, abs=1e-9)
+    stamp = to_time_msg(1.9999999999)
+    assert stamp.nanosec < 1_000_000_000
+
+
+def test_odometry_filaments_info_markers():
+    """Odometry: pose in map with the yaw quaternion, twist in base_link; snapshot arrays."""
+    world = _world()
+    stamp = to_time_msg(world.t)
+    odom = odometry_msg(world, 'k1', stamp)
+    yaw = world.pose('k1')[3]
+    q = odom.pose.pose.orientation
+    assert 2 * math.atan2(q.z, q.w) == pytest.approx(yaw)
+    assert odom.twist.twist.linear.x == pytest.approx(0.1, abs=1e-3)
+    assert odom.twist.twist.angular.z == pytest.approx(0.2)
+    fil = filament_msg(world, stamp)
+    pos, width = world.filaments()
+    np.testing.assert_array_equal(np.asarray(fil.x), pos[:, 0])
+    np.testing.assert_array_equal(np.asarray(fil.width), width)
+    info = world_info_msg(world, 'mission_x', stamp)
+    assert info.scenario == 'mission_x' and list(info.robot_ids) == ['k1']
+    assert info.source_position.y == pytest.approx(1.9)
+    markers = {m.ns: m for m in marker_msg(world, stamp).markers}
+    assert len(markers['arena'].points) == 24 and len(markers['filaments'].points) > 0
+    reading = salinity_msg('auv', 34.5, -0.5, stamp)
+    assert reading.depth == 0.5 and reading.salinity == 34.5
+
+
+def test_schedule_fires_on_the_first_step_after_each_due_time():
+    """A 0.1 s schedule on 32 ms steps fires 10 times per second of sim time."""
+    schedule = Schedule(0.1)
+    fired = [k * 0.032 for k in range(1, 313) if schedule.due(k * 0.032)]
+    assert len(fired) == 100
+    assert Schedule(0.0).due(1.0) is False
+
+
+def test_robot_specs_and_missions_name_their_errors(tmp_path):
+    """Malformed robot specs and mission files raise ValueError naming the problem."""
+    assert parse_robot_spec('k1 khepera3 1 2 0 0.5')['start']['yaw'] == 0.5
+    with pytest.raises(ValueError, match='name platform x y z yaw'):
+        parse_robot_spec('k1 khepera3 1 2')
+    with pytest.raises(ValueError, match='non-numeric'):
+        parse_robot_spec('k1 khepera3 a 2 0 0')
+    with pytest.raises(ValueError, match='does not exist'):
+        load_mission(str(tmp_path / 'nope.yaml'))
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text('mission:\n  robots: {k1: 1}\n')
+    with pytest.raises(ValueError, match='robots'):
+        load_mission(str(bad))
