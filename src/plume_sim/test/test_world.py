@@ -265,3 +265,24 @@ def test_per_platform_vehicle_defaults():
     with pytest.raises(ValueError, match='hovercraft'):
         World.from_config({'scenario': 'webots', 'overrides': {
             'vehicles': {'hovercraft': {}}}}, [], seed=1)
+
+
+def test_csv_grids_from_a_cfd_export(tmp_path):
+    """ParaView-style CSV point tables load as gridded flow and salinity fields."""
+    rows = ['"Points:0","Points:1","Points:2","U:0","U:1","U:2"']
+    srows = ['x,y,z,salinity']
+    for x in (0.0, 10.0):
+        for y in (0.0, 4.0):
+            for z in (-0.5, 0.0):
+                rows.append(f'{x},{y},{z},{-0.1 * x},0.0,0.0')
+                srows.append(f'{x},{y},{z},{35.0 - x / 10.0}')
+    (tmp_path / 'flow.csv').write_text('\n'.join(rows) + '\n')
+    (tmp_path / 'sal.csv').write_text('\n'.join(srows) + '\n')
+    flow = GriddedFlow.from_file(tmp_path / 'flow.csv')
+    np.testing.assert_allclose(flow.velocity(np.array([[5.0, 2.0, -0.25]]), 0.0),
+                               [[-0.5, 0.0, 0.0]])
+    sal = GriddedSalinity.from_file(tmp_path / 'sal.csv')
+    assert sal.salinity(np.array([[5.0, 2.0, -0.25]]))[0] == pytest.approx(34.5)
+    (tmp_path / 'holes.csv').write_text('\n'.join(rows[:-1]) + '\n')
+    with pytest.raises(ValueError, match='complete'):
+        GriddedFlow.from_file(tmp_path / 'holes.csv')

@@ -167,12 +167,74 @@ class MeanderingFlow:
         return v
 
 
+CSV_ALIASES = {'x': ('x', 'points:0', 'points_0'), 'y': ('y', 'points:1', 'points_1'),
+               'z': ('z', 'points:2', 'points_2'), 'u': ('u', 'u:0', 'velocity:0', 'u_0'),
+               'v': ('v', 'u:1', 'velocity:1', 'u_1'), 'w': ('w', 'u:2', 'velocity:2', 'u_2'),
+               'salinity': ('salinity', 's', 'salinity_ppt')}
+
+
+def read_csv_grid(path: Union[str, pathlib.Path], fields: Sequence[str],
+                  optional: Sequence[str] = ()) -> dict:
+    """Read a CSV point table (header row) on a complete regular grid into axes and arrays.
+
+    Column names are matched case-insensitively, with ParaView "cell centers" aliases
+    (``Points:0``, ``U:0``, ...). Returns ``{'x', 'y'[, 'z'], <field>: ndarray on the grid}``.
+
+    Raises
+    ------
+    ValueError
+        naming a missing column or a table that is not a complete grid.
+    """
+    import csv
+    path = pathlib.Path(path)
+    with open(path, newline='') as f:
+        reader = csv.reader(f)
+        header = [h.strip().strip('"').lower() for h in next(reader)]
+        rows = [r for r in reader if r]
+    data = np.array(rows, dtype=float)
+
+    def column(name):
+        for alias in CSV_ALIASES.get(name, (name,)):
+            if alias in header:
+                return data[:, header.index(alias)]
+        return None
+    out = {}
+    coords = []
+    for axis in ('x', 'y', 'z'):
+        col = column(axis)
+        if col is None and axis != 'z':
+            raise ValueError(f'{path}: missing column {axis!r} (header {header})')
+        if col is not None:
+            coords.append((axis, col))
+    index = []
+    for axis, col in coords:
+        values, inverse = np.unique(np.round(col, 9), return_inverse=True)
+        out[axis] = values
+        index.append(inverse)
+    shape = tuple(out[a].size for a, _ in coords)
+    if int(np.prod(shape)) != data.shape[0]:
+        raise ValueError(f'{path}: {data.shape[0]} rows do not form a complete '
+                         f'{"x".join(map(str, shape))} grid')
+    for name in list(fields) + list(optional):
+        col = column(name)
+        if col is None:
+            if name in fields:
+                raise ValueError(f'{path}: missing column {name!r} (header {header})')
+            continue
+        grid = np.full(shape, np.nan)
+        grid[tuple(index)] = col
+        out[name] = grid
+    return out
+
+
 class GriddedFlow:
     """Steady flow interpolated (trilinear) from a grid, e.g. a CFD export.
 
-    File format (``.npz``): arrays ``x``, ``y`` (and optionally ``z``) with the grid axes in m,
-    and ``u``, ``v`` (and optionally ``w``) of shape (len(x), len(y)[, len(z)]) in m/s.
-    Points outside the grid take the nearest grid value.
+    File formats: ``.npz`` with arrays ``x``, ``y`` (and optionally ``z``) holding the grid axes
+    in m and ``u``, ``v`` (and optionally ``w``) of shape (len(x), len(y)[, len(z)]) in m/s; or
+    ``.csv`` with one row per grid point and columns ``x, y[, z], u, v[, w]`` (ParaView
+    ``Points:0..2``, ``U:0..2`` also accepted). Points outside the grid take the nearest grid
+    value.
 
     Parameters
     ----------
@@ -212,10 +274,13 @@ class GriddedFlow:
 
     @classmethod
     def from_file(cls, path: Union[str, pathlib.Path]) -> 'GriddedFlow':
-        """Load a grid from an ``.npz`` file (see the class docstring for the arrays)."""
+        """Load a grid from an ``.npz`` or ``.csv`` file (see the class docstring)."""
         path = pathlib.Path(path)
         if not path.exists():
             raise ValueError(f'flow.file: {path} does not exist')
+        if path.suffix.lower() == '.csv':
+            g = read_csv_grid(path, ('u', 'v'), ('w',))
+            return cls(g['x'], g['y'], g['u'], g['v'], g.get('z'), g.get('w'))
         with np.load(path) as data:
             missing = [k for k in ('x', 'y', 'u', 'v') if k not in data]
             if missing:

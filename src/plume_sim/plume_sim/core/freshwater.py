@@ -27,7 +27,7 @@ from typing import Optional, Sequence, Union
 
 import numpy as np
 
-from plume_sim.core.flow import FrozenSeries
+from plume_sim.core.flow import FrozenSeries, read_csv_grid
 
 AMBIENT_SALINITY = 35.0      # ppt, sea water of the lagoon scenario (25.1)
 THRESHOLD_SALINITY = 34.98   # ppt, contour used for the plume size in Fig 25.1
@@ -163,9 +163,10 @@ class AnalyticFreshwaterPlume:
 class GriddedSalinity:
     """Salinity field interpolated from a grid (e.g. a Fluent/CFD export).
 
-    ``.npz`` arrays: ``x``, ``y``, ``z`` axes (m; z up, e.g. ``[-0.5, 0.0]`` for the 0.5 m and
-    surface profiles) and ``salinity`` of shape (len(x), len(y), len(z)) in ppt. Points outside
-    the grid take the nearest grid value. Optional coloured-noise intermittency scales the
+    ``.csv``: one row per grid point, columns ``x, y, z, salinity``. ``.npz`` arrays: ``x``,
+    ``y``, ``z`` axes (m; z up, e.g. ``[-0.5, 0.0]`` for the 0.5 m and surface profiles) and
+    ``salinity`` of shape (len(x), len(y), len(z)) in ppt. Points outside the grid take the
+    nearest grid value. Optional coloured-noise intermittency scales the
     salinity deficit ``ambient - S`` in time, like the analytic model.
     """
 
@@ -193,10 +194,16 @@ class GriddedSalinity:
 
     @classmethod
     def from_file(cls, path: Union[str, pathlib.Path], **kwargs) -> 'GriddedSalinity':
-        """Load the grid from an ``.npz`` file (arrays ``x, y, z, salinity``)."""
+        """Load the grid from ``.npz`` (arrays ``x, y, z, salinity``) or ``.csv`` (columns)."""
         path = pathlib.Path(path)
         if not path.exists():
             raise ValueError(f'salinity.file: {path} does not exist')
+        if path.suffix.lower() == '.csv':
+            g = read_csv_grid(path, ('salinity',))
+            if 'z' not in g:
+                raise ValueError(f'salinity.file {path}: needs a z column (two profiles at '
+                                 'least, e.g. 0 and -0.5 m)')
+            return cls(g['x'], g['y'], g['z'], g['salinity'], **kwargs)
         with np.load(path) as data:
             missing = [k for k in ('x', 'y', 'z', 'salinity') if k not in data]
             if missing:
