@@ -286,3 +286,11 @@ def test_csv_grids_from_a_cfd_export(tmp_path):
     (tmp_path / 'holes.csv').write_text('\n'.join(rows[:-1]) + '\n')
     with pytest.raises(ValueError, match='complete'):
         GriddedFlow.from_file(tmp_path / 'holes.csv')
+
+
+def test_full_config_with_unknown_key_is_rejected():
+    """A complete world config with a stray key names it."""
+    cfg = scenarios.build('webots')
+    cfg['overides'] = {}
+    with pytest.raises(ValueError, match='overides'):
+        World(cfg, seed=1)

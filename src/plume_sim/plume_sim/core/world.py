@@ -56,9 +56,14 @@ class World:
     """
 
     def __init__(self, config: dict, seed: int = 0) -> None:
+        from plume_sim.core.scenarios import TOP_LEVEL_KEYS
         self.config = copy.deepcopy(config)
         self.seed = int(seed)
         cfg = self.config
+        unknown = set(cfg) - TOP_LEVEL_KEYS
+        if unknown:
+            raise ValueError(f'world config: unknown key(s) {sorted(unknown)}; known: '
+                             f'{sorted(TOP_LEVEL_KEYS)}')
         self.scenario = str(cfg.get('scenario', 'custom'))
         self.dt = float(cfg.get('time_step', 0.032))
         if not self.dt > 0:
