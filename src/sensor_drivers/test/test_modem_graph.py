@@ -3,6 +3,7 @@ request reaches the leader's modem, the world's transponder reply (armed by the 
 ``KIND_RANGE_REPLY``) comes back, and ``modem/range`` is the vehicles' distance."""
 
 import math
+import time
 
 import pytest
 
@@ -49,15 +50,19 @@ def test_sim_modems_range_through_the_world(rclpy_context, ros_env, tmp_path):
         # one request at a time until three ranges came back; the leader re-arms its reply
         # (as a leader does whenever its heading changes): an arm published before the
         # world matched the modem's /world/acoustic_tx publisher is lost (volatile QoS)
-        sent = []
+        last = {'sent': -math.inf, 'ranges': 0}
 
         def three_ranges():
-            leader_tx.publish(AcousticFrame(destination_id='auv', kind=1, payload=list(reply)))
-            if len(sent) <= len(ranges) and len(sent) < 10:
+            now = time.monotonic()
+            # a new request once the previous one was answered, or after 2 s of wall time
+            # (frames published before the world matched the modem's publisher are lost)
+            if len(ranges) > last['ranges'] or now - last['sent'] > 2.0:
+                leader_tx.publish(AcousticFrame(destination_id='auv', kind=1,
+                                                payload=list(reply)))
                 follower_tx.publish(AcousticFrame(destination_id='leader_a', kind=0,
                                                   payload=[0x21, 0x3C, 0x00, 0x05]))
-                sent.append(1)
-            return len(ranges) >= 3
+                last.update(sent=now, ranges=len(ranges))
+            return len(ranges) >= 3 and any(m.has_heading for m in ranges)
         ok = spin_until(executor, three_ranges, 60.0)
         logs = '\n'.join(f'--- {p.name}\n{p.read_text()[-1500:]}' for p in tmp_path.glob('*.log'))
         assert ok, f'{len(ranges)} ranges, {len(heard)} frames at the leader\n{logs}'
@@ -66,8 +71,9 @@ def test_sim_modems_range_through_the_world(rclpy_context, ros_env, tmp_path):
             # one leg of the world's 0.2 m two-way noise (sqrt 2), plus rare multipath outliers
             assert msg.range == pytest.approx(distance, abs=3.0) or msg.range > distance
             assert msg.responder_id == 'leader_a'
-        assert ranges[-1].has_heading
-        assert ranges[-1].responder_heading == pytest.approx(1.25, abs=2 * math.pi / 256)
+        with_heading = [m for m in ranges if m.has_heading]
+        assert with_heading[0].responder_heading == pytest.approx(1.25, abs=2 * math.pi / 256)
+        assert list(with_heading[0].payload) == list(reply)
         assert min(abs(m.range - distance) for m in ranges) < 1.0
     finally:
         executor.remove_node(node)
