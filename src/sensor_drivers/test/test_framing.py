@@ -223,6 +223,8 @@ def test_sentence_errors(line, kind):
 
 
 def test_line_records_decode_exactly():
+    wind = DeviceParser('wind', 'nmea').feed(b'$WIND,12,187.50,-3.2500*19\r\n')
+    assert wind == [WindDir(0, 12, math.radians(187.5), -3.25)]
     parser = DeviceParser('ir', 'nmea')
     records = parser.feed(b'noise$RAB,57,3,812,4410,9120,3980,601,120,40,77*52\r\n')
     assert records == [RabRaw(0, 57, 3, (812, 4410, 9120, 3980, 601, 120, 40, 77))]

@@ -29,6 +29,7 @@ on-board results are not needed here.
 
 from __future__ import annotations
 
+import math
 import struct
 from dataclasses import dataclass
 from typing import Tuple, Union
@@ -231,11 +232,18 @@ def pump_state_byte(speed_code: int) -> int:
 # ---- line-protocol (NMEA-style, facts 6.2) equivalents ---------------------------------------
 
 def record_from_sentence(name: str, fields: list) -> Record:
-    """Convert a parsed ``$NTC``/``$VOC``/``$RAB``/``$SAL`` sentence into a record.
+    """Convert a parsed ``$WIND``/``$NTC``/``$VOC``/``$RAB``/``$SAL`` sentence into a record.
 
     Line records carry no board time; ``t_ms`` is 0. Raises :class:`RecordError`.
     """
     try:
+        if name == 'WIND' and len(fields) == 3:
+            sample = int(fields[0])
+            angle_deg, loglik = float(fields[1]), float(fields[2])
+            if not (0 <= sample <= 0xFFFF and 0.0 <= angle_deg < 360.0
+                    and math.isfinite(loglik)):
+                raise RecordError(f'WIND fields out of range: {fields}')
+            return WindDir(0, sample, math.radians(angle_deg), loglik)
         if name == 'NTC' and len(fields) == 7:
             values = [int(f) for f in fields]
             _check_u16(values, 'NTC')
