@@ -258,3 +258,113 @@ def test_missing_device_reports_error_and_bad_port_names_the_field(rclpy_context
         assert status.level == b'\x02' and '/dev/i2c-99' in status.message
     finally:
         harness.close()
+
+
+def _salinity_line(k):
+    return encode_sentence('SAL', [k, '34.500', '15.20', '4.2100'])
+
+
+def _encoder_frame(k):
+    import struct
+
+    from sensor_drivers.core.base import BASE_ENCODERS
+    from sensor_drivers.core.framing import encode_frame
+    return encode_frame(BASE_ENCODERS, k % 256, struct.pack('<Iii', 100 * k, 1000 * k, 2000 * k))
+
+
+def _check_salinity(msg):
+    assert (msg.salinity, msg.temperature) == pytest.approx((34.5, 15.2))
+
+
+def _check_encoders(msg):
+    # 1000 / 2000 ticks per 100 ms at 147816 ticks/m
+    assert msg.left_increment == pytest.approx(1000 / 147816.0)
+    assert msg.right_increment == pytest.approx(2000 / 147816.0)
+    assert msg.interval == pytest.approx(0.1)
+
+
+def _check_modem(msg):
+    assert list(msg.payload) == [1, 2, 3, 4]
+
+
+def _check_ir(msg):
+    assert msg.measurements[0].range == pytest.approx(1.2, abs=0.01)
+
+
+def _check_wind(msg):
+    assert len(msg.thermistor_raw) == 6 and math.isnan(msg.direction)
+
+
+def _check_gps(msg):
+    assert msg.latitude == pytest.approx(48 + 7.038 / 60)
+    assert msg.longitude == pytest.approx(11 + 31.0 / 60)
+
+
+def _ir_frame(k):
+    return IrBoardEmulator().frame(2, 1.2, 0.3)
+
+
+def _wind_frame(k, _ring=[]):
+    import numpy as np
+    if not _ring:
+        _ring.append(WindBoardEmulator(ThermistorRingModel(np.random.default_rng(1))))
+    return _ring[0].frame(0.5, 1.0)
+
+
+REPLUG_CASES = {
+    'salinity': ('serial_salinity_node', 'SerialSalinityNode', 'salinity', 'SalinityReading',
+                 _salinity_line, _check_salinity, {}),
+    'base': ('serial_base_node', 'SerialBaseNode', 'wheel_encoders', 'WheelEncoders',
+             _encoder_frame, _check_encoders, {}),
+    'modem': ('serial_modem_node', 'SerialModemNode', 'modem/rx', 'AcousticFrame',
+              lambda k: b'\x01\x02\x03\x04', _check_modem, {'role': 'master'}),
+    'ir': ('serial_range_bearing_node', 'SerialRangeBearingNode', 'range_bearing',
+           'RangeBearingArray', _ir_frame, _check_ir, {'rate': 20.0}),
+    'wind': ('serial_wind_node', 'SerialWindNode', 'wind', 'WindReading', _wind_frame,
+             _check_wind, {}),
+    'gps': ('serial_gps_compass_node', 'SerialGpsCompassNode', 'gps/fix',
+            'sensor_msgs.msg:NavSatFix',
+            lambda k: b'$GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,*47\r\n',
+            _check_gps, {}),
+}
+
+
+@pytest.mark.parametrize('case', sorted(REPLUG_CASES))
+def test_every_serial_driver_decodes_and_survives_replug(case, rclpy_context, tmp_path):
+    import importlib
+
+    import plume_msgs.msg
+    module, cls, topic, msg_name, make, check, extra = REPLUG_CASES[case]
+    node_class = getattr(importlib.import_module(f'sensor_drivers.nodes.{module}'), cls)
+    device = PtyDevice(tmp_path / 'tty')
+    driver = node_class(context=rclpy_context, parameter_overrides=_overrides(
+        port=str(tmp_path / 'tty'), reconnect_backoff_min=0.05, reconnect_backoff_max=0.2,
+        diagnostic_period=0.2, robot_id='r1', **extra))
+    harness = _Harness(rclpy_context, driver)
+    qos = RELIABLE_QOS if topic.startswith('modem') else SENSOR_QOS
+    if ':' in msg_name:
+        msg_module, _, msg_name = msg_name.partition(':')
+        msg_type = getattr(importlib.import_module(msg_module), msg_name)
+    else:
+        msg_type = getattr(plume_msgs.msg, msg_name)
+    received = harness.listen(msg_type, topic, qos)
+    counter = iter(range(1, 10 ** 6))
+    wanted = (lambda m: len(m.measurements) > 0) if case == 'ir' else (lambda m: True)
+
+    def arrives():
+        device.write(make(next(counter)))
+        return any(wanted(m) for m in received)
+    try:
+        assert harness.until(arrives)
+        check(next(m for m in received if wanted(m)))
+        device.unplug()
+        assert harness.until(lambda: int(harness.last_status().get('disconnects', 0)) >= 1
+                             if harness.diagnostics else False)
+        device.replug()
+        received.clear()
+        assert harness.until(arrives)
+        check(next(m for m in received if wanted(m)))
+        assert harness.until(lambda: int(harness.last_status()['connects']) == 2)
+    finally:
+        harness.close()
+        device.close()

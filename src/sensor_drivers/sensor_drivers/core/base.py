@@ -106,6 +106,14 @@ class DifferentialDriveBase:
         """Rejected frames."""
         return self.decoder.bad_frames + self.counters['payload']
 
+    def reset_stream(self) -> None:
+        """Drop partial input and re-take the encoder origin after a reconnect.
+
+        The base may have rebooted and restarted its counts.
+        """
+        self.decoder.reset_stream()
+        self.last = None
+
     def heading_change(self, increment: WheelIncrement) -> float:
         """(17.1) odometry rotation (delta_r - delta_l) / l of one increment (rad)."""
         return (increment.right - increment.left) / self.axle_length
@@ -165,3 +173,7 @@ class MedusaBase:
     def bad_frames(self) -> int:
         """Rejected lines."""
         return self.decoder.bad_frames + self.counters['payload']
+
+    def reset_stream(self) -> None:
+        """Drop partial input (after a reconnect)."""
+        self.decoder.reset_stream()

@@ -284,7 +284,9 @@ class SerialDriverNode(Node):
     def _drain(self) -> None:
         if self._reconnected.is_set():
             self._reconnected.clear()
-            self.parser.reset_stream()
+            reset = getattr(self.parser, 'reset_stream', None)
+            if callable(reset):
+                reset()
         t = self.get_clock().now().nanoseconds * 1e-9
         while True:
             try:
