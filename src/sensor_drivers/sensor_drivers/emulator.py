@@ -62,14 +62,29 @@ class PtyDevice:
                     pass
         self.master = self.slave = None
 
-    def write(self, data: bytes) -> None:
-        """Send bytes to the driver (dropped while unplugged, as on a real cable)."""
+    def write(self, data: bytes, timeout: float = 2.0) -> int:
+        """Send bytes to the driver; return how many were sent.
+
+        Bytes are dropped while unplugged (as on a real cable) and when the pty stays full
+        for ``timeout`` s (the reader is not keeping up: a real UART would overrun).
+        """
         if self.master is None:
-            return
+            return 0
         view = memoryview(bytes(data))
+        sent = 0
         while view:
-            written = os.write(self.master, view)
+            try:
+                written = os.write(self.master, view)
+            except BlockingIOError:
+                _, writable, _ = select.select([], [self.master], [], timeout)
+                if not writable:
+                    break
+                continue
+            except OSError:
+                break
             view = view[written:]
+            sent += written
+        return sent
 
     def read(self, timeout: float = 0.0) -> bytes:
         """Return what the driver wrote (b'' if nothing within ``timeout`` s)."""

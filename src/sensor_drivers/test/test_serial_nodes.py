@@ -368,3 +368,34 @@ def test_every_serial_driver_decodes_and_survives_replug(case, rclpy_context, tm
     finally:
         harness.close()
         device.close()
+
+
+@pytest.mark.parametrize('case', ['salinity', 'modem', 'gps', 'base'])
+def test_drivers_survive_garbage_and_count_it(case, rclpy_context, tmp_path):
+    import importlib
+
+    import numpy as np
+    module, cls, topic, msg_name, make, check, extra = REPLUG_CASES[case]
+    node_class = getattr(importlib.import_module(f'sensor_drivers.nodes.{module}'), cls)
+    device = PtyDevice(tmp_path / 'tty')
+    driver = node_class(context=rclpy_context, parameter_overrides=_overrides(
+        port=str(tmp_path / 'tty'), diagnostic_period=0.2, robot_id='r1', **extra))
+    harness = _Harness(rclpy_context, driver)
+    rng = np.random.default_rng(5)
+    try:
+        assert harness.until(lambda: driver.link.connected)
+        for _ in range(50):  # 20 kB of garbage with plenty of delimiters and '$'
+            chunk = rng.integers(0, 256, 400).astype(np.uint8)
+            chunk[rng.random(400) < 0.05] = 0
+            chunk[rng.random(400) < 0.05] = ord('$')
+            chunk[rng.random(400) < 0.05] = ord('\n')
+            device.write(bytes(chunk))
+        assert harness.until(lambda: harness.diagnostics and
+                             int(harness.last_status()['bytes_in']) >= 20000)
+        status = harness.last_status()
+        assert int(status['bad_frames']) > 0 or case == 'modem'  # the modem has no framing
+        assert status['handler_errors'] == '0'
+        assert driver.link.connected
+    finally:
+        harness.close()
+        device.close()

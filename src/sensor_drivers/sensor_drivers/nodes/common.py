@@ -186,6 +186,7 @@ class SerialDriverNode(Node):
         self.rx_queue: 'queue.Queue[Tuple[float, bytes]]' = queue.Queue()
         self.tx_queue: 'queue.Queue[bytes]' = queue.Queue()
         self.rate = RateMeter()
+        self.handler_errors = 0
         self.last_record_t: Optional[float] = None
         self._stop = threading.Event()
         self._reconnected = threading.Event()
@@ -293,7 +294,12 @@ class SerialDriverNode(Node):
                 _, data = self.rx_queue.get_nowait()
             except queue.Empty:
                 break
-            self.on_bytes(data, t)
+            try:
+                self.on_bytes(data, t)
+            except Exception as error:  # noqa: BLE001 - a driver must survive any input
+                self.handler_errors += 1
+                self.get_logger().error(f'input handling failed: {error!r}',
+                                        throttle_duration_sec=5.0)
 
     def _link_status(self) -> Tuple[int, str, Dict[str, object]]:
         now = time.monotonic()
@@ -301,6 +307,7 @@ class SerialDriverNode(Node):
         counters.update({f'parser_{k}': v for k, v in self.parser.counters.items()})
         counters.update(getattr(self, 'diagnostics_counters', {}))
         counters['bad_frames'] = self.parser.bad_frames
+        counters['handler_errors'] = self.handler_errors
         counters['rate_hz'] = f'{self.rate.update(now):.2f}'
         counters['connected'] = self.link.connected
         age = math.inf if self.last_record_t is None else now - self.last_record_t
