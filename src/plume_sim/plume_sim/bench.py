@@ -3,7 +3,9 @@
 Prints and merges into ``results/bench.json``:
 
 * ``world_headless_steps_per_s`` and ``world_headless_rtf``: the 5-robot wind-tunnel world
-  alone (plume filled, robots driving), no DDS.
+  alone (plume filled, robots driving, odour and flow queried at every robot every step), no
+  DDS; ``world_headless_rtf_per_cpu_s`` divides by the CPU time the process got instead of
+  the wall time (the machine is shared: this is the cost of the world itself).
 * ``conc_queries_per_s_<n>filaments``: concentration point queries per second (batches of
   ``--batch`` points near the plume) against ``n`` filaments.
 * ``world_node_rtf_5robots``: the world node in-process with 5 Kheperas at real-time factor 0
@@ -48,6 +50,7 @@ def _headless_once(seconds: float) -> Dict[str, float]:
     steps = int(seconds / world.dt)
     points = np.zeros((5, 3))
     start = time.perf_counter()
+    cpu_start = time.process_time()
     for k in range(steps):
         for i, name in enumerate(world.robot_names):
             world.command_twist(name, 0.07, 0.05 * np.sin(0.01 * k + i))
@@ -56,8 +59,10 @@ def _headless_once(seconds: float) -> Dict[str, float]:
         world.flow(points)
         world.step()
     wall = time.perf_counter() - start
+    cpu = time.process_time() - cpu_start
     return {'world_headless_steps_per_s': steps / wall,
             'world_headless_rtf': steps * world.dt / wall,
+            'world_headless_rtf_per_cpu_s': steps * world.dt / cpu,
             'world_headless_filaments': float(world.plume.count)}
 
 
