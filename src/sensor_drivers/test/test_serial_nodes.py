@@ -399,3 +399,61 @@ def test_drivers_survive_garbage_and_count_it(case, rclpy_context, tmp_path):
     finally:
         harness.close()
         device.close()
+
+
+def test_serial_modem_slave_auto_reply(rclpy_context, tmp_path):
+    from sensor_drivers.nodes.serial_modem_node import SerialModemNode
+    device = PtyDevice(tmp_path / 'ttyMODEM')
+    driver = SerialModemNode(context=rclpy_context, parameter_overrides=_overrides(
+        port=str(tmp_path / 'ttyMODEM'), role='slave', robot_id='leader_a', peer_id='auv'))
+    harness = _Harness(rclpy_context, driver)
+    heard = harness.listen(AcousticFrame, 'modem/rx', RELIABLE_QOS)
+    tx = harness.listener.create_publisher(AcousticFrame, 'modem/tx', RELIABLE_QOS)
+    try:
+        assert harness.ready(driver.rx_pub) and harness.until(
+            lambda: tx.get_subscription_count() >= 1)
+        tx.publish(AcousticFrame(destination_id='auv', kind=1, payload=[0x61, 0x80, 0x40, 0]))
+        assert harness.until(lambda: driver.core.armed_reply == b'\x61\x80\x40\x00')
+        device.write(b'\x21\x3c\x00\x05')  # the follower's request block
+        assert harness.until(lambda: len(heard) == 1)
+        assert heard[0].kind == 0 and heard[0].source_id == 'auv'
+        assert list(heard[0].payload) == [0x21, 0x3C, 0x00, 0x05]
+        written = bytearray()
+        assert harness.until(lambda: written.extend(device.read()) or len(written) >= 4)
+        assert bytes(written) == b'\x61\x80\x40\x00'  # the armed reply, written at once
+    finally:
+        harness.close()
+        device.close()
+
+
+def test_serial_base_khepera_commands_and_stop_on_stale_command(rclpy_context, tmp_path):
+    import struct
+
+    from geometry_msgs.msg import Twist
+
+    from sensor_drivers.core.base import BASE_SPEED
+    from sensor_drivers.nodes.serial_base_node import SerialBaseNode
+    device = PtyDevice(tmp_path / 'ttyBASE')
+    driver = SerialBaseNode(context=rclpy_context, parameter_overrides=_overrides(
+        port=str(tmp_path / 'ttyBASE'), command_period=0.05, command_timeout=0.3))
+    harness = _Harness(rclpy_context, driver)
+    cmd = harness.listener.create_publisher(Twist, 'cmd_vel', RELIABLE_QOS)
+    decoder = FrameDecoder()
+    speeds = []
+
+    def collect():
+        for frame in decoder.feed(device.read()):
+            assert frame.type == BASE_SPEED
+            speeds.append(struct.unpack('<hh', frame.payload))
+    try:
+        assert harness.until(lambda: cmd.get_subscription_count() >= 1)
+        twist = Twist()
+        twist.linear.x, twist.angular.z = 0.1, 1.0
+        cmd.publish(twist)
+        # v = 0.1 m/s, omega = 1 rad/s, l = 0.0841 m: wheels 0.0580 / 0.1420 m/s
+        assert harness.until(lambda: collect() or (58, 142) in speeds)
+        speeds.clear()
+        assert harness.until(lambda: collect() or (speeds and speeds[-1] == (0, 0)))
+    finally:
+        harness.close()
+        device.close()
