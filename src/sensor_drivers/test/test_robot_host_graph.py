@@ -1,6 +1,9 @@
 """The sim drivers as the launcher runs them: one robot_host process per robot (namespace,
 use_sim_time, shared ``/**`` parameters), next to the world node; every driver publishes."""
 
+import pathlib
+
+import numpy as np
 import pytest
 
 rclpy = pytest.importorskip('rclpy')
@@ -17,6 +20,7 @@ from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from sensor_drivers.nodes.common import RELIABLE_QOS, SENSOR_QOS  # noqa: E402
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
+CONFIG = pathlib.Path(__file__).resolve().parents[3] / 'config' / 'params'
 DRIVERS = ','.join(f'sensor_drivers.nodes.{m}' for m in (
     'sim_wind_node', 'sim_odour_node', 'sim_range_bearing_node'))
 
@@ -34,8 +38,10 @@ def test_sim_drivers_in_robot_hosts_next_to_the_world(rclpy_context, ros_env, tm
             'robot_id': robot, 'seed': 5 + 1000 * (1 + index), 'team': ['k1', 'k2']}}}))
         hosts.append(start_process(
             ['-m', 'plume_bringup.robot_host', '--nodes', DRIVERS, '--ros-args',
-             '-r', f'__ns:=/{robot}', '-p', 'use_sim_time:=true', '--params-file',
-             str(params)], ros_env, str(tmp_path / f'{robot}.log')))
+             '-r', f'__ns:=/{robot}', '-p', 'use_sim_time:=true',
+             '--params-file', str(CONFIG / 'drivers_sim.yaml'),
+             '--params-file', str(CONFIG / 'drivers_tunnel.yaml'),
+             '--params-file', str(params)], ros_env, str(tmp_path / f'{robot}.log')))
     node = rclpy.create_node('observer', context=rclpy_context)
     executor = SingleThreadedExecutor(context=rclpy_context)
     executor.add_node(node)
@@ -47,8 +53,8 @@ def test_sim_drivers_in_robot_hosts_next_to_the_world(rclpy_context, ros_env, tm
         {s.name: s for s in m.status}), RELIABLE_QOS)
     try:
         def all_published():
-            return (len(wind) >= 20 and any(m.value > 0 for m in odour) and
-                    any(len(a.measurements) == 1 for a in ranges) and len(diagnostics) >= 6)
+            return (len(wind) >= 150 and any(m.value > 0 for m in odour) and
+                    len(ranges) >= 20 and len(diagnostics) >= 6)
         ok = spin_until(executor, all_published, 60.0)
         logs = '\n'.join(f'--- {p.name}\n{p.read_text()[-1500:]}' for p in tmp_path.glob('*.log'))
         assert ok, f'{len(wind)} wind, {len(odour)} odour, {len(ranges)} IR, ' \
@@ -59,6 +65,12 @@ def test_sim_drivers_in_robot_hosts_next_to_the_world(rclpy_context, ros_env, tm
         assert wind[-1].robot_id == 'k1' and abs(wind[-1].direction) < 0.5  # wind from ahead
         assert {'k1/wind_driver', 'k1/odour_driver', 'k1/range_bearing_driver',
                 'k2/wind_driver'} <= set(diagnostics)
+        # the parameter files apply through /**/<node>: IR boards at 5 Hz (tunnel), wind with
+        # the board's directional noise: std = hypot(0.1, 0.11) = 0.149 rad
+        stamps = np.array([a.header.stamp.sec + 1e-9 * a.header.stamp.nanosec for a in ranges])
+        assert np.median(np.diff(stamps)) == pytest.approx(0.2, abs=0.02)
+        directions = np.array([m.direction for m in wind])
+        assert np.std(directions) == pytest.approx(np.hypot(0.1, 0.11), rel=0.25)
     finally:
         executor.remove_node(node)
         node.destroy_node()
