@@ -321,6 +321,7 @@ class WorldNode(Node):
         self._witness_t: Dict[str, float] = {}
         self._sync_exempt: set = set()
         self._witness_topics: Dict[str, List[str]] = {}
+        self._controller_cache: Dict[str, tuple] = {}
         self._sync_timeouts = 0
         self._last_clock_wall = -math.inf
         dt = self.world.dt
@@ -502,6 +503,22 @@ class WorldNode(Node):
                     return                 # let the executor deliver the robots' outputs
                 self.step_once()
 
+    def _has_controller(self, robot: str) -> bool:
+        """Return True if a stamped controller output of ``robot`` has a publisher.
+
+        Graph queries are cached (0.5 s when present, 50 ms when absent, wall time): the gate
+        is polled at 1 kHz while waiting and must not burn the CPU the controllers need.
+        """
+        now = time.monotonic()
+        cached = self._controller_cache.get(robot)
+        # a present controller is re-checked every 0.5 s, an absent one every 50 ms
+        if cached is None or now - cached[0] > (0.5 if cached[1] else 0.05):
+            present = any(self.count_publishers(topic) > 0
+                          for topic in self._witness_topics[robot])
+            cached = (now, present)
+            self._controller_cache[robot] = cached
+        return cached[1]
+
     def _sync_ready(self) -> bool:
         """Lockstep gate at real-time factor 0 (as fast as the slowest controller allows).
 
@@ -517,8 +534,7 @@ class WorldNode(Node):
         t_next = self.world.t + self.world.dt
         blocking = [r for r, t_seen in self._witness_t.items()
                     if t_next - t_seen > self.sync_lead + 1e-9 and r not in self._sync_exempt
-                    and any(self.count_publishers(topic) > 0
-                            for topic in self._witness_topics[r])]
+                    and self._has_controller(r)]
         if not blocking:
             self._sync_wall = None
             return True
