@@ -66,11 +66,11 @@ def test_sim_drivers_in_robot_hosts_next_to_the_world(rclpy_context, ros_env, tm
         assert {'k1/wind_driver', 'k1/odour_driver', 'k1/range_bearing_driver',
                 'k2/wind_driver'} <= set(diagnostics)
         # the parameter files apply through /**/<node>: IR boards at 5 Hz (tunnel), wind with
-        # the board's directional noise: std = hypot(0.1, 0.11) = 0.149 rad
+        # the real board's directional noise only: std 0.11 rad
         stamps = np.array([a.header.stamp.sec + 1e-9 * a.header.stamp.nanosec for a in ranges])
         assert np.median(np.diff(stamps)) == pytest.approx(0.2, abs=0.02)
         directions = np.array([m.direction for m in wind])
-        assert np.std(directions) == pytest.approx(np.hypot(0.1, 0.11), rel=0.25)
+        assert np.std(directions) == pytest.approx(0.11, rel=0.25)
     finally:
         executor.remove_node(node)
         node.destroy_node()
