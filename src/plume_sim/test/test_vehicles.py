@@ -163,6 +163,10 @@ def test_make_vehicle_rejects_unknown_platform_and_options():
         make_vehicle('x', 'khepera4', (0, 0, 0, 0), {'wheel_sise': 1})
     with pytest.raises(ValueError, match='pose'):
         make_vehicle('x', 'khepera4', (0, 0, 0))
+    with pytest.raises(ValueError, match='max_wheel_speed'):
+        make_vehicle('x', 'khepera4', (0, 0, 0, 0), {'max_wheel_speed': 'fast'})
+    with pytest.raises(ValueError, match='z_limits'):
+        make_vehicle('f', 'flyer', (0, 0, 0, 0), {'z_limits': 0.5})
     slow = make_vehicle('x', 'khepera4', (0, 0, 0, 0), {'max_wheel_speed': 0.1})
     assert slow.geometry.max_wheel_speed == 0.1
 

@@ -553,6 +553,26 @@ PLATFORMS = ('khepera3', 'khepera4', 'flyer', 'medusa', 'unicycle')
 
 
 def make_vehicle(name: str, platform: str, pose: Sequence[float], options: Optional[dict] = None):
+    """Build a vehicle from its platform name and per-robot options (see :func:`_make`).
+
+    Raises
+    ------
+    ValueError
+        naming the robot and the offending option or field.
+    """
+    try:
+        return _make(name, platform, pose, options)
+    except ValueError as exc:
+        if str(exc).startswith(('robot ', 'vehicle ')):
+            raise
+        raise ValueError(f'robot {name} ({platform}): malformed options {options!r}: '
+                         f'{exc}') from exc
+    except TypeError as exc:
+        raise ValueError(f'robot {name} ({platform}): malformed options {options!r}: '
+                         f'{exc}') from exc
+
+
+def _make(name: str, platform: str, pose: Sequence[float], options: Optional[dict] = None):
     """Build a vehicle from its platform name and per-robot options.
 
     Parameters
