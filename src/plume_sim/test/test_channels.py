@@ -128,6 +128,8 @@ def test_acoustic_parameter_errors_name_the_field(rng):
     """Malformed acoustic parameters and unknown sources are named."""
     with pytest.raises(ValueError, match='loss_probability'):
         AcousticParams.from_dict({'loss_probability': 1.5})
+    with pytest.raises(ValueError, match='sound_speed'):
+        AcousticParams.from_dict({'sound_speed': 'fast'})
     with pytest.raises(ValueError, match='sound_sped'):
         AcousticParams.from_dict({'sound_sped': 1500})
     m = medium(rng)

@@ -198,6 +198,7 @@ def test_poisson_release_mean_rate():
 
 
 @pytest.mark.parametrize('field, value', [('growth_rate', -1.0), ('initial_width', 0.0),
+                                          ('growth_rate', 'wide'), ('source_position', 'x'),
                                           ('release_mode', 'burst'), ('max_filaments', 0),
                                           ('source_position', (1.0, 2.0))])
 def test_malformed_parameters_name_the_field(field, value):

@@ -115,6 +115,16 @@ class AcousticParams:
             raise ValueError(f'acoustic: unknown field(s) {sorted(unknown)}; '
                              f'known: {sorted(known)}')
         p = cls(**cfg)
+        for f in fields(cls):
+            value = getattr(p, f.name)
+            if f.name == 'auto_reply':
+                if not isinstance(value, bool):
+                    raise ValueError(f'acoustic.auto_reply must be true or false, got {value!r}')
+                continue
+            try:
+                setattr(p, f.name, float(value))
+            except (TypeError, ValueError):
+                raise ValueError(f'acoustic.{f.name} must be a number, got {value!r}') from None
         for name in ('sound_speed', 'max_range'):
             if not getattr(p, name) > 0:
                 raise ValueError(f'acoustic.{name} must be > 0, got {getattr(p, name)!r}')

@@ -81,6 +81,21 @@ class FilamentPlumeParams:
         if unknown:
             raise ValueError(f'plume: unknown field(s) {sorted(unknown)}; known: {sorted(known)}')
         kwargs = {k: v for k, v in cfg.items() if k in known}
+        for key in ('source_radius', 'release_rate', 'initial_width', 'growth_rate',
+                    'random_walk_std', 'molecules_per_filament', 'concentration_scale',
+                    'cutoff_widths'):
+            if key in kwargs:
+                try:
+                    kwargs[key] = float(kwargs[key])
+                except (TypeError, ValueError):
+                    raise ValueError(f'plume.{key} must be a number, got {kwargs[key]!r}') \
+                        from None
+        if 'source_position' in kwargs:
+            try:
+                kwargs['source_position'] = tuple(float(v) for v in kwargs['source_position'])
+            except (TypeError, ValueError):
+                raise ValueError(f"plume.source_position must be 3 numbers, got "
+                                 f"{kwargs['source_position']!r}") from None
         params = cls(**kwargs)
         params.validate()
         return params
