@@ -82,7 +82,7 @@ def _sim_params(**values):
 def test_sim_wind_rate_and_noise_in_sim_time(rclpy_context):
     from sensor_drivers.nodes.sim_wind_node import SimWindNode
     driver = SimWindNode(context=rclpy_context, namespace='k1',
-                         parameter_overrides=_sim_params(rate=10.0))
+                         parameter_overrides=_sim_params(rate=10.0, seed=42))
     world = _SimWorld(rclpy_context, {'k1': (0.0, 0.0, 0.0)}, driver)
     readings = []
     world.node.create_subscription(WindReading, '/k1/wind', readings.append, SENSOR_QOS)
@@ -100,6 +100,13 @@ def test_sim_wind_rate_and_noise_in_sim_time(rclpy_context):
         assert np.mean(directions) == pytest.approx(0.0, abs=0.02)
         assert np.std(directions) == pytest.approx(0.1, rel=0.15)
         assert readings[-1].robot_id == 'k1'
+        # graph and headless agree: the node's readings are exactly the core's samples from
+        # the generator a headless runner gets from driver_generator(42, 'k1', 'wind_driver')
+        from sensor_drivers.core import WindSensorModel, driver_generator
+        core = WindSensorModel(driver_generator(42, 'k1', 'wind_driver'), 0.1)
+        expected = [core.sample((-1.0, 0.0, 0.0), 0.0)[0] for _ in range(len(readings) + 50)]
+        first = expected.index(readings[0].direction)
+        assert [m.direction for m in readings] == expected[first:first + len(readings)]
     finally:
         world.close()
 

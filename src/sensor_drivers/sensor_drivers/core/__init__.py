@@ -7,7 +7,9 @@ and in the headless Monte Carlo runners of the other packages.
 
 from sensor_drivers.core.sim_models import (BaselineSubtractor, GpsCompassModel,
                                             OdourSensorModel, RangeBearingModel,
-                                            SalinityProbeModel, WindSensorModel, wrap_angle)
+                                            SalinityProbeModel, WindSensorModel,
+                                            driver_generator, wrap_angle)
 
 __all__ = ['BaselineSubtractor', 'GpsCompassModel', 'OdourSensorModel', 'RangeBearingModel',
-           'SalinityProbeModel', 'WindSensorModel', 'wrap_angle']
+           'SalinityProbeModel', 'WindSensorModel', 'driver_generator',
+           'wrap_angle']

@@ -13,12 +13,22 @@ robot frame (17.1), wrapped to (-pi, pi].
 from __future__ import annotations
 
 import math
+import zlib
 from typing import Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
 LN10 = math.log(10.0)
 EARTH_RADIUS = 6378137.0  # m, WGS-84 equatorial radius (local tangent-plane conversion)
+
+
+def driver_generator(seed: int, robot_id: str, driver: str) -> np.random.Generator:
+    """The generator a sim driver node uses: one stream per (seed, robot, driver name).
+
+    Headless runners that want the very noise samples of the ROS graph build their models
+    with ``driver_generator(seed, 'k1', 'wind_driver')`` (node names in the README).
+    """
+    return np.random.default_rng([int(seed), zlib.crc32(f'{robot_id}/{driver}'.encode())])
 
 
 def wrap_angle(angle: float) -> float:

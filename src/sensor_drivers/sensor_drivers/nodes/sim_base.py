@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import zlib
 from typing import Any, Dict, Optional, Tuple
 
 import numpy as np
@@ -11,6 +10,7 @@ from nav_msgs.msg import Odometry
 from plume_msgs.msg import WorldInfo
 from rclpy.node import Node
 
+from sensor_drivers.core.sim_models import driver_generator
 from sensor_drivers.nodes.common import (LATCHED_QOS, OK, RELIABLE_QOS, WARN, Diagnostics,
                                          RateMeter, robot_id_of, yaw_from_quaternion)
 
@@ -58,8 +58,7 @@ class SimDriverNode(Node):
             # one independent, reproducible stream per (seed, robot, driver): the launcher
             # gives every node of a robot the same ``seed``, so the driver name is mixed in
             base = int(msg.seed) if seed < 0 else seed
-            self.rng = np.random.default_rng(
-                [base, zlib.crc32(f'{self.robot_id}/{self.get_name()}'.encode())])
+            self.rng = driver_generator(base, self.robot_id, self.get_name())
             self.on_world_ready(msg)
 
     def now(self) -> float:
