@@ -294,3 +294,17 @@ def test_full_config_with_unknown_key_is_rejected():
     cfg['overides'] = {}
     with pytest.raises(ValueError, match='overides'):
         World(cfg, seed=1)
+
+
+@pytest.mark.parametrize('overrides, field', [
+    ({'flow': {'velocity': 'east'}}, 'flow.velocity'),
+    ({'flow_model': 'meandering', 'direction_std': 'big'}, 'flow.direction_std'),
+    ({'acoustic': {'reply_latency': -1}}, 'acoustic.reply_latency'),
+    ({'salinity': {'width': 'wide'}}, 'salinity.width'),
+    ({'radio': {'loss': 0.1}}, 'radio'),
+])
+def test_malformed_world_overrides_name_the_field(overrides, field):
+    """Bad scenario overrides raise ValueError naming the field."""
+    scenario = 'freshwater_plume' if 'salinity' in overrides else 'wind_tunnel'
+    with pytest.raises(ValueError, match=field.replace('.', r'\.')):
+        World.from_config({'scenario': scenario, 'overrides': overrides}, [], seed=1)

@@ -15,7 +15,10 @@ import numpy as np
 
 
 def _vector3(value, name: str) -> np.ndarray:
-    arr = np.asarray(value, dtype=float).reshape(-1)
+    try:
+        arr = np.asarray(value, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise ValueError(f'{name} must be 3 finite numbers, got {value!r}') from None
     if arr.shape != (3,) or not np.all(np.isfinite(arr)):
         raise ValueError(f'{name} must be 3 finite numbers, got {value!r}')
     return arr
@@ -327,11 +330,15 @@ def make_flow(cfg: dict, rng: np.random.Generator, inlet: Sequence[float],
     if model == 'uniform':
         return UniformFlow(cfg.get('velocity', (-1.0, 0.0, 0.0)))
     if model == 'meandering':
-        return MeanderingFlow(cfg.get('velocity', (-1.0, 0.0, 0.0)), rng,
-                              direction_std=float(cfg.get('direction_std', 0.15)),
-                              speed_std=float(cfg.get('speed_std', 0.05)),
-                              correlation_time=float(cfg.get('correlation_time', 5.0)),
-                              inlet=inlet, length=length)
+        numbers = {}
+        for key, default in (('direction_std', 0.15), ('speed_std', 0.05),
+                             ('correlation_time', 5.0)):
+            try:
+                numbers[key] = float(cfg.get(key, default))
+            except (TypeError, ValueError):
+                raise ValueError(f'flow.{key} must be a number, got {cfg[key]!r}') from None
+        return MeanderingFlow(cfg.get('velocity', (-1.0, 0.0, 0.0)), rng, inlet=inlet,
+                              length=length, **numbers)
     if 'file' not in cfg:
         raise ValueError('flow.file is required for the gridded flow model')
     return GriddedFlow.from_file(cfg['file'])

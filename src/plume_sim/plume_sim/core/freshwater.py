@@ -256,8 +256,14 @@ def make_salinity_field(cfg: Optional[dict], source_position: Sequence[float], f
         if unknown:
             raise ValueError(f'salinity: unknown field(s) {sorted(unknown)} for the analytic '
                              f'model; allowed: {sorted(allowed)}')
+        kwargs = {}
+        for key, value in cfg.items():
+            try:
+                kwargs[key] = float(value)
+            except (TypeError, ValueError):
+                raise ValueError(f'salinity.{key} must be a number, got {value!r}') from None
         return AnalyticFreshwaterPlume(source_position, direction, max(speed, 0.05), rng,
-                                       **{k: float(v) for k, v in cfg.items()})
+                                       **kwargs)
     if model == 'gridded':
         allowed = {'file', 'ambient', 'intermittency_std', 'correlation_time'}
         unknown = set(cfg) - allowed

@@ -159,7 +159,11 @@ class World:
 
     def _inlet_point(self, flow_cfg: dict) -> np.ndarray:
         lo, hi = self.arena
-        v = np.asarray(flow_cfg.get('velocity', (-1.0, 0.0, 0.0)), float)
+        try:
+            v = np.asarray(flow_cfg.get('velocity', (-1.0, 0.0, 0.0)), float).reshape(3)
+        except (TypeError, ValueError):
+            raise ValueError(f"flow.velocity must be 3 finite numbers, got "
+                             f"{flow_cfg.get('velocity')!r}") from None
         inlet = (lo + hi) / 2
         if abs(v[0]) >= abs(v[1]):
             inlet[0] = hi[0] if v[0] < 0 else lo[0]
