@@ -7,7 +7,8 @@ Prints and merges into ``results/bench.json``:
   DDS; ``world_headless_rtf_per_cpu_s`` divides by the CPU time the process got instead of
   the wall time (the machine is shared: this is the cost of the world itself).
 * ``conc_queries_per_s_<n>filaments``: concentration point queries per second (batches of
-  ``--batch`` points near the plume) against ``n`` filaments.
+  ``--batch`` points near the plume) against ``n`` filaments;
+  ``conc_calls_per_s_5points_<n>filaments``: calls per second for five points (one robot team).
 * ``world_node_rtf_5robots``: the world node in-process with 5 Kheperas at real-time factor 0
   (as fast as possible), sim seconds per wall second, every topic published.
 * ``world_node_rtf1_achieved_5robots``: the same at real-time factor 1 (should be ~1.0).
@@ -87,6 +88,13 @@ def bench_concentration(counts=(500, 2000, 8000), batch: int = 100,
             calls += 1
         wall = time.perf_counter() - start
         out[f'conc_queries_per_s_{n}filaments'] = calls * batch / wall
+        # one call for five robots (what the world answers every step): the dense path
+        calls = 0
+        start = time.perf_counter()
+        while time.perf_counter() - start < seconds / 2:
+            FilamentIndex(pos, widths).kernel_sum(queries[:5])
+            calls += 1
+        out[f'conc_calls_per_s_5points_{n}filaments'] = calls / (time.perf_counter() - start)
     return out
 
 
