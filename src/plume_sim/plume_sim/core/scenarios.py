@@ -100,6 +100,9 @@ def _webots() -> dict:
 
 
 def _wind_tunnel() -> dict:
+    # 6.1 gives a usable volume of 12 m x 3.5 m x 1.6 m, yet 18.2 places the source 0.8 m
+    # from the inlet and the robots ~13 m downwind of it: the arena is made 14.5 m long so
+    # both hold (source at x = 13.7 m, robots from x ~ 0.7 m).
     return _airborne('wind_tunnel', 14.5, 3.5, 1.6, 13.7, 1.9, 0.0, 0.7,
                      'DISAL wind tunnel replica (18.2)')
 
