@@ -26,6 +26,7 @@ setup(
             # ENTRY_POINTS (keep one per line: 'name = module:main')
             'world = plume_sim.world_node:main',
             'bench = plume_sim.bench:main',
+            'plot_plume = plume_sim.plot:main',
         ],
     },
 )
