@@ -27,18 +27,18 @@ def test_serial_odour_driver_in_sim_graph_matches_sim_driver(rclpy_context, ros_
     from sensor_drivers.nodes.sim_odour_node import SimOdourNode
     world = start_process(
         ['-m', 'plume_sim.world_node', '--ros-args', '-p', 'scenario:=wind_tunnel',
-         '-p', 'robots:=["k1 khepera3 10.7 1.9 0.0 0.0"]', '-p', 'seed:=3',
+         '-p', 'robots:=["hw1 khepera3 10.7 1.9 0.0 0.0"]', '-p', 'seed:=3',
          '-p', 'real_time_factor:=2.0', '-p', 'filament_period:=0.032'],
         ros_env, str(tmp_path / 'world.log'))
     sim_time = [Parameter('use_sim_time', value=True)]
     link = str(tmp_path / 'ttyVOC')
-    emulator = EmulatedBoardNode(context=rclpy_context, namespace='k1', parameter_overrides=[
+    emulator = EmulatedBoardNode(context=rclpy_context, namespace='hw1', parameter_overrides=[
         *sim_time, Parameter('link_path', value=link), Parameter('rate', value=20.0),
         Parameter('counts_per_unit', value=5.0)])
-    serial = SerialOdourNode(context=rclpy_context, namespace='k1', parameter_overrides=[
+    serial = SerialOdourNode(context=rclpy_context, namespace='hw1', parameter_overrides=[
         *sim_time, Parameter('port', value=link), Parameter('baseline_window', value=0.0),
         Parameter('counts_per_unit', value=5.0)])
-    sim = SimOdourNode(context=rclpy_context, namespace='k1',
+    sim = SimOdourNode(context=rclpy_context, namespace='hw1',
                        cli_args=['--ros-args', '-r', 'odour:=odour_sim'],
                        parameter_overrides=[*sim_time, Parameter('rate', value=20.0)])
     listener = rclpy.create_node('listener', context=rclpy_context)
@@ -47,8 +47,8 @@ def test_serial_odour_driver_in_sim_graph_matches_sim_driver(rclpy_context, ros_
     for node in nodes:
         executor.add_node(node)
     hardware, simulated = [], []
-    listener.create_subscription(OdourReading, '/k1/odour', hardware.append, SENSOR_QOS)
-    listener.create_subscription(OdourReading, '/k1/odour_sim', simulated.append, SENSOR_QOS)
+    listener.create_subscription(OdourReading, '/hw1/odour', hardware.append, SENSOR_QOS)
+    listener.create_subscription(OdourReading, '/hw1/odour_sim', simulated.append, SENSOR_QOS)
     try:
         def plume_seen():
             return (sum(m.value > 1.0 for m in hardware) >= 100 and

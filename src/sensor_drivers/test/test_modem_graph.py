@@ -26,23 +26,23 @@ def test_sim_modems_range_through_the_world(rclpy_context, ros_env, tmp_path):
     distance = 50.0
     world = start_process(
         ['-m', 'plume_sim.world_node', '--ros-args', '-p', 'scenario:=lagoon',
-         '-p', f'robots:=["auv medusa 100.0 90.0 -1.0 0.0", '
-               f'"leader_a medusa {100.0 + distance} 90.0 -1.0 0.0"]',
+         '-p', f'robots:=["sd_auv medusa 100.0 90.0 -1.0 0.0", '
+               f'"sd_leader medusa {100.0 + distance} 90.0 -1.0 0.0"]',
          '-p', 'seed:=2', '-p', 'real_time_factor:=4.0'],
         ros_env, str(tmp_path / 'world.log'))
     hosts = [start_process(
         ['-m', 'plume_bringup.robot_host', '--nodes', 'sensor_drivers.nodes.sim_modem_node',
          '--ros-args', '-r', f'__ns:=/{name}', '-p', 'use_sim_time:=true',
          '-p', f'robot_id:={name}'], ros_env, str(tmp_path / f'{name}.log'))
-        for name in ('auv', 'leader_a')]
+        for name in ('sd_auv', 'sd_leader')]
     node = rclpy.create_node('operator', context=rclpy_context)
     executor = SingleThreadedExecutor(context=rclpy_context)
     executor.add_node(node)
-    follower_tx = node.create_publisher(AcousticFrame, '/auv/modem/tx', RELIABLE_QOS)
-    leader_tx = node.create_publisher(AcousticFrame, '/leader_a/modem/tx', RELIABLE_QOS)
+    follower_tx = node.create_publisher(AcousticFrame, '/sd_auv/modem/tx', RELIABLE_QOS)
+    leader_tx = node.create_publisher(AcousticFrame, '/sd_leader/modem/tx', RELIABLE_QOS)
     ranges, heard = [], []
-    node.create_subscription(AcousticRange, '/auv/modem/range', ranges.append, RELIABLE_QOS)
-    node.create_subscription(AcousticFrame, '/leader_a/modem/rx', heard.append, RELIABLE_QOS)
+    node.create_subscription(AcousticRange, '/sd_auv/modem/range', ranges.append, RELIABLE_QOS)
+    node.create_subscription(AcousticFrame, '/sd_leader/modem/rx', heard.append, RELIABLE_QOS)
     reply = encode_reply(0, 1.25)
     try:
         assert spin_until(executor, lambda: follower_tx.get_subscription_count() >= 1 and
@@ -57,20 +57,20 @@ def test_sim_modems_range_through_the_world(rclpy_context, ros_env, tmp_path):
             # a new request once the previous one was answered, or after 2 s of wall time
             # (frames published before the world matched the modem's publisher are lost)
             if len(ranges) > last['ranges'] or now - last['sent'] > 2.0:
-                leader_tx.publish(AcousticFrame(destination_id='auv', kind=1,
+                leader_tx.publish(AcousticFrame(destination_id='sd_auv', kind=1,
                                                 payload=list(reply)))
-                follower_tx.publish(AcousticFrame(destination_id='leader_a', kind=0,
+                follower_tx.publish(AcousticFrame(destination_id='sd_leader', kind=0,
                                                   payload=[0x21, 0x3C, 0x00, 0x05]))
                 last.update(sent=now, ranges=len(ranges))
             return len(ranges) >= 3 and any(m.has_heading for m in ranges)
         ok = spin_until(executor, three_ranges, 60.0)
         logs = '\n'.join(f'--- {p.name}\n{p.read_text()[-1500:]}' for p in tmp_path.glob('*.log'))
         assert ok, f'{len(ranges)} ranges, {len(heard)} frames at the leader\n{logs}'
-        assert heard and heard[0].source_id == 'auv' and heard[0].kind == 0
+        assert heard and heard[0].source_id == 'sd_auv' and heard[0].kind == 0
         for msg in ranges:
             # one leg of the world's 0.2 m two-way noise (sqrt 2), plus rare multipath outliers
             assert msg.range == pytest.approx(distance, abs=3.0) or msg.range > distance
-            assert msg.responder_id == 'leader_a'
+            assert msg.responder_id == 'sd_leader'
         with_heading = [m for m in ranges if m.has_heading]
         assert with_heading[0].responder_heading == pytest.approx(1.25, abs=2 * math.pi / 256)
         assert list(with_heading[0].payload) == list(reply)

@@ -28,14 +28,14 @@ DRIVERS = ','.join(f'sensor_drivers.nodes.{m}' for m in (
 def test_sim_drivers_in_robot_hosts_next_to_the_world(rclpy_context, ros_env, tmp_path):
     world = start_process(
         ['-m', 'plume_sim.world_node', '--ros-args', '-p', 'scenario:=wind_tunnel',
-         '-p', 'robots:=["k1 khepera3 11.0 1.9 0.0 0.0", "k2 khepera3 11.0 1.5 0.0 0.0"]',
+         '-p', 'robots:=["rh1 khepera3 11.0 1.9 0.0 0.0", "rh2 khepera3 11.0 1.5 0.0 0.0"]',
          '-p', 'seed:=5', '-p', 'real_time_factor:=2.0'],
         ros_env, str(tmp_path / 'world.log'))
     hosts = []
-    for index, robot in enumerate(('k1', 'k2')):
+    for index, robot in enumerate(('rh1', 'rh2')):
         params = tmp_path / f'{robot}.yaml'
         params.write_text(yaml.safe_dump({'/**': {'ros__parameters': {
-            'robot_id': robot, 'seed': 5 + 1000 * (1 + index), 'team': ['k1', 'k2']}}}))
+            'robot_id': robot, 'seed': 5 + 1000 * (1 + index), 'team': ['rh1', 'rh2']}}}))
         hosts.append(start_process(
             ['-m', 'plume_bringup.robot_host', '--nodes', DRIVERS, '--ros-args',
              '-r', f'__ns:=/{robot}', '-p', 'use_sim_time:=true',
@@ -46,9 +46,9 @@ def test_sim_drivers_in_robot_hosts_next_to_the_world(rclpy_context, ros_env, tm
     executor = SingleThreadedExecutor(context=rclpy_context)
     executor.add_node(node)
     wind, odour, ranges, diagnostics = [], [], [], {}
-    node.create_subscription(WindReading, '/k1/wind', wind.append, SENSOR_QOS)
-    node.create_subscription(OdourReading, '/k1/odour', odour.append, SENSOR_QOS)
-    node.create_subscription(RangeBearingArray, '/k1/range_bearing', ranges.append, SENSOR_QOS)
+    node.create_subscription(WindReading, '/rh1/wind', wind.append, SENSOR_QOS)
+    node.create_subscription(OdourReading, '/rh1/odour', odour.append, SENSOR_QOS)
+    node.create_subscription(RangeBearingArray, '/rh1/range_bearing', ranges.append, SENSOR_QOS)
     node.create_subscription(DiagnosticArray, '/diagnostics', lambda m: diagnostics.update(
         {s.name: s for s in m.status}), RELIABLE_QOS)
     try:
@@ -60,11 +60,11 @@ def test_sim_drivers_in_robot_hosts_next_to_the_world(rclpy_context, ros_env, tm
         assert ok, f'{len(wind)} wind, {len(odour)} odour, {len(ranges)} IR, ' \
             f'{sorted(diagnostics)}\n{logs}'
         measurement = next(a for a in ranges if a.measurements).measurements[0]
-        assert measurement.neighbour_id == 'k2'
+        assert measurement.neighbour_id == 'rh2'
         assert 0.2 < measurement.range < 0.7          # 0.4 m apart, 10 % noise
-        assert wind[-1].robot_id == 'k1' and abs(wind[-1].direction) < 0.5  # wind from ahead
-        assert {'k1/wind_driver', 'k1/odour_driver', 'k1/range_bearing_driver',
-                'k2/wind_driver'} <= set(diagnostics)
+        assert wind[-1].robot_id == 'rh1' and abs(wind[-1].direction) < 0.5  # wind from ahead
+        assert {'rh1/wind_driver', 'rh1/odour_driver', 'rh1/range_bearing_driver',
+                'rh2/wind_driver'} <= set(diagnostics)
         # the parameter files apply through /**/<node>: IR boards at 5 Hz (tunnel), wind with
         # the real board's directional noise only: std 0.11 rad
         stamps = np.array([a.header.stamp.sec + 1e-9 * a.header.stamp.nanosec for a in ranges])
