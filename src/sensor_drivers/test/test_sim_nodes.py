@@ -272,3 +272,32 @@ def test_wind_calibration_node_on_a_simulated_turntable(rclpy_context, tmp_path,
         assert np.sqrt(np.mean(np.square(errors))) < math.radians(5.0)
     finally:
         world.close()
+
+
+@pytest.mark.parametrize('module, cls, name, value, match', [
+    ('sim_wind_node', 'SimWindNode', 'sigma_axis', -0.1, 'sigma_axis'),
+    ('sim_odour_node', 'SimOdourNode', 'baseline_window', -1.0, 'baseline_window'),
+    ('sim_odour_node', 'SimOdourNode', 'rate', 0.0, 'rate'),
+    ('sim_modem_node', 'SimModemNode', 'role', 'boss', 'role'),
+    ('sim_range_bearing_node', 'SimRangeBearingNode', 'emitter_bias_ids', ['k2', 'k3'],
+     'emitter_bias'),
+])
+def test_sim_driver_rejects_bad_parameters_naming_them(rclpy_context, module, cls, name, value,
+                                                       match):
+    import importlib
+    node_class = getattr(importlib.import_module(f'sensor_drivers.nodes.{module}'), cls)
+    with pytest.raises(ValueError, match=match):
+        node_class(context=rclpy_context, parameter_overrides=[Parameter(name, value=value)])
+
+
+@pytest.mark.parametrize('module, cls, name, value', [
+    ('sim_odour_node', 'SimOdourNode', 'rise_90', -0.1),
+    ('sim_salinity_node', 'SimSalinityNode', 'noise', 'uniform'),
+    ('sim_gps_compass_node', 'SimGpsCompassNode', 'origin_lat_deg', 120.0),
+    ('sim_range_bearing_node', 'SimRangeBearingNode', 'bearing_sigma', -1.0),
+])
+def test_sim_model_parameters_checked_at_start_up(rclpy_context, module, cls, name, value):
+    import importlib
+    node_class = getattr(importlib.import_module(f'sensor_drivers.nodes.{module}'), cls)
+    with pytest.raises(ValueError, match=name):
+        node_class(context=rclpy_context, parameter_overrides=[Parameter(name, value=value)])

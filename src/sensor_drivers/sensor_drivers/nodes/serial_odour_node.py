@@ -55,7 +55,11 @@ class SerialOdourNode(SerialDriverNode):
         if self.sensor_index not in (0, 1, 2):
             raise ValueError(f'odour_driver: parameter sensor_index must be 0, 1 or 2, got '
                              f'{self.sensor_index}')
-        self.baseline = BaselineSubtractor(float(self.get_parameter('baseline_window').value))
+        window = float(self.get_parameter('baseline_window').value)
+        if not window >= 0.0:
+            raise ValueError(f'odour_driver: parameter baseline_window must be >= 0 s, got '
+                             f'{window}')
+        self.baseline = BaselineSubtractor(window)
         self.invert = bool(self.get_parameter('invert').value)
         self.interval_ms = int(self.get_parameter('sample_interval_ms').value)
         self.pump = (int(self.get_parameter('pump_id').value),

@@ -69,8 +69,21 @@ class SimDriverNode(Node):
         """True once ground truth and the world info have arrived."""
         return self.pose is not None and self.rng is not None
 
+    def make_model(self, rng: np.random.Generator) -> Any:
+        """Build the sensor model from the declared parameters (subclasses).
+
+        Called once with a throw-away generator at construction, so a malformed parameter
+        fails at start-up naming the field, and again with the driver's own generator.
+        """
+        return None
+
+    def validate(self) -> None:
+        """Build the model once to check the parameters (end of subclass ``__init__``)."""
+        self.make_model(np.random.default_rng(0))
+
     def on_world_ready(self, info: WorldInfo) -> None:
-        """Build the sensor model (subclasses); called once the generator exists."""
+        """Create the sensor model with this driver's generator."""
+        self.model = self.make_model(self.rng)
 
     def sample(self, t: float) -> None:
         """Publish one reading at time ``t`` (subclasses)."""

@@ -8,8 +8,9 @@ Subscribes ``ground_truth/odom`` and ``/world/info``; publishes ``gps/fix``
 from __future__ import annotations
 
 from typing import Any, List, Optional
+import numpy as np
 import rclpy
-from plume_msgs.msg import CompassHeading, WorldInfo
+from plume_msgs.msg import CompassHeading
 from rclpy.executors import ExternalShutdownException
 from sensor_msgs.msg import NavSatFix, NavSatStatus
 
@@ -36,11 +37,12 @@ class SimGpsCompassNode(SimDriverNode):
         self.model = None
         self.fix_publisher = self.create_publisher(NavSatFix, 'gps/fix', SENSOR_QOS)
         self.compass_publisher = self.create_publisher(CompassHeading, 'compass', SENSOR_QOS)
+        self.validate()
 
-    def on_world_ready(self, info: WorldInfo) -> None:
-        """Create the model with this driver's generator."""
-        self.model = GpsCompassModel(
-            self.rng, *(float(self.get_parameter(n).value) for n in (
+    def make_model(self, rng: np.random.Generator) -> GpsCompassModel:
+        """The GPS/compass model from the declared parameters."""
+        return GpsCompassModel(
+            rng, *(float(self.get_parameter(n).value) for n in (
                 'position_sigma', 'heading_sigma', 'origin_lat_deg', 'origin_lon_deg')))
 
     def sample(self, t: float) -> None:

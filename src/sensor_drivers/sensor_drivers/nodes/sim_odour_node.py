@@ -12,7 +12,7 @@ from __future__ import annotations
 from typing import Any, List, Optional, Tuple
 import numpy as np
 import rclpy
-from plume_msgs.msg import FilamentArray, OdourReading, WorldInfo
+from plume_msgs.msg import FilamentArray, OdourReading
 from rclpy.executors import ExternalShutdownException
 
 from sensor_drivers.core.sim_models import BaselineSubtractor, OdourSensorModel
@@ -75,18 +75,22 @@ class SimOdourNode(SimDriverNode):
         self.declare_parameter('sensor_height', 0.0)
         self.model = None
         window = float(self.get_parameter('baseline_window').value)
-        self.baseline = BaselineSubtractor(window)  # validates window (names the field)
+        if not window >= 0.0:
+            raise ValueError(f'odour_driver: parameter baseline_window must be >= 0 s, got '
+                             f'{window}')
+        self.baseline = BaselineSubtractor(window)
         self.snapshot = None
         self.arrays = None
         self.publisher = self.create_publisher(OdourReading, 'odour', SENSOR_QOS)
+        self.validate()
         self.create_subscription(FilamentArray, '/world/filaments', self._on_filaments,
                                  SNAPSHOT_QOS)
 
-    def on_world_ready(self, info: WorldInfo) -> None:
-        """Create the first-order sensor model with this driver's generator."""
+    def make_model(self, rng: np.random.Generator) -> OdourSensorModel:
+        """The first-order sensor model from the declared parameters."""
         value = {n: float(self.get_parameter(n).value)
                  for n in ('rise_90', 'decay_10', 'baseline', 'noise', 'gain')}
-        self.model = OdourSensorModel(self.rng, dt=1.0 / self.sample_rate, **value)
+        return OdourSensorModel(rng, dt=1.0 / self.sample_rate, **value)
 
     def _on_filaments(self, msg: FilamentArray) -> None:
         self.snapshot = msg

@@ -52,15 +52,20 @@ class SimRangeBearingNode(SimDriverNode):
         self.model = None
         self.neighbours = {}
         self.publisher = self.create_publisher(RangeBearingArray, 'range_bearing', SENSOR_QOS)
+        self.validate()
 
-    def on_world_ready(self, info: WorldInfo) -> None:
-        """Create the model and subscribe to the other robots' ground truth."""
+    def make_model(self, rng: np.random.Generator) -> RangeBearingModel:
+        """The IR board model from the declared parameters."""
         max_range = float(self.get_parameter('max_range').value)
-        self.model = RangeBearingModel(
-            self.rng, float(self.get_parameter('range_rel_sigma').value),
+        return RangeBearingModel(
+            rng, float(self.get_parameter('range_rel_sigma').value),
             float(self.get_parameter('bearing_sigma').value), self.emitter_bias,
             float(self.get_parameter('elevation_sigma').value),
             max_range if max_range > 0 else math.inf)
+
+    def on_world_ready(self, info: WorldInfo) -> None:
+        """Create the model and subscribe to the other robots' ground truth."""
+        self.model = self.make_model(self.rng)
         for number, other in enumerate(info.robot_ids):
             if other == self.robot_id:
                 continue

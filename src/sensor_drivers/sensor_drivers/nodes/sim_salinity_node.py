@@ -11,8 +11,9 @@ from __future__ import annotations
 from typing import Any, List, Optional
 import math
 
+import numpy as np
 import rclpy
-from plume_msgs.msg import SalinityReading, WorldInfo
+from plume_msgs.msg import SalinityReading
 from rclpy.executors import ExternalShutdownException
 
 from sensor_drivers.core.sim_models import SalinityProbeModel
@@ -32,13 +33,14 @@ class SimSalinityNode(SimDriverNode):
         self.truth = None
         self.model = None
         self.publisher = self.create_publisher(SalinityReading, 'salinity', SENSOR_QOS)
+        self.validate()
         self.create_subscription(SalinityReading, 'ground_truth/salinity', self._on_truth,
                                  RELIABLE_QOS)
 
-    def on_world_ready(self, info: WorldInfo) -> None:
-        """Create the probe model with this driver's generator."""
-        self.model = SalinityProbeModel(
-            self.rng, float(self.get_parameter('sigma').value),
+    def make_model(self, rng: np.random.Generator) -> SalinityProbeModel:
+        """The probe model from the declared parameters."""
+        return SalinityProbeModel(
+            rng, float(self.get_parameter('sigma').value),
             float(self.get_parameter('tau').value), str(self.get_parameter('noise').value),
             float(self.get_parameter('ambient').value))
 

@@ -12,7 +12,7 @@ from typing import Any, List, Optional
 import numpy as np
 import rclpy
 from geometry_msgs.msg import Vector3Stamped
-from plume_msgs.msg import WindReading, WorldInfo
+from plume_msgs.msg import WindReading
 from rclpy.executors import ExternalShutdownException
 
 from sensor_drivers.core.sim_models import WindSensorModel
@@ -33,13 +33,14 @@ class SimWindNode(SimDriverNode):
         self.model = None
         self.local_flow = None
         self.publisher = self.create_publisher(WindReading, 'wind', SENSOR_QOS)
+        self.validate()
         self.create_subscription(Vector3Stamped, 'ground_truth/flow', self._on_flow,
                                  SENSOR_QOS)
 
-    def on_world_ready(self, info: WorldInfo) -> None:
-        """Create the (7.14) model with this driver's generator."""
-        self.model = WindSensorModel(self.rng, float(self.get_parameter('sigma_axis').value),
-                                     float(self.get_parameter('sigma_direction').value))
+    def make_model(self, rng: np.random.Generator) -> WindSensorModel:
+        """The (7.14) model from the declared parameters."""
+        return WindSensorModel(rng, float(self.get_parameter('sigma_axis').value),
+                               float(self.get_parameter('sigma_direction').value))
 
     def _on_flow(self, msg: Vector3Stamped) -> None:
         self.local_flow = np.array([msg.vector.x, msg.vector.y, msg.vector.z])
