@@ -5,7 +5,7 @@ mission:
   name: marine_triangle_b
   description: "Marine triangle (two MEDUSA leaders + AUV) tracing the freshwater plume, start offset y = 20.0 m (Fig 25.3)."
   seed: 1
-  duration: 2000.0
+  duration: 600.0
   world: {scenario: freshwater_plume, time_step: 0.05, real_time_factor: 0.0}
   formation: formations/marine_triangle.yaml
   params: [params/tracer_marine.yaml, params/follower_marine.yaml]
