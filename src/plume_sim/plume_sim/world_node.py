@@ -23,6 +23,7 @@ import array
 import math
 import pathlib
 import time
+from collections import deque
 from typing import Dict, List, Optional
 
 import numpy as np
@@ -44,6 +45,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from plume_sim.core.world import World
 
 TWIST_PLATFORMS = ('khepera3', 'khepera4', 'flyer', 'unicycle')
+MAX_SYNC_LEAD = 5.0          # s, cap of the adaptive lockstep lead
 REFERENCE_PLATFORMS = ('medusa', 'unicycle')
 WHEELED_PLATFORMS = ('khepera3', 'khepera4', 'flyer')
 MARINE_PLATFORMS = ('medusa', 'unicycle')
@@ -321,6 +323,11 @@ class WorldNode(Node):
         self._witness_t: Dict[str, float] = {}
         self._sync_exempt: set = set()
         self._witness_topics: Dict[str, List[str]] = {}
+        self._lead: Dict[str, float] = {}
+        self._period_known: set = set()
+        self._witness_seen: set = set()
+        self._witness_gaps: Dict[str, deque] = {}
+        self._grow_wall = 0.0
         self._controller_cache: Dict[str, tuple] = {}
         self._sync_timeouts = 0
         self._last_clock_wall = -math.inf
@@ -364,6 +371,7 @@ class WorldNode(Node):
                     Odometry, f'{robot}/navigation/odom', reliable(10))
             # sim-time witnesses of the robot's controller (stamped messages, for lockstep)
             self._witness_t[robot] = self.world.t
+            self._lead[robot] = self.sync_lead
             self._witness_topics[robot] = [f'{robot}/tracer/status', f'{robot}/follower/status']
             self.create_subscription(TracerStatus, f'{robot}/tracer/status',
                                      lambda msg, r=robot: self._on_witness(r, msg.header.stamp),
@@ -448,8 +456,20 @@ class WorldNode(Node):
     def _on_witness(self, robot: str, stamp: TimeMsg) -> None:
         """Record the sim time a robot's controller has reached (from a stamped message)."""
         t = from_time_msg(stamp)
-        if t > self._witness_t[robot]:
+        previous = self._witness_t[robot]
+        if t > previous:
             self._witness_t[robot] = t
+            if robot in self._witness_seen:
+                # The controller's period is the smallest recent gap between its stamps (a
+                # lagging controller only makes gaps longer). The lead must exceed it, or a
+                # controller on a sim-time timer could never be released.
+                gaps = self._witness_gaps.setdefault(robot, deque(maxlen=20))
+                gaps.append(t - previous)
+                period = min(gaps)
+                self._lead[robot] = min(max(self.sync_lead, 1.5 * period + 2 * self.world.dt),
+                                        MAX_SYNC_LEAD)
+                self._period_known.add(robot)
+            self._witness_seen.add(robot)
         self._sync_exempt.discard(robot)
 
     def _on_acoustic_tx(self, msg: AcousticFrame) -> None:
@@ -515,6 +535,8 @@ class WorldNode(Node):
         if cached is None or now - cached[0] > (0.5 if cached[1] else 0.05):
             present = any(self.count_publishers(topic) > 0
                           for topic in self._witness_topics[robot])
+            if present and not (cached and cached[1]):
+                self.get_logger().info(f'lockstep: controller of {robot} found')
             cached = (now, present)
             self._controller_cache[robot] = cached
         return cached[1]
@@ -524,23 +546,36 @@ class WorldNode(Node):
 
         A controller's progress in sim time is read from the stamps of its stamped outputs
         (``tracer/status``, ``follower/status``, ``reference``). The world does not step more
-        than ``sync_lead`` sim seconds past the slowest controller (``sync_lead`` must exceed
-        the slowest control period plus one step, so a controller on a sim-time timer is
-        always released). A controller silent for ``sync_timeout`` wall seconds is not waited
-        for until it publishes again; robots without a controller are never waited for.
+        than a lead past any controller: ``max(sync_lead, 1.5 * period + 2 * dt)``, with the
+        controller's period the smallest of its last 20 gaps between stamps (so a controller on
+        a sim-time timer is always released, and a lagging one does not widen the lead). Until
+        a period is known the lead doubles every 0.25 s of waiting. A controller silent for
+        ``sync_timeout`` wall seconds is not waited for until it publishes again; robots
+        without a controller are never waited for.
         """
         if self.sync_lead <= 0:
             return True
         t_next = self.world.t + self.world.dt
         blocking = [r for r, t_seen in self._witness_t.items()
-                    if t_next - t_seen > self.sync_lead + 1e-9 and r not in self._sync_exempt
+                    if t_next - t_seen > self._lead[r] + 1e-9 and r not in self._sync_exempt
                     and self._has_controller(r)]
         if not blocking:
             self._sync_wall = None
             return True
         now = time.monotonic()
         if self._sync_wall is None:
-            self._sync_wall = now
+            self._sync_wall = self._grow_wall = now
+        # A controller whose period is not known yet (no stamp so far) may run on a timer
+        # longer than the lead: let the lead grow (x2 every 0.25 s of waiting) until it fires.
+        unknown = [r for r in blocking if r not in self._period_known]
+        if unknown and now - self._grow_wall > 0.25:
+            self._grow_wall = now
+            for r in unknown:
+                self._lead[r] = min(2.0 * self._lead[r], MAX_SYNC_LEAD)
+            self.get_logger().info(f'lockstep: no control period known yet for {unknown}; '
+                                   f'lead now {[self._lead[r] for r in unknown]} s',
+                                   throttle_duration_sec=5.0)
+            return False
         if now - self._sync_wall < self.sync_timeout:
             return False
         self._sync_timeouts += 1

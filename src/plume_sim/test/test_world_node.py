@@ -184,11 +184,20 @@ def test_lockstep_waits_for_the_commanding_robot(ros_env, rclpy_context, tmp_pat
     try:
         assert spin_until(executor, lambda: clocks and clocks[-1] > 3.0, 60.0), \
             (tmp_path / 'world.log').read_text()
+        # until the world has discovered the controller it runs free: wait for that, then
+        # let it settle into lockstep for a few more sim seconds before stopping the controller
+        log = tmp_path / 'world.log'
+        assert spin_until(executor, lambda: 'controller of k1 found' in log.read_text(), 30.0)
+        t_settle = clocks[-1] + 3.0
+        assert spin_until(executor, lambda: clocks[-1] > t_settle, 60.0)
         commanding[0] = False
         t_stop = last_command[0]
-        # without the controller the world stops sync_lead (0.25 s) after its last stamp
+        # without the controller the world stops one lead after its last stamp: the lead is
+        # max(sync_lead, 1.5 period + 2 dt), the probe's period being 4 steps (0.128 s)
+        lead = max(0.25, 1.5 * 0.128 + 2 * 0.032)
         spin_until(executor, lambda: clocks[-1] > t_stop + 1.0, 3.0)
-        assert t_stop + 0.2 <= clocks[-1] <= t_stop + 0.25 + 0.032 + 1e-6
+        assert t_stop + 0.2 <= clocks[-1] <= t_stop + lead + 0.032 + 1e-6, \
+            (t_stop, clocks[-1], (tmp_path / 'world.log').read_text())
         commanding[0] = True                 # the controller catches up: command at once
         next_cycle[0] = clocks[-1] + 0.1
         last = Clock().clock
@@ -197,7 +206,7 @@ def test_lockstep_waits_for_the_commanding_robot(ros_env, rclpy_context, tmp_pat
         assert spin_until(executor, lambda: clocks[-1] > t_stop + 2.0, 30.0), \
             (clocks[-5:], t_stop, (tmp_path / 'world.log').read_text())
         # the late-joining controller was picked up without a lockstep timeout
-        assert 'lockstep' not in (tmp_path / 'world.log').read_text()
+        assert 'within' not in (tmp_path / 'world.log').read_text()      # no sync timeout
     finally:
         executor.shutdown()
         node.destroy_node()
