@@ -194,6 +194,12 @@ class FollowerNode(Node):
         reference.depth = float(command.depth)
         self.reference_pub.publish(reference)
         self.status_pub.publish(self._status_message(t))
+        if self.core.status()['crosswind_scale_bound_violated']:
+            self.get_logger().warn(
+                f's_cw = {self.core.crosswind_scale:.2f} violates (24.16) for d = '
+                f'{self.core.params.desired_range} m, D = {self.core.params.depth} m: the '
+                'desired range is unreachable (enable scale_adjustment, 26.1)',
+                throttle_duration_sec=10.0)
 
     def _status_message(self, t: float) -> FollowerStatus:
         status = self.core.status()
