@@ -182,3 +182,19 @@ def test_reconnect_backoff_schedule():
     device.present = True
     assert link.read(t + 0.7) == b'x' and link.connected  # reopened and read at once
     assert link.counters['connects'] == 2
+
+
+@pytest.mark.parametrize('mode, rms_limit_deg', [(1, 25.0), (2, 4.0)])
+def test_z_score_normalisation_makes_the_calibration_speed_invariant(rng, mode, rms_limit_deg):
+    """Calibrated at 1 m/s, used at 0.3 and 1.5 m/s (ring model, 15-count noise)."""
+    ring = ThermistorRingModel(rng)
+    recorder = WindCalibrationRecorder(samples_per_direction=20, settle_s=0.0, normalise=mode)
+    heading, t = 0.0, 0.0
+    while not recorder.done:
+        heading += recorder.step(t, heading, ring.raw(wrap_angle(math.pi - heading), 1.0)) * 0.05
+        t += 0.05
+    estimator = WindDirectionEstimator(recorder.result())
+    for speed in (0.3, 1.5):
+        errors = [wrap_angle(estimator.estimate(ring.raw(a, speed))[0] - a)
+                  for a in rng.uniform(-math.pi, math.pi, 300)]
+        assert math.degrees(np.sqrt(np.mean(np.square(errors)))) < rms_limit_deg

@@ -10,8 +10,13 @@ written down here (deviation: our choice, not the firmware's):
   ``L_k = -1/2 sum_j [ (x_j - mu_kj)^2 / var_kj + ln(2 pi var_kj) ]``;
 - the estimate is the best k refined by a parabola through ``L_{k-1}, L_k, L_{k+1}``;
   the direction variance comes from the curvature of that parabola;
-- optionally (``normalise``) each raw vector is divided by its mean first, which removes the
-  common-mode drift of ambient temperature, the role of the board's "normalised NTC" values.
+- each raw vector is first normalised (``normalise`` mode): 0 none; 1 divided by its mean,
+  which removes the common-mode drift of ambient temperature (the role of the board's
+  "normalised NTC" values); 2 (default) z-scored, minus its mean and divided by its standard
+  deviation, which also removes, to first order, the gain of the flow speed, so that a
+  calibration made at one wind speed holds at others (measured on the ring model of
+  :class:`ThermistorRingModel`, calibrated at 1 m/s, RMS error at 0.3 / 0.6 / 1.0 / 1.5 m/s:
+  mode 1 16.8 / 7.6 / 1.0 / 5.4 deg, mode 2 3.0 / 1.5 / 1.0 / 0.9 deg).
 
 Calibration (facts 1.4, procedure of the toolbox's windsensor_calibration program, on the
 host): the robot stands in a steady, uniform flow and turns on the spot through 64 headings;
@@ -23,7 +28,7 @@ Calibration file format (text, UTF-8, ``#`` comments)::
     sensor_drivers-wind-calibration 1
     directions 64
     thermistors 6
-    normalise 1
+    normalise 2
     # index angle_rad mean_1 .. mean_6 variance_1 .. variance_6
     0 0.000000 1.0021 ... 0.00004 ...
     ... (one line per direction, indices 0..directions-1 in any order, each exactly once)
@@ -44,6 +49,7 @@ import numpy as np
 from sensor_drivers.core.sim_models import wrap_angle
 
 MAGIC = 'sensor_drivers-wind-calibration'
+NORMALISE_MODES = (0, 1, 2)
 VARIANCE_FLOOR = 1e-12
 
 
@@ -61,13 +67,13 @@ class WindCalibration:
         (directions, thermistors) mean response (raw or normalised units).
     variances : np.ndarray
         (directions, thermistors) variance of the response, same units squared.
-    normalise : bool
-        Whether the records were computed on mean-normalised vectors.
+    normalise : int
+        Normalisation mode the records were computed with (0 none, 1 mean, 2 z-score).
     """
 
     means: np.ndarray
     variances: np.ndarray
-    normalise: bool = True
+    normalise: int = 2
 
     def __post_init__(self) -> None:
         self.means = np.asarray(self.means, dtype=float)
@@ -81,6 +87,9 @@ class WindCalibration:
             raise CalibrationError('non-finite mean or variance')
         if np.any(self.variances <= 0.0):
             raise CalibrationError('variances must be > 0')
+        self.normalise = int(self.normalise)
+        if self.normalise not in NORMALISE_MODES:
+            raise CalibrationError(f'normalise: mode {self.normalise} not in {NORMALISE_MODES}')
 
     @property
     def directions(self) -> int:
@@ -155,16 +164,19 @@ class WindCalibration:
             raise CalibrationError(f'{path}: {len(rows)} of {n} directions; missing {missing}')
         m = header['thermistors']
         data = np.array([rows[k] for k in range(n)])
-        return cls(data[:, :m], data[:, m:], bool(header['normalise']))
+        return cls(data[:, :m], data[:, m:], header['normalise'])
 
 
-def normalise_vector(raw: Sequence[float]) -> np.ndarray:
-    """Divide a raw thermistor vector by its mean (common-mode temperature removal)."""
+def normalise_vector(raw: Sequence[float], mode: int = 2) -> np.ndarray:
+    """Normalise a raw thermistor vector: 0 none, 1 divide by the mean, 2 z-score."""
     values = np.asarray(raw, dtype=float)
-    mean = float(np.mean(values))
-    if mean == 0.0:
+    if mode == 0:
         return values
-    return values / mean
+    mean = float(np.mean(values))
+    if mode == 1:
+        return values / mean if mean != 0.0 else values
+    spread = float(np.std(values))
+    return (values - mean) / spread if spread > 0.0 else values - mean
 
 
 class WindDirectionEstimator:
@@ -188,8 +200,7 @@ class WindDirectionEstimator:
         if values.shape != (self.calibration.means.shape[1],):
             raise ValueError(f'thermistor_raw: expected {self.calibration.means.shape[1]} '
                              f'values, got {values.shape}')
-        if self.calibration.normalise:
-            values = normalise_vector(values)
+        values = normalise_vector(values, self.calibration.normalise)
         residual = values[None, :] - self.calibration.means
         return -0.5 * (np.sum(residual ** 2 * self._inverse_var, axis=1) + self._log_norm)
 
@@ -231,15 +242,15 @@ class WindCalibrationRecorder:
     initial_direction : float
         rad, direction the wind comes from, in the robot frame, at the start. The toolbox
         places the robot looking downwind, i.e. wind from behind: pi.
-    normalise : bool
-        Record normalised vectors (must match how the estimator will use them).
+    normalise : int
+        Normalisation mode of the records (0 none, 1 mean, 2 z-score; stored in the file).
     heading_tolerance : float
         rad, turn is complete when within this of the target.
     """
 
     def __init__(self, directions: int = 64, samples_per_direction: int = 20,
                  settle_s: float = 1.0, turn_rate: float = 0.5,
-                 initial_direction: float = math.pi, normalise: bool = True,
+                 initial_direction: float = math.pi, normalise: int = 2,
                  heading_tolerance: float = 0.01) -> None:
         if directions < 3:
             raise ValueError(f'directions: need >= 3, got {directions}')
@@ -252,7 +263,9 @@ class WindCalibrationRecorder:
         self.settle_s = float(settle_s)
         self.turn_rate = float(turn_rate)
         self.initial_direction = float(initial_direction)
-        self.normalise = bool(normalise)
+        if int(normalise) not in NORMALISE_MODES:
+            raise ValueError(f'normalise: mode {normalise} not in {NORMALISE_MODES}')
+        self.normalise = int(normalise)
         self.heading_tolerance = float(heading_tolerance)
         self.step_angle = 2.0 * math.pi / self.directions
         self.heading_index = 0
@@ -298,7 +311,7 @@ class WindCalibrationRecorder:
             return 0.0
         if raw is not None:
             values = np.asarray(raw, dtype=float)
-            self.samples.append(normalise_vector(values) if self.normalise else values)
+            self.samples.append(normalise_vector(values, self.normalise))
         if len(self.samples) >= self.samples_per_direction:
             data = np.array(self.samples)
             index = self.direction_index(self.heading_index)

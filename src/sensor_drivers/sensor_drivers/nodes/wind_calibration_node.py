@@ -38,7 +38,7 @@ class WindCalibrationNode(Node):
         self.declare_parameter('settle_s', 1.0)
         self.declare_parameter('turn_rate', 0.5)
         self.declare_parameter('initial_direction', 3.141592653589793)
-        self.declare_parameter('normalise', True)
+        self.declare_parameter('normalise', 2)
         self.declare_parameter('axle_length', 0.0841)
         self.declare_parameter('control_period', 0.05)
         self.recorder = WindCalibrationRecorder(
@@ -47,7 +47,7 @@ class WindCalibrationNode(Node):
             float(self.get_parameter('settle_s').value),
             float(self.get_parameter('turn_rate').value),
             float(self.get_parameter('initial_direction').value),
-            bool(self.get_parameter('normalise').value))
+            int(self.get_parameter('normalise').value))
         self.axle = float(self.get_parameter('axle_length').value)
         self.heading_change = 0.0
         self.raw = None
