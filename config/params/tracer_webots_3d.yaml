@@ -5,13 +5,15 @@
   ros__parameters:
     formation_file: line3_flyer
     finding_formation_file: diagonal3
-    control_period: 0.032          # s, Webots step (18.1)
+    # Control and IR boards at 10 Hz (not the 32 ms Webots step) so that the 100-run tables
+    # stay affordable; the odour and wind are still sampled every 32 ms (N = 50 -> 1.6 s).
+    control_period: 0.1            # s
     axle_length: 0.0841            # m, Khepera III wheel base (plume_sim)
     wind_process_variance: 0.02    # rad^2/s
     wind_measurement_variance: 0.1 # rad^2
     max_filter_samples: 50         # N (18.1)
     share_expiry: 1.0              # s
-    range_period: 0.032            # s
+    range_period: 0.1              # s
     stale_cycles: 3
     transient_edge_range: 0.25     # m
     pairwise_mean_ranges: true
