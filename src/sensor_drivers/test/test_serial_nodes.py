@@ -457,3 +457,14 @@ def test_serial_base_khepera_commands_and_stop_on_stale_command(rclpy_context, t
     finally:
         harness.close()
         device.close()
+
+
+def test_ir_emitter_names_from_the_launchers_team(rclpy_context, tmp_path):
+    from sensor_drivers.nodes.serial_range_bearing_node import SerialRangeBearingNode
+    driver = SerialRangeBearingNode(context=rclpy_context, parameter_overrides=_overrides(
+        port='loop://', team=['k1', 'k2', 'k3'], robot_id='k2'))
+    try:
+        assert driver.name_of(0) == 'k1' and driver.name_of(2) == 'k3'
+        assert driver.name_of(7) == 'robot7'
+    finally:
+        driver.destroy_node()

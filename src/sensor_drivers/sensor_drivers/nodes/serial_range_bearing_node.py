@@ -26,8 +26,9 @@ class SerialRangeBearingNode(SerialDriverNode):
     """Serial IR board driver.
 
     Parameters: ``protocol``, ``calibration_file`` (path, '' = toolbox defaults),
-    ``board_id`` (own emitter id 0..31, selects calibration lines), ``robot_ids`` (string[],
-    names by emitter id), ``rate`` (Hz), ``range_rel_sigma``, ``bearing_sigma`` (rad),
+    ``board_id`` (own emitter id 0..31, selects calibration lines; -1 = own index in the
+    names), ``robot_ids`` (string[], robot name of each emitter id; empty = ``team``, the
+    launcher's mission order), ``rate`` (Hz), ``range_rel_sigma``, ``bearing_sigma`` (rad),
     ``sample_interval_ms``.
     """
 
@@ -42,13 +43,21 @@ class SerialRangeBearingNode(SerialDriverNode):
         """Declare the IR parameters; load the calibration."""
         self.declare_parameter('protocol', 'binary')
         self.declare_parameter('calibration_file', '')
-        self.declare_parameter('board_id', 1)
+        self.declare_parameter('board_id', -1)
         self.declare_parameter('robot_ids', [''])
+        self.declare_parameter('team', [''])
         self.declare_parameter('rate', 10.0)
         self.declare_parameter('range_rel_sigma', 0.1)
         self.declare_parameter('bearing_sigma', 0.15)
         self.declare_parameter('sample_interval_ms', 100)
+        ids = [n for n in self.get_parameter('robot_ids').value]
+        team = [n for n in self.get_parameter('team').value]
+        # emitter id k is robot_ids[k]; without robot_ids, the mission's team order (the
+        # launcher's shared ``team``), which is also the sim driver's neighbour_number
+        self.names = ids if any(ids) else team
         board_id = int(self.get_parameter('board_id').value)
+        if board_id < 0:
+            board_id = self.names.index(self.robot_id) if self.robot_id in self.names else 0
         if not 0 <= board_id <= 31:
             raise ValueError(f'range_bearing_driver: parameter board_id must be 0..31, got '
                              f'{board_id}')
@@ -57,7 +66,6 @@ class SerialRangeBearingNode(SerialDriverNode):
             raise ValueError(f'range_bearing_driver: parameter rate must be > 0 Hz, got {rate}')
         path = self.setting('calibration_file')
         self.model = IrBoardModel.from_file(path, board_id) if path else IrBoardModel()
-        self.names = list(self.get_parameter('robot_ids').value)
         self.protocol = self.get_parameter('protocol').value
         self.interval_ms = int(self.get_parameter('sample_interval_ms').value)
         self._parser = DeviceParser('ir', self.protocol)
