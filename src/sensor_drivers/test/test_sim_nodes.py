@@ -301,3 +301,34 @@ def test_sim_model_parameters_checked_at_start_up(rclpy_context, module, cls, na
     node_class = getattr(importlib.import_module(f'sensor_drivers.nodes.{module}'), cls)
     with pytest.raises(ValueError, match=name):
         node_class(context=rclpy_context, parameter_overrides=[Parameter(name, value=value)])
+
+
+def test_serial_wind_driver_on_an_emulated_board_in_sim_time(rclpy_context, tmp_path):
+    """Hardware wind driver in the simulated graph: the emulated board turns the world's flow
+    into raw NTCs (and writes its calibration); the serial driver's direction follows."""
+    from sensor_drivers.nodes.emulated_board_node import EmulatedBoardNode
+    from sensor_drivers.nodes.serial_wind_node import SerialWindNode
+    link, cal = str(tmp_path / 'ttyWIND'), str(tmp_path / 'ring.cal')
+    emulator = EmulatedBoardNode(context=rclpy_context, namespace='k1', parameter_overrides=[
+        *_sim_params(device='wind', link_path=link, calibration_output=cal, rate=10.0)])
+    world = _SimWorld(rclpy_context, {'k1': (0.0, 0.0, math.pi / 2)}, emulator)
+    readings = []
+    world.node.create_subscription(WindReading, '/k1/wind', readings.append, SENSOR_QOS)
+    driver = None
+    try:
+        import pathlib
+        world.run_until(lambda: pathlib.Path(cal).exists(), 0.02)
+        driver = SerialWindNode(context=rclpy_context, namespace='k1', parameter_overrides=[
+            *_sim_params(port=link, calibration_file=cal)])
+        world.executor.add_node(driver)
+        world.run_until(lambda: len(readings) >= 100, 0.02, wall_timeout=40.0)
+        directions = np.array([m.direction for m in readings])
+        # wind blows to -x, the robot faces +y: the wind comes from its right, -pi/2;
+        # (7.14) 0.1 m/s on 1 m/s gives 0.1 rad, plus a little estimation error
+        assert np.mean(directions) == pytest.approx(-math.pi / 2, abs=0.03)
+        assert 0.08 < np.std(directions) < 0.14
+    finally:
+        if driver is not None:
+            world.executor.remove_node(driver)
+            driver.destroy_node()
+        world.close()

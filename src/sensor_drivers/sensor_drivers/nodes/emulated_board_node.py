@@ -6,7 +6,8 @@ frames the real board's serial bridge would send (PROTOCOLS.md section 2):
 - ``device: odour``: the (7.17) concentration at the robot (``/world/filaments``,
   ``ground_truth/odom``) through the MiCS first-order response (5.3.2), as ODOR_VOC counts
   ``baseline_counts + counts_per_unit * c``;
-- ``device: wind``: the flow (``/world/info`` ``mean_flow``) seen from the robot, as six raw
+- ``device: wind``: the flow (``ground_truth/flow`` when the world publishes it, else
+  ``/world/info`` ``mean_flow``) seen from the robot, as six raw
   NTC values of ``ThermistorRingModel``; with ``calibration_output`` set, the node first
   writes a calibration file of that model (a simulated 64-heading turn, no noise on the
   turntable) for ``serial_wind_node``.
@@ -20,13 +21,14 @@ from typing import Any, List, Optional
 import math
 
 import rclpy
+from geometry_msgs.msg import Vector3Stamped
 from plume_msgs.msg import FilamentArray, WorldInfo
 from rclpy.executors import ExternalShutdownException
 
 from sensor_drivers.core.sim_models import OdourSensorModel, WindSensorModel, wrap_angle
 from sensor_drivers.core.wind_estimator import ThermistorRingModel, WindCalibrationRecorder
 from sensor_drivers.emulator import OdourBoardEmulator, PtyDevice, WindBoardEmulator
-from sensor_drivers.nodes.common import SNAPSHOT_QOS
+from sensor_drivers.nodes.common import SENSOR_QOS, SNAPSHOT_QOS
 from sensor_drivers.nodes.sim_base import SimDriverNode
 from sensor_drivers.nodes.sim_odour_node import filament_concentration
 
@@ -59,8 +61,13 @@ class EmulatedBoardNode(SimDriverNode):
         self.snapshot = None
         self.model = None
         self.board = None
+        self.local_flow = None
         self.create_subscription(FilamentArray, '/world/filaments', self._on_filaments,
                                  SNAPSHOT_QOS)
+        self.create_subscription(Vector3Stamped, 'ground_truth/flow', self._on_flow, SENSOR_QOS)
+
+    def _on_flow(self, msg: Vector3Stamped) -> None:
+        self.local_flow = (msg.vector.x, msg.vector.y, msg.vector.z)
 
     def _on_filaments(self, msg: FilamentArray) -> None:
         self.snapshot = msg
@@ -90,7 +97,8 @@ class EmulatedBoardNode(SimDriverNode):
             self.device.write(self.board.frame(self.model.update(c_true, t), t_ms))
         else:
             f = self.world_info.mean_flow
-            direction, speed = self.model.sample((f.x, f.y, f.z), float(self.pose[3]))
+            flow = self.local_flow if self.local_flow is not None else (f.x, f.y, f.z)
+            direction, speed = self.model.sample(flow, float(self.pose[3]))
             self.device.write(self.board.frame(direction, speed, t_ms))
         self.published()
 
