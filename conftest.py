@@ -7,7 +7,6 @@ test needs to care. Child processes inherit the same environment.
 
 import os
 import pathlib
-import random
 import sys
 
 import pytest
@@ -25,11 +24,12 @@ for _pkg in sorted((ROOT / 'src').iterdir()):
 
 
 def _pick_domain_id() -> int:
-    """Return a ROS_DOMAIN_ID for this run: from PLUME_TEST_DOMAIN_ID or random in 1..100."""
+    """Return this run's ROS_DOMAIN_ID: PLUME_TEST_DOMAIN_ID, or a free id reserved for it."""
     fixed = os.environ.get('PLUME_TEST_DOMAIN_ID')
     if fixed:
         return int(fixed)
-    return random.SystemRandom().randint(1, 232)
+    from plume_bringup.domains import reserve_domain
+    return reserve_domain()      # locked for this session: no other run on this machine uses it
 
 
 TEST_DOMAIN_ID = _pick_domain_id()

@@ -81,7 +81,9 @@ def bench_latency(wall_seconds: float = 20.0) -> Dict[str, float]:
     from rclpy.qos import qos_profile_sensor_data
     from rosgraph_msgs.msg import Clock
 
+    from plume_bringup.domains import ensure_domain
     from plume_bringup.testing import stop_process
+    ensure_domain()                  # the probe below and the launched mission share it
     work = pathlib.Path(tempfile.mkdtemp(prefix='bench_latency_'))
     launch = subprocess.Popen(
         [sys.executable, '-m', 'plume_bringup.launcher', 'tunnel_line3', '--bag-dir',

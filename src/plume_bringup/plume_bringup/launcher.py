@@ -25,7 +25,6 @@ import json
 import math
 import os
 import pathlib
-import random
 import shutil
 import signal
 import subprocess
@@ -146,8 +145,9 @@ def build_environment(args) -> Dict[str, str]:
         'ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     if args.domain_id is not None:
         env['ROS_DOMAIN_ID'] = str(args.domain_id)
-    elif 'ROS_DOMAIN_ID' not in env:
-        env['ROS_DOMAIN_ID'] = str(random.SystemRandom().randint(1, 232))
+    elif not env.get('ROS_DOMAIN_ID'):
+        from plume_bringup.domains import reserve_domain
+        env['ROS_DOMAIN_ID'] = str(reserve_domain())   # free on this machine, held until exit
     env['PYTHONUNBUFFERED'] = '1'
     env['RCUTILS_COLORIZED_OUTPUT'] = '0'
     return env
