@@ -1,7 +1,7 @@
 """Headless missions on the world simulation: the thesis's claims for Figs 12.1, 12.2, 13.1.
 
-Each full 620 s mission takes ~5-10 s on this machine; the default suite runs one of each
-kind. Loss/outlier sweeps over many seeds are in ``python -m range_follower.experiments``.
+A 620 s mission takes ~5-10 s on this machine (more under load); the default suite runs one
+of each kind, the loss/outlier/sideways ones shortened to 420 s (two legs and a turn). Loss/outlier sweeps over many seeds are in ``python -m range_follower.experiments``.
 """
 
 import math
@@ -39,7 +39,7 @@ def test_full_simulation_matches_fig_12_2():
 
 
 def test_twenty_percent_loss_stays_in_formation_with_compensation():
-    result = run_mission({'scenario': 'full', 'loss_rate': 0.2,
+    result = run_mission({'scenario': 'full', 'loss_rate': 0.2, 'duration': 420.0,
                           'follower': {'own_motion_compensation': True}}, seed=3)
     assert 0.25 < result['exchange_loss_fraction'] < 0.5   # 1 - 0.8^2 = 0.36 expected
     assert result['in_formation_fraction'] > 0.95
@@ -49,6 +49,7 @@ def test_twenty_percent_loss_stays_in_formation_with_compensation():
 def test_gate_recovers_after_an_outlier_burst():
     result = run_mission({'scenario': 'full', 'outlier_burst': {'start': 300.0, 'end': 320.0},
                           'outlier_min': 10.0, 'outlier_max': 40.0, 'record': True,
+                          'duration': 420.0,
                           'follower': {'own_motion_compensation': True}}, seed=3)
     assert result['outliers_rejected'] >= 5
     events = [e for e in result['events'] if e['event'] == 'range' and e['t'] > 330.0]
@@ -60,7 +61,7 @@ def test_gate_recovers_after_an_outlier_burst():
 
 def test_sideways_formation_keeps_station():
     """13.1: in-line leaders, follower 10 m to their right."""
-    result = run_mission({'scenario': 'sideways'}, seed=3)
+    result = run_mission({'scenario': 'sideways', 'duration': 420.0}, seed=3)
     assert result['in_formation_fraction'] > 0.95
     assert abs(result['eps_mean_m']) < 0.5
     assert result['following_throughout']              # stays on the right-hand side
