@@ -1,7 +1,8 @@
 """Headless missions on the world simulation: the thesis's claims for Figs 12.1, 12.2, 13.1.
 
 A 620 s mission takes ~5-10 s on this machine (more under load); the default suite runs one
-of each kind, the loss/outlier/sideways ones shortened to 420 s (two legs and a turn). Loss/outlier sweeps over many seeds are in ``python -m range_follower.experiments``.
+of each kind, the loss/outlier/sideways ones shortened to 420 s (two legs and a turn).
+Loss/outlier sweeps over many seeds are in ``python -m range_follower.experiments``.
 """
 
 import math
