@@ -460,12 +460,13 @@ class WorldNode(Node):
         if t > previous:
             self._witness_t[robot] = t
             if robot in self._witness_seen:
-                # The controller's period is the smallest recent gap between its stamps (a
-                # lagging controller only makes gaps longer). The lead must exceed it, or a
-                # controller on a sim-time timer could never be released.
-                gaps = self._witness_gaps.setdefault(robot, deque(maxlen=20))
+                # The controller's period is the median of its recent gaps between stamps (a
+                # late timer fire makes one short and one long gap: rcl keeps the timer's
+                # phase). The lead must exceed it, or a controller on a sim-time timer could
+                # never be released.
+                gaps = self._witness_gaps.setdefault(robot, deque(maxlen=21))
                 gaps.append(t - previous)
-                period = min(gaps)
+                period = float(np.median(gaps))
                 self._lead[robot] = min(max(self.sync_lead, 1.5 * period + 2 * self.world.dt),
                                         MAX_SYNC_LEAD)
                 self._period_known.add(robot)
@@ -547,9 +548,9 @@ class WorldNode(Node):
         A controller's progress in sim time is read from the stamps of its stamped outputs
         (``tracer/status``, ``follower/status``, ``reference``). The world does not step more
         than a lead past any controller: ``max(sync_lead, 1.5 * period + 2 * dt)``, with the
-        controller's period the smallest of its last 20 gaps between stamps (so a controller on
-        a sim-time timer is always released, and a lagging one does not widen the lead). Until
-        a period is known the lead doubles every 0.25 s of waiting. A controller silent for
+        controller's period the median of its last 21 gaps between stamps (so a controller on
+        a sim-time timer is always released). Until a period is known the lead doubles every
+        0.25 s of waiting. A controller silent for
         ``sync_timeout`` wall seconds is not waited for until it publishes again; robots
         without a controller are never waited for.
         """
@@ -581,9 +582,11 @@ class WorldNode(Node):
         self._sync_timeouts += 1
         self._sync_exempt.update(blocking)
         self._sync_wall = None
-        self.get_logger().warn(f'lockstep: nothing stamped from {blocking} within '
-                               f'{self.sync_timeout:g} s; not waiting for them until they '
-                               f'publish again ({self._sync_timeouts} timeouts)',
+        detail = ', '.join(f'{r} at {self._witness_t[r]:.2f} s (lead {self._lead[r]:.2f} s)'
+                           for r in blocking)
+        self.get_logger().warn(f'lockstep: world at {self.world.t:.2f} s, nothing newer from '
+                               f'{detail} within {self.sync_timeout:g} s; not waiting for them '
+                               f'until they publish again ({self._sync_timeouts} timeouts)',
                                throttle_duration_sec=10.0)
         return True
 

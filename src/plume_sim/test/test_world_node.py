@@ -173,9 +173,13 @@ def test_lockstep_waits_for_the_commanding_robot(ros_env, rclpy_context, tmp_pat
         report.header.stamp = clock_msg
         status.publish(report)
 
+    lead = max(0.25, 1.5 * 0.128 + 2 * 0.032)     # the probe's period is 4 steps, 0.128 s
+    in_step = [0]                                 # consecutive clocks within the lead
+
     def on_clock(msg):
         t = msg.clock.sec + msg.clock.nanosec * 1e-9
         clocks.append(t)
+        in_step[0] = in_step[0] + 1 if t <= last_command[0] + lead + 0.032 + 1e-6 else 0
         if commanding[0] and t + 1e-9 >= next_cycle[0]:       # a 10 Hz controller
             next_cycle[0] = t + 0.1
             last_command[0] = t
@@ -184,17 +188,16 @@ def test_lockstep_waits_for_the_commanding_robot(ros_env, rclpy_context, tmp_pat
     try:
         assert spin_until(executor, lambda: clocks and clocks[-1] > 3.0, 60.0), \
             (tmp_path / 'world.log').read_text()
-        # until the world has discovered the controller it runs free: wait for that, then
-        # let it settle into lockstep for a few more sim seconds before stopping the controller
+        # Until the world has discovered the controller it runs free (and the probe then has a
+        # backlog of clocks): wait until 60 clocks in a row are within the lead of the probe's
+        # last command, i.e. the two run in lockstep, before stopping the controller.
         log = tmp_path / 'world.log'
         assert spin_until(executor, lambda: 'controller of k1 found' in log.read_text(), 30.0)
-        t_settle = clocks[-1] + 3.0
-        assert spin_until(executor, lambda: clocks[-1] > t_settle, 60.0)
+        assert spin_until(executor, lambda: in_step[0] >= 60, 60.0)
         commanding[0] = False
         t_stop = last_command[0]
         # without the controller the world stops one lead after its last stamp: the lead is
-        # max(sync_lead, 1.5 period + 2 dt), the probe's period being 4 steps (0.128 s)
-        lead = max(0.25, 1.5 * 0.128 + 2 * 0.032)
+        # max(sync_lead, 1.5 period + 2 dt)
         spin_until(executor, lambda: clocks[-1] > t_stop + 1.0, 3.0)
         assert t_stop + 0.2 <= clocks[-1] <= t_stop + lead + 0.032 + 1e-6, \
             (t_stop, clocks[-1], (tmp_path / 'world.log').read_text())
