@@ -2,9 +2,11 @@
 
 Usage (from the workspace root)::
 
-    nice .venv/bin/python -m range_follower.experiments [--runs 5] [--jobs 2] [--quick]
+    tools/bootstrap.sh
+    nice tools/with_env.sh python -m range_follower.experiments [--runs 5] [--jobs 2] [--quick]
 
-(or ``tools/with_env.sh follower_experiments ...`` after the colcon build). Seeds are
+(the console script ``follower_experiments`` is installed in ``install/range_follower/lib/
+range_follower``, i.e. ``ros2 run range_follower follower_experiments``). Seeds are
 ``0 .. runs-1`` for every row, so the CSV is reproducible. ``--quick`` (2 runs, no Part V
 scaled variant) is for a smoke check only.
 
