@@ -153,6 +153,8 @@ def test_radio_loss_rate_and_range():
     ok = sum(radio.transmit('a', 'b', k) for k in range(3000))
     assert abs(ok - 2100) < 4 * math.sqrt(3000 * 0.3 * 0.7)
     assert not any(radio.transmit('a', 'far', k) for k in range(10))
+    lossless = RadioLinks(rng, POSITIONS.__getitem__, max_range=200.0)
+    assert lossless.broadcast('a', list(POSITIONS), 0.0) == ['auv', 'b']
     with pytest.raises(ValueError, match='loss_probability'):
         RadioLinks(rng, POSITIONS.__getitem__, loss_probability=-0.1)
 

@@ -347,6 +347,10 @@ class RadioLinks:
         self.max_range = float(max_range)
         self.stats = {'sent': 0, 'lost': 0}
 
+    def broadcast(self, src: str, receivers, t: float) -> list:
+        """Return the receivers (from ``receivers``, ``src`` excluded) a broadcast reaches."""
+        return [dst for dst in receivers if dst != src and self.transmit(src, dst, t)]
+
     def transmit(self, src: str, dst: str, t: float) -> bool:
         """Return True if a message from ``src`` reaches ``dst`` at time ``t`` (s)."""
         self.stats['sent'] += 1
