@@ -98,9 +98,15 @@ class TracerNode(Node):
         self.create_subscription(AcousticFrame, 'modem/rx', self._on_modem, reliable10)
         self.create_subscription(FormationShare, '/formation/share', self._on_share, share_qos)
         self.marine = params.marine_leader
+        self._heading = math.nan
         if self.marine:
             self.reference_pub = self.create_publisher(SpeedHeadingReference, 'reference',
                                                        reliable10)
+            # Arms the modem's transponder reply with this leader's heading (11.2.3) and s_cw
+            # (26.1), as the leaders of Part V do; the follower needs the heading to follow.
+            self.modem_pub = self.create_publisher(AcousticFrame, 'modem/tx', reliable10)
+            leaders = [r for r in formation.robot_ids if r != formation.follower_id]
+            self.reply_address = leaders.index(robot_id) if robot_id in leaders else 0
         else:
             self.cmd_pub = self.create_publisher(Twist, 'cmd_vel', reliable10)
         self.status_pub = self.create_publisher(TracerStatus, 'tracer/status', reliable10)
@@ -137,6 +143,7 @@ class TracerNode(Node):
         self.core.add_odometry(msg.left_increment, msg.right_increment, self._now())
 
     def _on_compass(self, msg: CompassHeading) -> None:
+        self._heading = msg.heading
         self.core.add_pose(heading=msg.heading)
 
     def _on_fix(self, msg: NavSatFix) -> None:
@@ -152,6 +159,7 @@ class TracerNode(Node):
         q = msg.pose.pose.orientation
         yaw = math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
         if self.marine:
+            self._heading = yaw
             self.core.add_pose(position=(p.x, p.y), heading=yaw)
         self.core.add_pose(altitude=p.z)
 
@@ -224,6 +232,15 @@ class TracerNode(Node):
             ref.heading = float(out.heading) if math.isfinite(out.heading) else 0.0
             ref.depth = 0.0
             self.reference_pub.publish(ref)
+            if math.isfinite(self._heading):
+                from sensor_drivers.core.acoustic_payload import encode_reply
+                arm = AcousticFrame()
+                arm.header.stamp = stamp
+                arm.source_id = self.core.robot_id
+                arm.kind = AcousticFrame.KIND_RANGE_REPLY
+                scale = min(max(float(self.core.crosswind_scale), 0.0), 4.0)
+                arm.payload = list(encode_reply(self.reply_address, self._heading, scale))
+                self.modem_pub.publish(arm)
         else:
             twist = Twist()
             twist.linear.x = float(out.linear_velocity)
