@@ -1,7 +1,7 @@
-# Wind tunnel, crosswind line of three (Table 18.1), crosswind line right of the plume.
+# Wind tunnel, crosswind line of three (Table 18.1), crosswind line centred 0.5 m right of the plume, 0.25 m spacing (recipe 'right' of 18.2.1 without jitter).
 mission:
   name: tunnel_line3
-  description: "Wind tunnel, crosswind line of three (Table 18.1), crosswind line right of the plume."
+  description: "Wind tunnel, crosswind line of three (Table 18.1), crosswind line centred 0.5 m right of the plume, 0.25 m spacing (recipe 'right' of 18.2.1 without jitter)."
   seed: 1
   duration: 400.0
   world: {scenario: wind_tunnel, time_step: 0.032, real_time_factor: 0.0}
@@ -11,6 +11,6 @@ mission:
   record: {enabled: true, segment_duration: 20.0, storage: mcap}
 
   robots:
-    - {name: k1, platform: khepera3, role: tracer, start: {x: 0.7, y: 1.5, z: 0.0, yaw: 0.0}}
-    - {name: k2, platform: khepera3, role: tracer, start: {x: 0.7, y: 1.2, z: 0.0, yaw: 0.0}}
-    - {name: k3, platform: khepera3, role: tracer, start: {x: 0.7, y: 0.9, z: 0.0, yaw: 0.0}}
+    - {name: k1, platform: khepera3, role: tracer, start: {x: 0.7, y: 1.65, z: 0.0, yaw: 0.0}}
+    - {name: k2, platform: khepera3, role: tracer, start: {x: 0.7, y: 1.4, z: 0.0, yaw: 0.0}}
+    - {name: k3, platform: khepera3, role: tracer, start: {x: 0.7, y: 1.15, z: 0.0, yaw: 0.0}}
