@@ -32,7 +32,9 @@ Rows of ``results/follower.csv`` (columns fixed by issue 6)::
   three starting offsets; ``delta_straight_p95_m`` is the 95th percentile of |delta| after
   60 s (no legs there), ``delta_turn_max_m`` is empty, and ``in_formation_fraction`` is the
   fraction of samples with the follower behind the leaders' baseline. ``part5_scaled`` uses
-  the scale adjustment (26.1) with s_cw piggybacked on the replies.
+  the scale adjustment (26.1) with s_cw piggybacked on the replies; ``part5_scw_max_1.7``
+  keeps the thesis follower but caps the leaders' s_cw at 1.7, below the (24.16) bound of
+  2 sqrt(1 - (0.5/10)^2) = 1.997 at which the follower's up-flow offset shrinks to ~0.
 
 Aggregation over runs: ``delta_straight_p95_m`` and ``eps_sd_m`` are the mean of the per-run
 values, ``delta_turn_max_m`` the maximum, ``eps_mean_m`` and ``in_formation_fraction`` the
@@ -61,6 +63,11 @@ RUN_COLUMNS = ('scenario', 'loss_rate', 'seed', 'delta_straight_p95_m', 'delta_t
 COMPENSATED = {'own_motion_compensation': True}
 BURST = {'start': 300.0, 'end': 330.0}
 PART5_OFFSETS = (-8.0, 0.0, 8.0)
+PART5_VARIANTS = {
+    'part5': {},                                                   # thesis 25: fixed d
+    'part5_scaled': {'follower': {'scale_adjustment': True}},      # (26.1)
+    'part5_scw_max_1.7': {'tracer_overrides': {'crosswind_scale_max': 1.7}},
+}
 
 
 def row_specs(quick: bool = False) -> List[Tuple[str, float, Dict[str, Any]]]:
@@ -317,11 +324,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             record = record or (label == 'simplified')
             jobs.append((label, loss, mission, seed, record))
     part5_labels = [] if args.no_part5 else (['part5'] if args.quick else
-                                             ['part5', 'part5_scaled'])
+                                             list(PART5_VARIANTS))
     for label in part5_labels:
-        follower = {'scale_adjustment': True} if label == 'part5_scaled' else {}
         for offset in PART5_OFFSETS:
-            jobs.append((label, 0.0, {'start_offset': offset, 'follower': follower}, 1,
+            jobs.append((label, 0.0, {'start_offset': offset, **PART5_VARIANTS[label]}, 1,
                          not args.no_plots))
     started = time.monotonic()
     print(f'[experiments] {len(jobs)} missions on {args.jobs} worker(s)', flush=True)
