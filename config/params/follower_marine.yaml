@@ -13,4 +13,5 @@
     scale_adjustment: false            # true: d_f of (26.1) with s_cw from the replies
     variable_depth: false              # true: depth s_v D (26.2)
     odour_source: salinity
+    control_period: 0.1                # s; set here because tracer_marine.yaml's /** sets 0.5
     salinity_bound: 50.0               # ppt, S_max of (24.1); use the tracer's value
