@@ -39,7 +39,9 @@ TUNNEL_MISSION = {'scenario': 'wind_tunnel', 'params': 'tracer_tunnel', 'duratio
 #: Table 20.1 (Webots, 20.2): three ground robots, plus the flying robot in the 3D mode.
 WEBOTS_3D_MISSION = {'scenario': 'webots_3d', 'params': 'tracer_webots_3d', 'duration': 500.0,
                      'sensor_period': 0.032,
-                     'start': {'recipe': 'centre', 'x': 5.0, 'offset': 0.0, 'y': 2.5},
+                     # 0.5 m off-centre as Fig 20.1, 10 m downwind (the thesis: ~14 m) to fit
+                     # the CPU budget of the 100-run table
+                     'start': {'recipe': 'centre', 'x': 9.0, 'offset': 0.0, 'y': 2.5},
                      'flyer_z_limits': [0.15, 0.6]}
 
 

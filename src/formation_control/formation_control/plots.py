@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 import pathlib
-from typing import Dict, List, Mapping
+from typing import Dict, List, Mapping, Optional
 
 import numpy as np
 
@@ -20,7 +20,11 @@ from formation_control.headless import run_mission
 SCENARIOS: Dict[str, Mapping] = {
     # Fig 18.3: three robots in a line, centred in a wide plume (gamma = 1e-3 m^2/s), close
     # together; the formation widens on the odour and then traces the plume edges.
+    # Deviation: plume_sim integrates (7.16) per second (w^2 grows at gamma m^2/s); the thesis'
+    # Webots plug-in applied w += gamma / (2 w) once per 32 ms step, i.e. w^2 grows at
+    # gamma / 0.032 s. To reproduce the plume of Fig 18.3 we pass that equivalent rate.
     'wide_plume': {'scenario': 'wide_plume', 'params': 'tracer_webots',
+                   'world_overrides': {'growth_rate': 1.0e-3 / 0.032},
                    'formation': 'line3_webots', 'duration': 260.0,
                    'start': {'recipe': 'centre', 'x': 5.0, 'spacing': 0.2},
                    'param_overrides': {'crosswind_scale_initial': 0.2,
@@ -90,8 +94,15 @@ def _plume_snapshot(ax, scenario: str, overrides: Mapping, seed: int, t: float) 
                    alpha=0.15, lw=0)
 
 
-def scenario_plots(out_dir: pathlib.Path, seed: int = 0) -> List[pathlib.Path]:
-    """Run every scenario of :data:`SCENARIOS` once and write ``<name>.png``; return paths."""
+def _span(result: Mapping) -> np.ndarray:
+    """Crosswind span of the formation (max y - min y over the robots) per sample, m."""
+    y = result['poses'][:, :, 1]
+    return y.max(axis=1) - y.min(axis=1)
+
+
+def scenario_plots(out_dir: pathlib.Path, seed: int = 0,
+                   only: Optional[List[str]] = None) -> List[pathlib.Path]:
+    """Run the scenarios of :data:`SCENARIOS` once and write ``<name>.png``; return paths."""
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
@@ -100,6 +111,8 @@ def scenario_plots(out_dir: pathlib.Path, seed: int = 0) -> List[pathlib.Path]:
     out_dir.mkdir(parents=True, exist_ok=True)
     written = []
     for name, mission in SCENARIOS.items():
+        if only and name not in only:
+            continue
         result = run_mission(mission, seed)
         fig, axes = plt.subplots(2, 1, figsize=(10, 7), gridspec_kw={'height_ratios': [2, 1]})
         _plume_snapshot(axes[0], mission['scenario'], mission.get('world_overrides'), seed,
@@ -112,8 +125,20 @@ def scenario_plots(out_dir: pathlib.Path, seed: int = 0) -> List[pathlib.Path]:
         title = f'{name}: alpha = {100 * result["alpha"]:.2f} %, ' \
                 f'epsilon = {result["epsilon"]:.3f} m, reached = {result["reached"]}'
         if name == 'wide_plume':
-            axes[1].plot(t, [e['crosswind_scale'] for e in log], label='s_cw (centre robot)')
-            axes[1].set_ylabel('crosswind scale s_cw')
+            # the same start in the standard plume (gamma = 4e-7 m^2/s) for comparison
+            standard = run_mission(dict(mission, scenario='webots',
+                                        world_overrides={'growth_rate': 4.0e-7 / 0.032}), seed)
+            for res, label in ((result, 'wide plume, gamma = 1e-3 m^2 per step'),
+                               (standard, 'standard plume, gamma = 4e-7 m^2 per step')):
+                moving = res['times'] >= 15.0
+                axes[1].plot(res['centroid'][moving, 0], _span(res)[moving], label=label)
+            axes[1].set_xlabel('centroid x (upwind) [m]')
+            axes[1].set_ylabel('formation span [m]')
+            mid = [float(np.median(_span(r)[(r['centroid'][:, 0] > 7) &
+                                            (r['centroid'][:, 0] < 12)]))
+                   for r in (result, standard)]
+            title += f'\nmedian span 7-12 m: wide {mid[0]:.2f} m vs standard {mid[1]:.2f} m'
+            t = None
         elif name == 'plume_finding':
             modes = np.array([e['mode'] for e in log])
             axes[1].plot(t, modes, drawstyle='steps-post')
@@ -131,8 +156,10 @@ def scenario_plots(out_dir: pathlib.Path, seed: int = 0) -> List[pathlib.Path]:
         else:
             axes[1].plot(t, [e['omega'] for e in log], label='omega (centre robot)')
             axes[1].set_ylabel('omega [rad/s]')
-        axes[1].set_xlabel('t [s]')
-        axes[1].legend(loc='best', fontsize=8)
+        if t is not None:
+            axes[1].set_xlabel('t [s]')
+        if axes[1].get_legend_handles_labels()[0]:
+            axes[1].legend(loc='best', fontsize=8)
         axes[0].legend(loc='upper left', fontsize=7, ncol=3)
         axes[0].set_title(title, fontsize=9)
         fig.tight_layout()
