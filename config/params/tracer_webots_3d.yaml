@@ -20,7 +20,9 @@
     upwind_weight: 1.0
     centring_weight: 1.0
     formation_weight: 1.0
-    centring_gain: 200.0           # k_l (18.1)
+    # k_l of the order of our ground readings (the 17.9 rule); the Webots 200 of 18.1 makes the
+    # formation oscillate in our units (alpha ~2 %, eps ~20 mm in a pilot of 4 runs)
+    centring_gain: 1000.0
     centring_max: 0.5
     linear_gain: 0.07              # m/s for |u| = 1 (18.1)
     angular_gain: 0.5              # rad/s
