@@ -62,8 +62,11 @@ def test_empty_snapshot_and_empty_points():
 
 
 def _run_plume(dt, seed, growth_rate=4e-7, random_walk_std=0.1, duration=40.0, warmup=8.0,
-               sample_every=0.25):
-    """Run a plume in a 1 m/s wind; return the time-averaged crosswind profile at 4 m."""
+               sample_every=0.25, downwind=(4.0,)):
+    """Run a plume in a 1 m/s wind; return the time-averaged crosswind profiles downwind.
+
+    Returns ``ys`` and one profile per ``downwind`` distance (each averaged over +-0.2 m).
+    """
     params = FilamentPlumeParams(source_position=(7.0, 0.0, 0.0), release_rate=100.0,
                                  growth_rate=growth_rate, random_walk_std=random_walk_std,
                                  concentration_scale=1.0, molecules_per_filament=1.0,
@@ -72,7 +75,7 @@ def _run_plume(dt, seed, growth_rate=4e-7, random_walk_std=0.1, duration=40.0, w
                           np.random.default_rng(seed))
     flow = UniformFlow((-1.0, 0.0, 0.0)).velocity
     ys = np.arange(-1.5, 1.5001, 0.02)
-    xs = np.array([2.8, 3.0, 3.2])          # 3.8 - 4.2 m downwind of the source
+    xs = np.array([7.0 - d + off for d in downwind for off in (-0.2, 0.0, 0.2)])
     points = np.array([[x, y, 0.05] for x in xs for y in ys])
     total = np.zeros(len(points))
     samples = 0
@@ -83,8 +86,10 @@ def _run_plume(dt, seed, growth_rate=4e-7, random_walk_std=0.1, duration=40.0, w
         if (k + 1) * dt >= warmup and (k + 1) % every == 0:
             total += plume.concentration(points)
             samples += 1
-    profile = (total / samples).reshape(len(xs), len(ys)).mean(axis=0)
-    return ys, profile
+    profiles = (total / samples).reshape(len(downwind), 3, len(ys)).mean(axis=1)
+    if len(downwind) == 1:
+        return ys, profiles[0]
+    return ys, profiles
 
 
 def _expected_profile(ys, downwind=4.0, random_walk_std=0.1, width2=0.01, z=0.05,
@@ -108,15 +113,17 @@ def _expected_profile(ys, downwind=4.0, random_walk_std=0.1, width2=0.01, z=0.05
 
 @pytest.mark.parametrize('dt', [0.008, 0.032, 0.064])
 def test_mean_profile_is_independent_of_the_time_step(dt):
-    """Time-averaged crosswind profile 4 m downwind matches the analytic mean for every dt."""
-    ys, profile = _run_plume(dt, seed=7)
-    expected = _expected_profile(ys)
+    """Time-averaged crosswind profiles 2, 4 and 6 m downwind match the analytic mean."""
+    distances = (2.0, 4.0, 6.0)
+    ys, profiles = _run_plume(dt, seed=7, downwind=distances)
     dy = ys[1] - ys[0]
-    integral, integral_expected = profile.sum() * dy, expected.sum() * dy
-    assert integral == pytest.approx(integral_expected, rel=0.08)
-    spread = math.sqrt((profile * ys ** 2).sum() / profile.sum())
-    spread_expected = math.sqrt((expected * ys ** 2).sum() / expected.sum())
-    assert spread == pytest.approx(spread_expected, rel=0.08)
+    for distance, profile in zip(distances, profiles):
+        expected = _expected_profile(ys, downwind=distance)
+        integral, integral_expected = profile.sum() * dy, expected.sum() * dy
+        assert integral == pytest.approx(integral_expected, rel=0.06), distance
+        spread = math.sqrt((profile * ys ** 2).sum() / profile.sum())
+        spread_expected = math.sqrt((expected * ys ** 2).sum() / expected.sum())
+        assert spread == pytest.approx(spread_expected, rel=0.06), distance
 
 
 def test_widths_follow_the_growth_law_and_profile_widens_with_gamma():
