@@ -165,3 +165,26 @@ def test_unknown_robot_for_vehicle_mode(ros_env, tmp_path):
                              str(short_mission(tmp_path)), '--robot', 'k9'], env=ros_env,
                             capture_output=True, text=True, timeout=60)
     assert result.returncode == 2 and '--robot k9: no such robot' in result.stderr
+
+
+@pytest.mark.parametrize('name, reason', [
+    ('tunnel_line3', 'centroid reached the source'),
+    ('finding_tracing_declaration', 'source declared'),
+])
+def test_quick_mission_runs_to_completion(ros_env, tmp_path, name, reason):
+    """Shipped quick missions end on their own condition, with a bag the analysis reads."""
+    from plume_bringup.analyze import analyse
+    summary_path = tmp_path / 'summary.json'
+    proc = launch([name, '--bag-dir', str(tmp_path / 'bags'), '--json', str(summary_path),
+                   '--progress-period', '0'], ros_env)
+    out, _ = proc.communicate(timeout=600)
+    assert proc.returncode == 0, out
+    summary = json.loads(summary_path.read_text())
+    assert summary['reason'] == reason, summary
+    result = analyse(pathlib.Path(summary['bag']), plots=False)
+    assert result['eps_m'] < 0.25, result
+    if name == 'finding_tracing_declaration':
+        assert result['source_declared']
+        assert 'declared' in summary['modes'].values()     # the first robot to declare ends it
+    else:
+        assert result['success'] and result['alpha_pct'] < 1.0, result
