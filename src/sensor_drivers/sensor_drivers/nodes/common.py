@@ -329,20 +329,3 @@ class SerialDriverNode(Node):
         """Stop the reader thread, then destroy the node."""
         self.close()
         super().destroy_node()
-
-
-def run_node(node_class, args=None) -> None:
-    """Standard Jazzy main(): init, spin, clean shutdown."""
-    import rclpy
-    from rclpy.executors import ExternalShutdownException
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = node_class()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
