@@ -24,6 +24,7 @@ lint: bootstrap
 
 bench: bootstrap
 	@$(RUN) python -m plume_sim.bench
+	@$(RUN) python -m sensor_drivers.bench
 	@$(RUN) python -m plume_bringup.bench
 
 eval: bootstrap

@@ -8,7 +8,7 @@ mission:
   duration: 600.0
   world: {scenario: freshwater_plume, time_step: 0.05, real_time_factor: 0.0}
   formation: formations/marine_triangle.yaml
-  params: [params/tracer_marine.yaml, params/follower_marine.yaml]
+  params: [params/tracer_marine.yaml, params/follower_marine.yaml, params/drivers_sim.yaml]
   end: {source_declared: true, reach_source_x: true, stop_distance: 5.0}
   record: {enabled: true, segment_duration: 30.0, storage: mcap}
   robots:

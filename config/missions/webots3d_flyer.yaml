@@ -8,7 +8,7 @@ mission:
   duration: 500.0
   world: {scenario: webots_3d, time_step: 0.032, real_time_factor: 0.0}
   formation: formations/line3_flyer.yaml
-  params: [params/tracer_webots_3d.yaml]
+  params: [params/tracer_webots_3d.yaml, params/drivers_sim.yaml]
   end: {source_declared: true, reach_source_x: true}
   record: {enabled: true, segment_duration: 20.0, storage: mcap}
   robots:

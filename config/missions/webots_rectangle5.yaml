@@ -6,7 +6,7 @@ mission:
   duration: 600.0
   world: {scenario: webots, time_step: 0.032, real_time_factor: 0.0}
   formation: formations/rectangle5.yaml
-  params: [params/tracer_webots.yaml]
+  params: [params/tracer_webots.yaml, params/drivers_sim.yaml]
   end: {source_declared: true, reach_source_x: true}
   record: {enabled: true, segment_duration: 20.0, storage: mcap}
 
