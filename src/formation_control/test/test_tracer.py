@@ -223,6 +223,7 @@ def test_windless_tracing_turns_formation_heading_towards_odour():
     assert out.mode == MODE_WINDLESS
     # (19.4) delta_c = -0.5 + 1 / (1 + e^-3) = 0.4526 -> psi_f = 0.4526 rad, turn left
     assert core._psi_f == pytest.approx(-0.5 + 1.0 / (1.0 + math.exp(-3.0)))
+    assert out.status['heading_reference'] == pytest.approx(core._psi_f)
     assert out.angular_velocity > 0.0 and out.linear_velocity > 0.0
 
 

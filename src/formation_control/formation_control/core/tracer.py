@@ -610,7 +610,9 @@ class TracerCore:
             'max_filtered_odour': self.max_filter.value,
             'linear_velocity': v if not p.marine_leader else speed,
             'angular_velocity': omega,
-            'heading_reference': heading,
+            # marine: (24.13) heading; windless Kheperas: the formation heading psi_f (19.5)
+            'heading_reference': (heading if p.marine_leader else
+                                  self._psi_f if self.mode == MODE_WINDLESS else math.nan),
             'active_neighbours': list(active),
             'source_declared': self.source_declared,
         }
