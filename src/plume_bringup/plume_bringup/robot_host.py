@@ -12,12 +12,14 @@ from __future__ import annotations
 import argparse
 import importlib
 import inspect
+import signal
 import sys
 from typing import List
 
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 
 
 def node_class(spec: str) -> type:
@@ -42,7 +44,17 @@ def main(argv: List[str] = None) -> int:
     parser.add_argument('--nodes', required=True, help='comma-separated node modules')
     args = parser.parse_args(argv[:split])
     classes = [node_class(spec) for spec in args.nodes.split(',') if spec]
-    rclpy.init(args=[sys.argv[0], *argv[split:]])
+    # Own signal handling: SIGINT/SIGTERM only set a flag, the executor finishes the callback
+    # it is in, then the nodes are destroyed and the context shut down in order. (With
+    # rclpy's handlers the context can vanish under a take or publish in progress.)
+    rclpy.init(args=[sys.argv[0], *argv[split:]], signal_handler_options=SignalHandlerOptions.NO)
+    stop = {'requested': False}
+
+    def request_stop(signum, frame):
+        stop['requested'] = True
+
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, request_stop)
     executor = SingleThreadedExecutor()
     nodes = []
     try:
@@ -50,14 +62,10 @@ def main(argv: List[str] = None) -> int:
             node = cls()
             nodes.append(node)
             executor.add_node(node)
-        executor.spin()
+        while not stop['requested'] and rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except RuntimeError:
-        # A take that races with the context being shut down by SIGINT surfaces as a
-        # RuntimeError from the C layer; only then is it part of a clean shutdown.
-        if rclpy.ok():
-            raise
     finally:
         for node in reversed(nodes):
             close = getattr(node, 'close', None)
