@@ -163,3 +163,49 @@ def test_bad_parameter_names_the_field(rclpy_context):
     with pytest.raises(ValueError, match='odour_source'):
         FollowerNode(context=rclpy_context,
                      parameter_overrides=[Parameter('odour_source', value='smell')])
+
+
+@pytest.mark.ros
+@pytest.mark.parametrize('name', sorted(p.stem for p in (ROOT / 'config' / 'missions').glob(
+    'marine_*.yaml')))
+def test_marine_follower_relays_freshness_on_the_tracers_scale(name, tmp_path):
+    """The AUV and the leaders compute the freshness c = S_max - S (24.1) with one S_max.
+
+    Built from the mission's parameter files exactly as the launcher passes them. With the
+    follower on S_max = 50 ppt and the tracers on 35, the follower relayed ~15 ppt outside
+    the plume, (24.8) drove s_cw to its minimum in a second, the leaders turned up to 2.4 rad
+    apart towards each other, and the follower's heading filter (11.2.3), fed both headings
+    as samples of one psi_f, could lock onto a spinning estimate (ranges > 100 m in 60 s).
+    """
+    import rclpy
+    import yaml
+
+    from formation_control.tracer_node import TracerNode
+    from plume_bringup.launcher import robot_parameters
+    from plume_bringup.mission import load_mission
+    from range_follower import part5
+    from range_follower.follower_node import FollowerNode
+
+    mission = load_mission(ROOT / 'config' / 'missions' / f'{name}.yaml', check_ports=False)
+
+    def node_of(role, cls):
+        robot = next(r for r in mission.robots if r.role == role)
+        own = tmp_path / f'{robot.name}.yaml'
+        own.write_text(yaml.safe_dump(robot_parameters(mission, robot, 1)))
+        files = [arg for path in (*mission.params, own) for arg in ('--params-file', str(path))]
+        context = rclpy.context.Context()
+        rclpy.init(context=context, args=['--ros-args', '-r', f'__ns:=/{robot.name}', *files])
+        try:
+            node = cls(context=context)
+            node.destroy_node()      # the parameters read at start-up stay on the object
+            return node
+        finally:
+            rclpy.try_shutdown(context=context)
+
+    follower = node_of('follower', FollowerNode)
+    tracer = node_of('marine_leader', TracerNode)
+    assert follower.odour_source == 'salinity'
+    assert follower.salinity_bound == tracer.core.params.salinity_bound
+    # ... and as in the headless Part V mission the follower is compared with
+    assert follower.salinity_bound == part5.DEFAULT_MISSION['salinity_bound']
+    assert follower.control_period == part5.DEFAULT_MISSION['follower_period']
