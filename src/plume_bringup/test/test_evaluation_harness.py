@@ -159,3 +159,19 @@ def test_thesis_table18_transcription_matches_the_thesis_overall_means():
     assert np.std(alpha, ddof=1) == pytest.approx(0.28, abs=0.01)    # 0.286, as printed
     assert np.mean(eps) == pytest.approx(0.04, abs=0.005)
     assert np.std(eps, ddof=1) == pytest.approx(0.03, abs=0.006)
+
+
+def test_offset_report_with_all_successes_and_all_failures(tmp_path):
+    # n/n and 0/n cells: the Wilson bound equals the rate up to rounding (plot must not fail)
+    out = tmp_path / 'runs.csv'
+    specs = {'offset': [RunSpec('offset', m, 'tunnel', 'right', o, s)
+                        for s in (0, 2) for o in (0.0, 1.0) for m in ('upwind', 'casting')]
+             + [RunSpec('offset', 'surge_cast', 'tunnel', 'right', 1.0, 1)]}
+    harness.run_sweep(specs['offset'], out, workers=1, progress=False, runner=fake_run)
+    written = report.write_report(specs, out, tmp_path, 'eval_test', 'make eval')
+    assert written['offset_plot'].stat().st_size > 0
+    table = {(r['method'], r['condition']): r
+             for r in report.load_table(written['summary_csv'])}
+    assert float(table[('upwind', 'tunnel_offset_1.00m')]['success_rate']) == 1.0
+    assert float(table[('surge_cast', 'tunnel_offset_1.00m')]['success_rate']) == 0.0
+    assert 'Start-offset sweep' in written['summary_md'].read_text()

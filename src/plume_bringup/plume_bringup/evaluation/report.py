@@ -215,6 +215,7 @@ def offset_plot(path: pathlib.Path, table: Sequence[Mapping], methods: Sequence[
         y = np.array([c[1]['success_rate'] for c in cells])
         err = np.array([[c[1]['success_rate'] - c[1]['success_ci_low'] for c in cells],
                         [c[1]['success_ci_high'] - c[1]['success_rate'] for c in cells]])
+        err = np.clip(err, 0.0, None)   # the Wilson bound of 0/n or n/n is the rate +- 1 ulp
         ax.errorbar(x, y, yerr=err, marker='o', capsize=3, label=FORMATION_LABEL.get(m, m))
     ax.set_xlabel('start line offset right of the plume axis (m)')
     ax.set_ylabel(f'success rate (eps <= {SUCCESS_TOLERANCE} m)')
