@@ -26,6 +26,8 @@ def test_wilson_bounds_solve_the_score_equation(k, n):
 
 
 def test_wilson_interval_edges():
+    for n in (1, 10, 45, 100):
+        assert em.wilson_interval(n, n)[1] == 1.0 and em.wilson_interval(0, n)[0] == 0.0
     assert em.wilson_interval(0, 0) == (0.0, 1.0)
     lo, hi = em.wilson_interval(50, 100)
     assert lo < 0.5 < hi and hi - 0.5 == pytest.approx(0.5 - lo)

@@ -43,7 +43,9 @@ def wilson_interval(successes: int, runs: int, z: float = Z95) -> Tuple[float, f
     z2 = z * z
     centre = (p + z2 / (2 * runs)) / (1 + z2 / runs)
     half = z / (1 + z2 / runs) * math.sqrt(p * (1 - p) / runs + z2 / (4 * runs * runs))
-    return max(0.0, centre - half), min(1.0, centre + half)
+    low = 0.0 if successes == 0 else max(0.0, centre - half)    # exact at the edges:
+    high = 1.0 if successes == runs else min(1.0, centre + half)  # no 1 - 1e-16 bounds
+    return low, high
 
 
 def path_length(track: np.ndarray) -> float:
