@@ -1,6 +1,8 @@
 # Waterborne plume tracing (Part V, 24-25, Fig 25.3), start c: two ASV leaders run the tracer in
 # marine leader mode on GPS positions and the current direction (24.2-24.13), the AUV follows
 # 0.5 m deep behind them from acoustic ranges and relays its freshness in each request (24.1).
+# Success: final crosswind error of the leaders' centroid within 2 m (MEDUSA-sized vehicles
+# in a 25 m wide plume; the 0.25 m of the Khepera missions does not fit this scale).
 mission:
   name: marine_triangle_c
   description: "Marine triangle (two MEDUSA leaders + AUV) tracing the freshwater plume, start offset y = 28.0 m (Fig 25.3)."
@@ -9,7 +11,7 @@ mission:
   world: {scenario: freshwater_plume, time_step: 0.05, real_time_factor: 0.0}
   formation: formations/marine_triangle.yaml
   params: [params/tracer_marine.yaml, params/follower_marine.yaml, params/drivers_sim.yaml]
-  end: {source_declared: true, reach_source_x: true, stop_distance: 5.0}
+  end: {source_declared: true, reach_source_x: true, stop_distance: 5.0, success_radius: 2.0}
   record: {enabled: true, segment_duration: 30.0, storage: mcap}
   robots:
     - {name: leader_a, platform: medusa, role: marine_leader, start: {x: 15.0, y: 23.0, yaw: 0.0}}
