@@ -202,6 +202,7 @@ def start_children(mission: Mission, args, env: Dict[str, str], run_dir: pathlib
             '-p', f'bag_path:={run_dir / "bag"}',
             '-p', f'segment_duration:={float(mission.record["segment_duration"])}',
             '-p', f'storage:={mission.record["storage"]}',
+            '-p', 'throttle_topics:=["/world/filaments:1.0"]',
             '-p', f'use_sim_time:={"false" if args.robot else "true"}'], env, logs))
     for robot in robots:
         param_file = run_dir / 'params' / f'{robot.name}.yaml'

@@ -133,6 +133,19 @@ class Recorder(Node):
         self.segment_duration = float(self.declare_parameter('segment_duration', 30.0).value)
         self.storage = self.declare_parameter('storage', 'mcap').value
         self.discovery_period = float(self.declare_parameter('discovery_period', 0.5).value)
+        # 'topic:period' entries: keep at most one message per period (s, recorder clock) of
+        # these topics, e.g. the world's 10 Hz filament snapshots (~45 kB each).
+        self.throttle = {}
+        for entry in self.declare_parameter('throttle_topics', ['']).value:
+            if not entry:
+                continue
+            topic, _, period = entry.rpartition(':')
+            try:
+                self.throttle[topic] = float(period)
+            except ValueError:
+                raise ValueError(f"parameter throttle_topics: expected 'topic:period_s', "
+                                 f'got {entry!r}') from None
+        self._last_written = {}
         if self.segment_duration <= 0.0:
             raise ValueError(f'parameter segment_duration must be > 0 s, '
                              f'got {self.segment_duration}')
@@ -213,7 +226,13 @@ class Recorder(Node):
         connection = self._connections.get(topic)
         if connection is None or self._writer is None:
             return
-        self._writer.write(connection, self.get_clock().now().nanoseconds, data)
+        now = self.get_clock().now().nanoseconds
+        period = self.throttle.get(topic)
+        if period is not None:
+            if now - self._last_written.get(topic, -10**18) < period * 1e9:
+                return
+            self._last_written[topic] = now
+        self._writer.write(connection, now, data)
         self.message_count += 1
 
     def close(self) -> None:
