@@ -1,12 +1,14 @@
 # Range-based follower, full simulation (12.2, Fig 12.2): MEDUSA dynamics, alternating acoustic
 # ranging every 2 s through the world's acoustic medium (sigma 0.2 m, 0.5 s reply latency),
 # headings piggybacked on the replies; two surface leaders on a lawnmower in the lagoon.
+# As in the thesis (12.2) no multipath outliers and no packet loss; see results/follower.csv
+# (range_follower.experiments) for the loss and outlier sweeps.
 mission:
   name: lawnmower_full
   description: "Follower behind two lawnmower leaders, MEDUSA dynamics and acoustic ranging (Fig 12.2)."
   seed: 1
   duration: 620.0
-  world: {scenario: lagoon, time_step: 0.05, real_time_factor: 0.0}
+  world: {scenario: lagoon, time_step: 0.05, real_time_factor: 0.0, overrides: {outlier_probability: 0.0, acoustic_loss_probability: 0.0}}
   params: [params/follower_full.yaml, params/drivers_sim.yaml]
   end: {source_declared: false, reach_source_x: false}
   record: {enabled: true, segment_duration: 30.0, storage: mcap}

@@ -8,7 +8,7 @@ mission:
   description: "Follower behind two lawnmower leaders, unicycle kinematics, heading from range rates (Fig 12.1)."
   seed: 1
   duration: 620.0
-  world: {scenario: lagoon, time_step: 0.05, real_time_factor: 0.0, overrides: {acoustic: {sound_speed: 1500.0, reply_latency: 0.0, range_noise_std: 0.0}}}
+  world: {scenario: lagoon, time_step: 0.05, real_time_factor: 0.0, overrides: {reply_latency: 0.0, range_noise_std: 0.0, outlier_probability: 0.0, acoustic_loss_probability: 0.0}}
   params: [params/follower_simplified.yaml, params/drivers_sim.yaml]
   end: {source_declared: false, reach_source_x: false}
   record: {enabled: true, segment_duration: 30.0, storage: mcap}

@@ -4,7 +4,7 @@ mission:
   description: "Follower 10 m to the right of two in-line lawnmower leaders (Fig 13.1)."
   seed: 1
   duration: 620.0
-  world: {scenario: lagoon, time_step: 0.05, real_time_factor: 0.0}
+  world: {scenario: lagoon, time_step: 0.05, real_time_factor: 0.0, overrides: {outlier_probability: 0.0, acoustic_loss_probability: 0.0}}
   params: [params/follower_sideways.yaml, params/drivers_sim.yaml]
   end: {source_declared: false, reach_source_x: false}
   record: {enabled: true, segment_duration: 30.0, storage: mcap}
