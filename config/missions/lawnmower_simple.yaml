@@ -2,13 +2,14 @@
 # formation heading estimated from range rates (11.37-11.38), nothing piggybacked.
 # Deviation: the thesis's continuous noiseless ranges exist only in the headless runner
 # (range_follower.headless, scenario 'simplified'); in the ROS graph ranges come through the
-# simulated modem, here with no range noise, no latency and no loss.
+# simulated modem, here with no range noise, no outliers and no loss (0.5 s reply latency kept:
+# the modem drivers must use the same latency as the world).
 mission:
   name: lawnmower_simple
   description: "Follower behind two lawnmower leaders, unicycle kinematics, heading from range rates (Fig 12.1)."
   seed: 1
   duration: 620.0
-  world: {scenario: lagoon, time_step: 0.05, real_time_factor: 0.0, overrides: {reply_latency: 0.0, range_noise_std: 0.0, outlier_probability: 0.0, acoustic_loss_probability: 0.0}}
+  world: {scenario: lagoon, time_step: 0.05, real_time_factor: 0.0, overrides: {range_noise_std: 0.0, outlier_probability: 0.0, acoustic_loss_probability: 0.0}}
   params: [params/follower_simplified.yaml, params/drivers_sim.yaml]
   end: {source_declared: false, reach_source_x: false}
   record: {enabled: true, segment_duration: 30.0, storage: mcap}
