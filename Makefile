@@ -6,7 +6,7 @@ SHELL := /bin/bash
 RUN := tools/with_env.sh
 PYTEST_ARGS ?=
 
-.PHONY: all bootstrap demo test lint bench eval eval-quick missions clean
+.PHONY: all bootstrap demo test lint bench eval eval-quick missions results-tracer results-follower readme clean
 
 all: test
 
@@ -35,6 +35,16 @@ eval-quick: bootstrap
 
 missions: bootstrap
 	@$(RUN) python -m plume_bringup.run_all_missions
+
+# Long Monte Carlo sweeps (not part of make test): the thesis tables and the follower results.
+results-tracer: bootstrap
+	@$(RUN) nice python -m formation_control.experiments all
+
+results-follower: bootstrap
+	@$(RUN) nice python -m range_follower.experiments --runs 5 --jobs 2
+
+readme:
+	@.venv/bin/python tools/update_readme.py
 
 clean:
 	rm -rf build install log
