@@ -3,7 +3,8 @@
 Each mission runs in the ROS graph (world, drivers, controllers, recorder), its bag is opened
 with both rosbags' AnyReader and the mcap reader, and one row per mission goes to
 ``results/missions.csv`` (mission, reason, sim time, wall time, real-time factor, α, ε,
-success, topics recorded, messages). ``--duration S`` caps every mission (quick check).
+success, topics recorded, messages); naming missions re-runs only those and replaces their
+rows. ``--duration S`` caps every mission (quick check).
 """
 
 from __future__ import annotations
@@ -93,6 +94,11 @@ def main(argv=None) -> int:
     rows = run(missions, bag_dir, args.duration)
     out = pathlib.Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
+    if args.missions and out.exists():      # a subset: replace only those rows
+        with open(out, newline='') as handle:
+            kept = {r['mission']: r for r in csv.DictReader(handle)}
+        kept.update({r['mission']: r for r in rows})
+        rows = [kept[name] for name in sorted(kept)]
     with open(out, 'w', newline='') as handle:
         writer = csv.DictWriter(handle, fieldnames=FIELDS, extrasaction='ignore')
         writer.writeheader()
