@@ -73,8 +73,11 @@ def test_tracer_node_end_to_end(ros_env, rclpy_context, tmp_path):
         assert last.mean_right == pytest.approx(100.0)
         # more odour on the left (k1): the robot turns left
         assert spin_until(executor, lambda: twists[-1].angular.z > 0.0, 5.0)
-        assert spin_until(executor, lambda: bool(shares), 5.0)
-        assert shares[-1].max_filtered_odour == pytest.approx(300.0)
+        # the broadcast carries the own max-filtered odour once the readings reached it
+        # (the first shares may predate the first odour reading: wait, do not race)
+        assert spin_until(executor, lambda: bool(shares)
+                          and shares[-1].max_filtered_odour == pytest.approx(300.0), 10.0), \
+            [s.max_filtered_odour for s in shares[-5:]]
 
         client = node.create_client(SetMode, '/k2/tracer/set_mode')
         assert client.wait_for_service(timeout_sec=10.0)
