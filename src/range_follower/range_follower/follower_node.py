@@ -224,6 +224,9 @@ def main(args=None) -> None:
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except RuntimeError:
+        if rclpy.ok():  # a take/publish racing the SIGINT shutdown is part of it
+            raise
     finally:
         node.destroy_node()
         rclpy.try_shutdown()

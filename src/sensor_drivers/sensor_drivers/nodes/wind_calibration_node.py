@@ -92,6 +92,9 @@ def main(args: Optional[List[str]] = None) -> None:
             rclpy.spin_once(node, timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except RuntimeError:
+        if rclpy.ok():  # a take/publish racing the SIGINT shutdown is part of it
+            raise
     finally:
         node.destroy_node()
         rclpy.try_shutdown()
