@@ -4,7 +4,9 @@ mission:
   description: "Webots replica, line of three in the wide plume (gamma = 1e-3, Fig 18.3): the formation widens."
   seed: 1
   duration: 600.0
-  world: {scenario: wide_plume, time_step: 0.032, real_time_factor: 0.0}
+  # growth rate: the thesis plug-in applies gamma = 1e-3 once per 32 ms step; plume_sim integrates
+  # (7.16) per second, so the equivalent rate is 1e-3 / 0.032 = 0.03125 m^2/s.
+  world: {scenario: wide_plume, time_step: 0.032, real_time_factor: 0.0, overrides: {growth_rate: 0.03125}}
   formation: formations/line3_webots.yaml
   params: [params/tracer_webots.yaml, params/drivers_sim.yaml]
   end: {source_declared: true, reach_source_x: true}
