@@ -5,6 +5,7 @@
 SHELL := /bin/bash
 RUN := tools/with_env.sh
 PYTEST_ARGS ?=
+EVAL_ARGS ?=
 
 .PHONY: all bootstrap demo test lint bench eval eval-quick missions results-tracer results-follower readme clean
 
@@ -28,10 +29,10 @@ bench: bootstrap
 	@$(RUN) python -m plume_bringup.bench
 
 eval: bootstrap
-	@$(RUN) python -m plume_bringup.evaluate --standard
+	@$(RUN) python -m plume_bringup.evaluate --standard $(EVAL_ARGS)
 
 eval-quick: bootstrap
-	@$(RUN) python -m plume_bringup.evaluate --quick
+	@$(RUN) python -m plume_bringup.evaluate --quick $(EVAL_ARGS)
 
 missions: bootstrap
 	@$(RUN) python -m plume_bringup.run_all_missions
