@@ -55,13 +55,26 @@ def trajectories(data: Dict, path: pathlib.Path, tracers: List[str]) -> None:
     plt.close(fig)
 
 
-def odour(data: Dict, path: pathlib.Path) -> None:
-    """Raw and max-filtered odour per robot (Figs 18.6, 18.11)."""
+def _per_robot_series(data: Dict, path: pathlib.Path, measured_key: str, title: str,
+                      draw) -> None:
+    """One panel per robot with measured and tracer series; ``draw(ax, robot)`` fills it."""
     plt = _pyplot()
-    robots = sorted(set(data['odour']) | set(data['tracer']))
+    robots = sorted(set(data[measured_key]) | set(data['tracer']))
     fig, axes = plt.subplots(len(robots) or 1, 1, figsize=(9, 1.8 * max(len(robots), 1)),
                              sharex=True, squeeze=False)
     for ax, robot in zip(axes[:, 0], robots):
+        draw(ax, robot)
+        ax.legend(loc='upper left', fontsize=7)
+    axes[-1, 0].set_xlabel('t [s]')
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def odour(data: Dict, path: pathlib.Path) -> None:
+    """Raw and max-filtered odour per robot (Figs 18.6, 18.11)."""
+    def draw(ax, robot):
         if robot in data['odour']:
             ax.plot(data['odour'][robot][:, 0], data['odour'][robot][:, 2], lw=0.5,
                     color='0.6', label='raw - baseline')
@@ -69,21 +82,12 @@ def odour(data: Dict, path: pathlib.Path) -> None:
             ax.plot(data['tracer'][robot][:, 0], data['tracer'][robot][:, 2], lw=1.0,
                     color='tab:red', label='max-filtered')
         ax.set_ylabel(robot)
-        ax.legend(loc='upper left', fontsize=7)
-    axes[-1, 0].set_xlabel('t [s]')
-    fig.suptitle('odour readings')
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _per_robot_series(data, path, 'odour', 'odour readings', draw)
 
 
 def wind(data: Dict, path: pathlib.Path) -> None:
     """Measured and filtered wind direction per robot (Figs 18.5, 18.12)."""
-    plt = _pyplot()
-    robots = sorted(set(data['wind']) | set(data['tracer']))
-    fig, axes = plt.subplots(len(robots) or 1, 1, figsize=(9, 1.8 * max(len(robots), 1)),
-                             sharex=True, squeeze=False)
-    for ax, robot in zip(axes[:, 0], robots):
+    def draw(ax, robot):
         if robot in data['wind']:
             ax.plot(data['wind'][robot][:, 0], np.degrees(data['wind'][robot][:, 1]), '.',
                     ms=1, color='0.6', label='measured (robot frame)')
@@ -92,12 +96,7 @@ def wind(data: Dict, path: pathlib.Path) -> None:
                     lw=1.0, color='tab:blue', label='Kalman (robot frame)')
         ax.set_ylabel(f'{robot} [deg]')
         ax.set_ylim(-180, 180)
-        ax.legend(loc='upper left', fontsize=7)
-    axes[-1, 0].set_xlabel('t [s]')
-    fig.suptitle('wind direction (comes from)')
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _per_robot_series(data, path, 'wind', 'wind direction (comes from)', draw)
 
 
 def follower(data: Dict, path: pathlib.Path) -> None:
