@@ -12,6 +12,7 @@ import signal
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 import yaml
 
@@ -188,3 +189,44 @@ def test_quick_mission_runs_to_completion(ros_env, tmp_path, name, reason):
         assert 'declared' in summary['modes'].values()     # the first robot to declare ends it
     else:
         assert result['success'] and result['alpha_pct'] < 1.0, result
+
+
+def test_emulated_hardware_drivers_in_a_simulated_mission(ros_env, tmp_path):
+    """``--driver odour=emulated --driver wind=emulated``: k2 runs the serial drivers against
+    emulated boards on ptys fed by the world; their readings reach the bag and the tracer."""
+    from rosbags.highlevel import AnyReader
+
+    from plume_bringup.recorder import segment_paths
+    mission = short_mission(tmp_path, duration=30.0)
+    summary_path = tmp_path / 'summary.json'
+    proc = launch([str(mission), '--bag-dir', str(tmp_path / 'bags'), '--json',
+                   str(summary_path), '--progress-period', '0',
+                   '--driver', 'odour=emulated', '--driver', 'wind=emulated'], ros_env)
+    out, _ = proc.communicate(timeout=300)
+    assert proc.returncode == 0, out
+    summary = json.loads(summary_path.read_text())
+    odour, wind, statuses = [], [], []
+    with AnyReader(segment_paths(pathlib.Path(summary['bag']))) as reader:
+        wanted = [c for c in reader.connections
+                  if c.topic in ('/k2/odour', '/k2/wind', '/diagnostics')]
+        for connection, _, raw in reader.messages(connections=wanted):
+            msg = reader.deserialize(raw, connection.msgtype)
+            if connection.topic == '/k2/odour':
+                odour.append(msg)
+            elif connection.topic == '/k2/wind':
+                wind.append(msg)
+            else:
+                statuses += [s for s in msg.status if s.name.startswith('k2/')]
+    assert len(odour) > 100 and len(wind) > 50, (len(odour), len(wind))
+    assert {m.technology for m in odour} == {1}, 'k2 odour must come from the MOX driver'
+    assert max(m.value for m in odour) > 1.0      # the emulated board saw the plume
+    from plume_bringup.launcher import EMULATED_COUNTS_PER_UNIT
+    assert max(m.raw for m in odour) < 65535 / EMULATED_COUNTS_PER_UNIT   # not saturated
+    directions = [m.direction for m in wind[len(wind) // 2:]]
+    # the tunnel wind blows to -x; robots face upwind (+x), so it comes from ahead (~0 rad)
+    assert float(np.mean(np.cos(directions))) > 0.8, directions[:10]
+    names = {s.name for s in statuses}
+    assert any('odour' in n for n in names) and any('wind' in n for n in names), names
+    run_dir = pathlib.Path(summary['run_dir'])
+    assert (run_dir / 'devices' / 'k2_wind.cal').exists()
+    assert not descendants_alive(run_dir)

@@ -10,5 +10,8 @@ set +u
 # shellcheck disable=SC1091
 source "$ROOT/install/setup.bash"
 set -u
+# the user-facing console scripts (plume-launch, plume-analyze, plume-record): ament_python
+# installs them under lib/<package>, which ros2 run finds but the shell does not
+export PATH="$ROOT/install/plume_bringup/lib/plume_bringup:$PATH"
 cd "$ROOT"
 exec "$@"

@@ -99,13 +99,21 @@ class Child:
             self._log.close()
 
 
-def robot_parameters(mission: Mission, robot: RobotSpec, seed: int) -> Dict:
+#: raw VOC counts per world odour unit of an emulated odour board (and its serial driver):
+#: the board's 16-bit counts then span 0-32767 units (tunnel peaks ~12 000, resolution 0.5)
+EMULATED_COUNTS_PER_UNIT = 2.0
+
+
+def robot_parameters(mission: Mission, robot: RobotSpec, seed: int,
+                     device_dir: Optional[pathlib.Path] = None) -> Dict:
     """Return the generated ROS parameter file content for one robot.
 
     Values shared by all the robot's nodes go under ``/**``; a per-robot ``params`` entry
     whose value is a mapping is scoped to the node of that name (``/**/<node>``), e.g.
     ``params: {leader: {leader_index: 1}}``. A modem driver is the acoustic master on a
-    follower and a slave (responder) on leaders, unless the mission says otherwise.
+    follower and a slave (responder) on leaders, unless the mission says otherwise. An
+    ``emulated`` driver gets its pseudo-terminal (and, for wind, the board's calibration file)
+    under ``device_dir``.
     """
     tracers = [r.name for r in mission.robots if r.role in ('tracer', 'marine_leader')]
     shared = {
@@ -127,6 +135,21 @@ def robot_parameters(mission: Mission, robot: RobotSpec, seed: int) -> Dict:
     scoped: Dict[str, Dict] = {}
     if 'modem' in drivers_of(robot):
         scoped['modem_driver'] = {'role': 'master' if robot.role == 'follower' else 'slave'}
+    for sensor, flavour in sorted(drivers_of(robot).items()):
+        if flavour != 'emulated':
+            continue
+        base = pathlib.Path(device_dir or '/tmp') / f'{robot.name}_{sensor}'
+        shared[f'{sensor}_port'] = f'{base}.pty'
+        scoped[f'emulated_{sensor}_board'] = {'link_path': f'{base}.pty'}
+        if sensor == 'odour':
+            # the emulated board has no air baseline and the world's units: the driver
+            # publishes counts / counts_per_unit, so both sides use the same scale
+            scoped['emulated_odour_board']['counts_per_unit'] = EMULATED_COUNTS_PER_UNIT
+            scoped['odour_driver'] = {'counts_per_unit': EMULATED_COUNTS_PER_UNIT,
+                                      'baseline_window': 0.0}
+        if sensor == 'wind':
+            shared['wind_calibration_file'] = f'{base}.cal'
+            scoped['emulated_wind_board']['calibration_output'] = f'{base}.cal'
     for key, value in robot.params.items():
         if isinstance(value, dict):
             scoped.setdefault(key, {}).update(value)
@@ -174,6 +197,7 @@ def make_run_dir(base: pathlib.Path, mission: Mission, seed: int) -> pathlib.Pat
         suffix += 1
     (run / 'logs').mkdir(parents=True)
     (run / 'params').mkdir()
+    (run / 'devices').mkdir()
     return run
 
 
@@ -206,7 +230,8 @@ def start_children(mission: Mission, args, env: Dict[str, str], run_dir: pathlib
             '-p', f'use_sim_time:={"false" if args.robot else "true"}'], env, logs))
     for robot in robots:
         param_file = run_dir / 'params' / f'{robot.name}.yaml'
-        param_file.write_text(yaml.safe_dump(robot_parameters(mission, robot, seed)))
+        param_file.write_text(yaml.safe_dump(robot_parameters(mission, robot, seed,
+                                                              run_dir / 'devices')))
         node_specs = nodes_for_robot(robot)
         ros_args = ['--ros-args', '-r', f'__ns:=/{robot.name}',
                     '-p', f'use_sim_time:={"false" if args.robot else "true"}']
@@ -263,11 +288,16 @@ def main(argv=None) -> int:
         for robot in robots:
             robot.drivers.update(overrides)
         # Re-validate with the overrides applied (ports are opened only for started robots).
-        from plume_bringup.mission import _check_port
+        from plume_bringup.mission import _check_port, flavour_problem
         for robot in robots:
             for sensor, flavour in robot.drivers.items():
-                if flavour not in ('sim', 'serial'):
-                    raise MissionError(f'--driver {sensor}={flavour}: unknown flavour')
+                problem = flavour_problem(sensor, flavour)
+                if problem:
+                    raise MissionError(f'robot {robot.name}: driver {sensor}={flavour}: '
+                                       f'{problem}')
+                if flavour == 'emulated' and args.robot:
+                    raise MissionError(f'--driver {sensor}=emulated needs the simulated world; '
+                                       'it cannot run with --robot (use serial on hardware)')
                 if flavour == 'serial':
                     index = mission.robots.index(robot)
                     _check_port(mission.path, f'mission.robots[{index}].hardware.{sensor}.port',

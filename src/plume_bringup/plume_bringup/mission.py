@@ -27,7 +27,7 @@ Schema (units: m, rad, s)::
           platform: khepera4           # khepera3 | khepera4 | flyer | medusa | unicycle
           role: tracer                 # tracer | follower | leader | marine_leader | passive
           start: {x: 1.0, y: 1.9, z: 0.0, yaw: 0.0}
-          drivers: {wind: sim, odour: sim, range_bearing: sim}   # sim | serial per sensor
+          drivers: {wind: sim, odour: sim, range_bearing: sim}   # sim | serial | emulated
           hardware: {odour: {port: /dev/ttyUSB0, baud: 115200}}  # serial flavour settings
           params: {}                   # per-robot ROS parameter overrides
 """
@@ -45,7 +45,9 @@ import yaml
 
 PLATFORMS = ('khepera3', 'khepera4', 'flyer', 'medusa', 'unicycle')
 ROLES = ('tracer', 'follower', 'leader', 'marine_leader', 'passive')
-FLAVOURS = ('sim', 'serial')
+FLAVOURS = ('sim', 'serial', 'emulated')
+#: sensors with an emulated board: the serial driver on a pty fed by the world (sim only)
+EMULATED_SENSORS = ('odour', 'wind')
 SENSORS = ('wind', 'odour', 'range_bearing', 'salinity', 'modem', 'gps_compass', 'base')
 NAME_PATTERN = re.compile(r'^[a-z][a-z0-9_]*$')
 
@@ -296,9 +298,9 @@ def _robot(path, index: int, raw: Any) -> RobotSpec:
     drivers = dict(raw.get('drivers', {}) or {})
     _check_keys(path, f'{field}.drivers', drivers, set(SENSORS))
     for sensor, flavour in drivers.items():
-        if flavour not in FLAVOURS:
-            _fail(path, f'{field}.drivers.{sensor}',
-                  f"unknown flavour {flavour!r}; expected 'sim' or 'serial'")
+        problem = flavour_problem(sensor, flavour)
+        if problem:
+            _fail(path, f'{field}.drivers.{sensor}', problem)
     hardware = dict(raw.get('hardware', {}) or {})
     _check_keys(path, f'{field}.hardware', hardware, set(SENSORS))
     for sensor, settings in hardware.items():
@@ -338,6 +340,16 @@ def _check_formation(path, formation: pathlib.Path, robot_names: List[str]) -> N
             if isinstance(end, int) and not 0 <= end < max(len(known), 1):
                 _fail(path, f'mission.formation.edges[{i}]',
                       f'{formation}: edge index {end} outside 0..{len(known) - 1}')
+
+
+def flavour_problem(sensor: str, flavour: Any) -> str:
+    """Return why ``flavour`` is not a driver flavour of ``sensor`` ('' when it is)."""
+    if flavour not in FLAVOURS:
+        return f"unknown flavour {flavour!r}; expected 'sim', 'serial' or 'emulated'"
+    if flavour == 'emulated' and sensor not in EMULATED_SENSORS:
+        return (f"flavour 'emulated' exists for {' and '.join(EMULATED_SENSORS)} only "
+                f'(an emulated board behind the serial driver), not {sensor}')
+    return ''
 
 
 def _check_port(path, field: str, port: Any) -> None:

@@ -4,13 +4,15 @@ A robot's nodes are listed as importable module names; ``plume_bringup.robot_hos
 ``rclpy.node.Node`` subclass each module defines and runs them all in one executor under the
 robot's namespace. Swapping a simulated sensor for hardware is the mission's
 ``drivers: {<sensor>: serial}`` (or ``plume-launch --driver <sensor>=serial``): the output
-topics and messages are the same, so the controller cannot tell.
+topics and messages are the same, so the controller cannot tell. The ``emulated`` flavour
+(odour, wind) runs the serial driver against an emulated board on a pseudo-terminal fed by the
+simulated world, so the hardware driver path is exercised in a simulated mission.
 """
 
 from __future__ import annotations
 
 import importlib.util
-from typing import Dict, List
+from typing import Dict, List, Tuple, Union
 
 from plume_bringup.mission import MissionError
 
@@ -22,11 +24,18 @@ CONTROLLERS: Dict[str, str] = {
     'passive': '',
 }
 
-DRIVERS: Dict[str, Dict[str, str]] = {
+_EMULATOR = 'sensor_drivers.nodes.emulated_board_node'
+#: sensor -> flavour -> node module(s); the emulator comes first so its pty exists when the
+#: serial driver opens it (the driver reconnects anyway)
+DRIVERS: Dict[str, Dict[str, Union[str, Tuple[str, ...]]]] = {
     'wind': {'sim': 'sensor_drivers.nodes.sim_wind_node',
-             'serial': 'sensor_drivers.nodes.serial_wind_node'},
+             'serial': 'sensor_drivers.nodes.serial_wind_node',
+             'emulated': (f'{_EMULATOR}:EmulatedWindBoardNode',
+                          'sensor_drivers.nodes.serial_wind_node')},
     'odour': {'sim': 'sensor_drivers.nodes.sim_odour_node',
-              'serial': 'sensor_drivers.nodes.serial_odour_node'},
+              'serial': 'sensor_drivers.nodes.serial_odour_node',
+              'emulated': (f'{_EMULATOR}:EmulatedOdourBoardNode',
+                           'sensor_drivers.nodes.serial_odour_node')},
     'range_bearing': {'sim': 'sensor_drivers.nodes.sim_range_bearing_node',
                       'serial': 'sensor_drivers.nodes.serial_range_bearing_node'},
     'salinity': {'sim': 'sensor_drivers.nodes.sim_salinity_node',
@@ -69,9 +78,11 @@ def nodes_for_robot(robot) -> List[str]:
     if controller:
         modules.append(controller)
     for sensor, flavour in sorted(drivers_of(robot).items()):
+        if flavour not in DRIVERS[sensor]:
+            raise MissionError(f'robot {robot.name}: sensor {sensor} has no {flavour!r} driver')
         module = DRIVERS[sensor][flavour]
-        if module:
-            modules.append(module)
+        modules.extend([module] if isinstance(module, str) and module else
+                       list(module) if not isinstance(module, str) else [])
     for module in modules:
         if importlib.util.find_spec(module.split(':')[0]) is None:
             raise MissionError(f'robot {robot.name}: node module {module} is not installed')

@@ -69,6 +69,8 @@ def test_good_mission_loads(config_dir):
      'unknown platform'),
     (lambda m: m['robots'][0]['drivers'].update(wind='hw'), 'mission.robots[0].drivers.wind',
      'unknown flavour'),
+    (lambda m: m['robots'][0]['drivers'].update(range_bearing='emulated'),
+     'mission.robots[0].drivers.range_bearing', "'emulated' exists for odour and wind only"),
     (lambda m: m['robots'][0]['start'].update(x='left'), 'mission.robots[0].start.x',
      'expected a number'),
     (lambda m: m.update(duration=-1), 'mission.duration', 'must be >'),
@@ -123,3 +125,30 @@ def test_not_yaml_and_not_a_param_file(config_dir):
     (config_dir / 'params' / 'tracer.yaml').write_text('linear_gain: 1.0\n')
     with pytest.raises(MissionError, match=r'mission\.params\[0\].*not a ROS 2 parameter'):
         load_mission(write(config_dir, GOOD), config_dir=config_dir)
+
+
+def test_emulated_drivers_get_a_pty_and_matching_scales(config_dir, tmp_path):
+    """The emulated flavour runs board emulator + serial driver on a pty under the run dir."""
+    from plume_bringup.launcher import EMULATED_COUNTS_PER_UNIT, robot_parameters
+    from plume_bringup.nodes_registry import nodes_for_robot
+
+    def change(m):
+        m['robots'][0]['drivers'] = {'odour': 'emulated', 'wind': 'emulated'}
+    mission = load_mission(write(config_dir, mutated(change)), config_dir=config_dir)
+    robot = mission.robots[0]
+    modules = nodes_for_robot(robot)
+    assert modules.index('sensor_drivers.nodes.emulated_board_node:EmulatedOdourBoardNode') < \
+        modules.index('sensor_drivers.nodes.serial_odour_node')
+    assert 'sensor_drivers.nodes.sim_odour_node' not in modules
+    assert 'sensor_drivers.nodes.serial_wind_node' in modules
+    document = robot_parameters(mission, robot, 1, tmp_path / 'devices')
+    shared = document['/**']['ros__parameters']
+    assert shared['odour_port'] == str(tmp_path / 'devices' / 'k1_odour.pty')
+    assert shared['wind_calibration_file'] == str(tmp_path / 'devices' / 'k1_wind.cal')
+    board = document['/**/emulated_odour_board']['ros__parameters']
+    driver = document['/**/odour_driver']['ros__parameters']
+    assert board['link_path'] == shared['odour_port']
+    assert board['counts_per_unit'] == driver['counts_per_unit'] == EMULATED_COUNTS_PER_UNIT
+    assert driver['baseline_window'] == 0.0
+    wind_board = document['/**/emulated_wind_board']['ros__parameters']
+    assert wind_board['calibration_output'] == shared['wind_calibration_file']

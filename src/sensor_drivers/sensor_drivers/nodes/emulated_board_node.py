@@ -12,14 +12,19 @@ frames the real board's serial bridge would send (PROTOCOLS.md section 2):
   writes a calibration file of that model (a simulated 64-heading turn, no noise on the
   turntable) for ``serial_wind_node``.
 
-Run ``serial_odour_node`` / ``serial_wind_node`` with ``port:=<link_path>`` next to it.
+Run ``serial_odour_node`` / ``serial_wind_node`` with ``port:=<link_path>`` next to it. The
+launcher does that for a mission driver flavour ``emulated`` (``EmulatedOdourBoardNode`` /
+``EmulatedWindBoardNode``, one per device, with their own node names so both fit in one robot
+host). The wind ring (and its calibration file) is built at start-up from the ``seed``
+parameter (or 0), so the serial driver started after it finds the calibration file.
 """
 
 from __future__ import annotations
 
-from typing import Any, List, Optional
 import math
+from typing import Any, List, Optional
 
+import numpy as np
 import rclpy
 from geometry_msgs.msg import Vector3Stamped
 from plume_msgs.msg import FilamentArray, WorldInfo
@@ -43,9 +48,10 @@ class EmulatedBoardNode(SimDriverNode):
 
     default_rate = 20.0
 
-    def __init__(self, **kwargs: Any) -> None:
-        super().__init__('emulated_board', **kwargs)
-        self.declare_parameter('device', 'odour')
+    def __init__(self, node_name: str = 'emulated_board', device: str = 'odour',
+                 **kwargs: Any) -> None:
+        super().__init__(node_name, **kwargs)
+        self.declare_parameter('device', device)
         self.declare_parameter('link_path', '/tmp/plume_emulated_board')
         self.declare_parameter('counts_per_unit', 1000.0)
         self.declare_parameter('baseline_counts', 0)
@@ -62,6 +68,14 @@ class EmulatedBoardNode(SimDriverNode):
         self.model = None
         self.board = None
         self.local_flow = None
+        self.ring = None
+        if self.device_kind == 'wind':
+            # the board's thermistor ring is hardware: fixed at start-up, from ``seed``
+            seed = max(int(self.get_parameter('seed').value), 0)
+            self.ring = ThermistorRingModel(np.random.default_rng([seed, 0x57494E44]))
+            output = self.get_parameter('calibration_output').value
+            if output:
+                write_ring_calibration(self.ring, output)
         self.create_subscription(FilamentArray, '/world/filaments', self._on_filaments,
                                  SNAPSHOT_QOS)
         self.create_subscription(Vector3Stamped, 'ground_truth/flow', self._on_flow, SENSOR_QOS)
@@ -81,12 +95,8 @@ class EmulatedBoardNode(SimDriverNode):
             self.board = OdourBoardEmulator(int(self.get_parameter('baseline_counts').value),
                                             float(self.get_parameter('counts_per_unit').value))
         else:
-            ring = ThermistorRingModel(self.rng)
             self.model = WindSensorModel(self.rng, float(self.get_parameter('sigma_axis').value))
-            self.board = WindBoardEmulator(ring)
-            output = self.get_parameter('calibration_output').value
-            if output:
-                write_ring_calibration(ring, output)
+            self.board = WindBoardEmulator(self.ring)
 
     def sample(self, t: float) -> None:
         """Write one frame to the pty."""
@@ -106,6 +116,20 @@ class EmulatedBoardNode(SimDriverNode):
         """Remove the pty and its symlink."""
         self.device.close()
         super().destroy_node()
+
+
+class EmulatedOdourBoardNode(EmulatedBoardNode):
+    """Emulated VOC board (node ``emulated_odour_board``), the ``emulated`` odour flavour."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__('emulated_odour_board', 'odour', **kwargs)
+
+
+class EmulatedWindBoardNode(EmulatedBoardNode):
+    """Emulated wind board (node ``emulated_wind_board``), the ``emulated`` wind flavour."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__('emulated_wind_board', 'wind', **kwargs)
 
 
 def write_ring_calibration(ring: ThermistorRingModel, path: str, speed: float = 1.0) -> None:
