@@ -22,7 +22,7 @@ import multiprocessing
 import os
 import pathlib
 import sys
-from typing import Dict, Iterable, List, Mapping, Tuple
+from typing import Dict, Iterable, List, Mapping, Optional, Tuple
 
 import numpy as np
 
@@ -122,29 +122,73 @@ def table18_1(runs: int = 30, n_jobs: int = 2, out_dir: pathlib.Path = pathlib.P
 
 
 def table20_1(runs: int = 100, n_jobs: int = 2, out_dir: pathlib.Path = pathlib.Path('results'),
-              heights: Iterable[float] = TABLE20_HEIGHTS) -> List[dict]:
-    """3D evaluation (20.2): per source height, the 2D line vs the line plus a flying robot."""
+              heights: Iterable[float] = TABLE20_HEIGHTS,
+              param_overrides: Optional[Mapping] = None, tag: str = '') -> List[dict]:
+    """3D evaluation (20.2): per source height, the 2D line vs the line plus a flying robot.
+
+    Both modes run the same seeds, so the runs are paired. Writes the table
+    (``tracer_table20_1{tag}.csv``), the per-run rows (``..._runs.csv``) and the paired
+    difference of the final errors, 3D minus 2D, per height (``..._paired.csv``).
+    """
     jobs, labels = [], []
     for height in heights:
         for mode, formation in (('2d', 'line3'), ('3d', 'line3_flyer')):
             mission = dict(WEBOTS_3D_MISSION, formation=formation,
                            world_overrides={'source_height': height},
                            name=f'{mode}/{height}')
+            if param_overrides:
+                mission['param_overrides'] = dict(param_overrides)
             for seed in range(runs):
                 jobs.append((mission, seed))
-                labels.append((height, mode))
+                labels.append((height, mode, seed))
     results = _run_jobs(jobs, n_jobs)
     rows = []
     for height in heights:
         for mode in ('2d', '3d'):
-            cell = [r for r, lab in zip(results, labels) if lab == (height, mode)]
+            cell = [r for r, lab in zip(results, labels) if lab[:2] == (height, mode)]
             s = _summary(cell)
             rows.append({'height_m': height, 'mode': mode, 'runs': s['runs'],
                          'eps_mean_m': s['eps_mean_m'], 'eps_sd_m': s['eps_sd_m'],
                          'success_rate': s['success_rate']})
-    _write_csv(out_dir / 'tracer_table20_1.csv',
+    _write_csv(out_dir / f'tracer_table20_1{tag}.csv',
                ['height_m', 'mode', 'runs', 'eps_mean_m', 'eps_sd_m'], rows)
+    per_run = [{'height_m': lab[0], 'mode': lab[1], 'seed': lab[2], 'reached': r['reached'],
+                'success': r['success'], 'epsilon_m': r['epsilon'],
+                'time_to_source_s': r['time_to_source']}
+               for r, lab in zip(results, labels)]
+    _write_csv(out_dir / f'tracer_table20_1{tag}_runs.csv',
+               ['height_m', 'mode', 'seed', 'reached', 'success', 'epsilon_m',
+                'time_to_source_s'], per_run)
+    _write_csv(out_dir / f'tracer_table20_1{tag}_paired.csv',
+               ['height_m', 'pairs', 'diff_mean_m', 'diff_ci_low_m', 'diff_ci_high_m',
+                'share_3d_lower'], paired_differences(per_run))
     return rows
+
+
+def paired_differences(per_run: Iterable[Mapping]) -> List[dict]:
+    """Per height: mean of eps_3d - eps_2d over seeds both modes reached, with a 95 % t interval.
+
+    ``share_3d_lower`` is the fraction of those seeds where the 3D error is the smaller one.
+    """
+    from scipy import stats
+    by_key = {(r['height_m'], r['mode'], r['seed']): r for r in per_run}
+    heights = sorted({r['height_m'] for r in per_run})
+    out = []
+    for h in heights:
+        seeds = sorted({r['seed'] for r in per_run if r['height_m'] == h})
+        diffs = np.array([by_key[(h, '3d', s)]['epsilon_m'] - by_key[(h, '2d', s)]['epsilon_m']
+                          for s in seeds
+                          if (h, '3d', s) in by_key and (h, '2d', s) in by_key
+                          and by_key[(h, '3d', s)]['reached'] and by_key[(h, '2d', s)]['reached']],
+                         dtype=float)
+        n = diffs.size
+        mean = float(np.mean(diffs)) if n else math.nan
+        half = (float(stats.t.ppf(0.975, n - 1) * np.std(diffs, ddof=1) / math.sqrt(n))
+                if n > 1 else math.nan)
+        out.append({'height_m': h, 'pairs': n, 'diff_mean_m': mean,
+                    'diff_ci_low_m': mean - half, 'diff_ci_high_m': mean + half,
+                    'share_3d_lower': float(np.mean(diffs < 0.0)) if n else math.nan})
+    return out
 
 
 def main(argv: List[str] = None) -> int:
@@ -156,18 +200,35 @@ def main(argv: List[str] = None) -> int:
                         help='runs per cell (default 30 for Table 18.1, 100 for Table 20.1)')
     parser.add_argument('--jobs', type=int, default=2, help='worker processes (default 2)')
     parser.add_argument('--out', type=pathlib.Path, default=pathlib.Path('results'))
+    parser.add_argument('--set', action='append', default=[], metavar='NAME=VALUE',
+                        help='tracer parameter override for table20_1 (YAML value), repeatable')
+    parser.add_argument('--tag', default='',
+                        help='suffix of the table20_1 output files (e.g. _flyer_centre)')
     args = parser.parse_args(argv)
     if args.what in ('table18_1', 'all'):
         for row in table18_1(args.runs or 30, args.jobs, args.out):
             print(_row_text(row))
     if args.what in ('table20_1', 'all'):
-        for row in table20_1(args.runs or 100, args.jobs, args.out):
+        overrides = _parse_sets(parser, args.set)
+        for row in table20_1(args.runs or 100, args.jobs, args.out,
+                             param_overrides=overrides, tag=args.tag):
             print(_row_text(row))
     if args.what in ('scenarios', 'all'):
         from formation_control.plots import scenario_plots
         for path in scenario_plots(args.out / 'plots'):
             print(path)
     return 0
+
+
+def _parse_sets(parser: argparse.ArgumentParser, items: List[str]) -> Dict[str, object]:
+    import yaml
+    out = {}
+    for item in items:
+        name, sep, value = item.partition('=')
+        if not sep or not name:
+            parser.error(f'--set {item!r}: expected NAME=VALUE')
+        out[name.strip()] = yaml.safe_load(value)
+    return out
 
 
 def _row_text(row: Mapping) -> str:

@@ -47,6 +47,7 @@ def test_formation_classes():
     assert classes['front'] == ['k2', 'k4'] and classes['back'] == ['k1', 'k5']
     flyer = load_formation('line3_flyer').classes()
     assert flyer['top'] == ['f1'] and flyer['centre'] == ['k2']
+    assert flyer['top_centre'] == ['f1'] and classes['top_centre'] == []
     assert rect.laplacian()[2, 2] == 4 and rect.laplacian()[0, 0] == 3  # Fig 18.9
 
 

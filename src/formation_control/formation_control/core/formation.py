@@ -211,13 +211,14 @@ class Formation:
         (ground) robots count there, since centring is decided by the ground robots alone
         (Chapter 20: with a single flying robot (20.5) balances c_l + c_r against the bottom
         centre robot). Front / back compare b_uw with the formation mean (19.2); top /
-        bottom compare b_z with the lowest layer (20.6).
+        bottom compare b_z with the lowest layer (20.6); ``top_centre`` holds the flying robots
+        centred crosswind (used by the ``scale_centre_includes_flyer`` option of the tracer).
         """
         ids = self.robot_ids
         ground = self._ground() if self.is_3d else list(range(len(ids)))
         out: Dict[str, List[str]] = {k: [] for k in
                                      ('left', 'centre', 'right', 'front', 'back', 'top',
-                                      'bottom')}
+                                      'bottom', 'top_centre')}
         for i in ground:
             cw = self.crosswind_bias[i]
             key = ('left' if cw > CENTRE_TOLERANCE else
@@ -233,4 +234,6 @@ class Formation:
             ground_set = set(self._ground())
             for i in range(len(ids)):
                 out['bottom' if i in ground_set else 'top'].append(ids[i])
+                if i not in ground_set and abs(self.crosswind_bias[i]) <= CENTRE_TOLERANCE:
+                    out['top_centre'].append(ids[i])
         return out

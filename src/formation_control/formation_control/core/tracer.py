@@ -76,6 +76,9 @@ class TracerParams:
     upwind_scale: float = 1.0                   #: s_uw, constant (17.6)
     # --- 3D (20.1-20.6)
     vertical_gain: float = 0.0                  #: k_v of (20.6), per sensor unit per s
+    #: c_c of (20.5) also averages the flying robot(s) centred crosswind (deviation, see
+    #: _update_scales); false is the thesis's bottom-centre c_c
+    scale_centre_includes_flyer: bool = False
     vertical_scale_initial: float = 0.15        #: s_v at start
     vertical_scale_min: float = 0.15            #: lower bound of s_v
     vertical_scale_max: float = 0.6             #: upper bound of s_v
@@ -373,6 +376,10 @@ class TracerCore:
         for key, members in formation.classes().items():
             vals = [values[r] for r in members if r in values]
             means[key] = sum(vals) / len(vals) if vals else math.nan
+        classes = formation.classes()
+        if classes['top_centre']:
+            vals = [values[r] for r in classes['centre'] + classes['top_centre'] if r in values]
+            means['centre_with_flyer'] = sum(vals) / len(vals) if vals else math.nan
         return means
 
     def _stale_after(self) -> float:
@@ -447,6 +454,12 @@ class TracerCore:
         c_l = means['left'] if _finite(means['left']) else 0.0
         c_c = means['centre'] if _finite(means['centre']) else 0.0
         c_r = means['right'] if _finite(means['right']) else 0.0
+        if p.scale_centre_includes_flyer and _finite(means.get('centre_with_flyer', math.nan)):
+            # Deviation (option, default off): the thesis derives (20.6) with c_c of the bottom
+            # centre robot only; counting the centred flyer in c_c of (20.5) makes a raised
+            # plume, which the flyer reads more strongly than the ground robots, narrow the
+            # formation (Table 20.1 study, formation_control README).
+            c_c = means['centre_with_flyer']
         if p.crosswind_scaling == 'integral':
             self.crosswind_scale = bh.integral_crosswind_scale(  # (17.14)/(20.5)/(24.8)
                 self.crosswind_scale, c_l, c_c, c_r, p.crosswind_gain, dt,

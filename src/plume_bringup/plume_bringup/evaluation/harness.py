@@ -41,6 +41,7 @@ from typing import Callable, Dict, Iterable, List, Mapping, Optional, Sequence, 
 
 import numpy as np
 
+from formation_control.experiments import WEBOTS_3D_MISSION
 from plume_bringup.evaluation import metrics as em
 from plume_bringup.evaluation.baselines import (BaselineAgent, BaselineParams, METHODS,
                                                 make_controller)
@@ -50,7 +51,9 @@ STOP_DISTANCE = 0.1          #: m, final coordinate x_s - 0.1 (formation_control
 SUCCESS_TOLERANCE = 0.25     #: m, max epsilon of a success (formation_control default)
 TIGHT_TOLERANCE = 0.10       #: m, tight success (about one Khepera III diameter, 0.13 m)
 RECORD_PERIOD = 0.5          #: s, track sampling for every method (run_mission default)
-START_X = {'tunnel': 0.7, 'meander': 0.7, 'webots3d': 5.0}   #: m, start-line x
+#: m, start-line x; the Webots 3D start is the tracer's Table 20.1 start
+#: (formation_control.experiments.WEBOTS_3D_MISSION), so both tables run the same missions
+START_X = {'tunnel': 0.7, 'meander': 0.7, 'webots3d': float(WEBOTS_3D_MISSION['start']['x'])}
 
 #: formation methods -> formation file
 FORMATIONS = {'formation_rectangle5': 'rectangle5_tunnel', 'formation_inverted_v5': 'inverted_v5',
@@ -125,16 +128,8 @@ def start_config(spec: RunSpec, start_x: float) -> dict:
 def tracer_params_name(condition: str) -> str:
     """Return the tracer parameter file of a condition (the tracer's own choice per scenario)."""
     if condition.startswith('webots3d_h'):
-        return str(_webots_3d_mission().get('params', 'tracer_webots_3d'))
+        return str(WEBOTS_3D_MISSION['params'])
     return 'tracer_tunnel'
-
-
-def _webots_3d_mission() -> dict:
-    try:
-        from formation_control.experiments import WEBOTS_3D_MISSION
-        return dict(WEBOTS_3D_MISSION)
-    except ImportError:   # pragma: no cover - older formation_control
-        return {'params': 'tracer_webots_3d', 'flyer_z_limits': [0.15, 0.6]}
 
 
 def nominal_speed(condition: str) -> float:
@@ -225,8 +220,10 @@ def simulate_formation(spec: RunSpec, timeout: float) -> dict:
                'duration': timeout, 'stop_distance': STOP_DISTANCE,
                'success_tolerance': SUCCESS_TOLERANCE, 'record_period': RECORD_PERIOD,
                'name': spec.run_id}
-    if spec.method == 'formation_line3_flyer':
-        mission['flyer_z_limits'] = _webots_3d_mission().get('flyer_z_limits', [0.15, 0.6])
+    if spec.condition.startswith('webots3d_h'):
+        # the tracer's Table 20.1 set-up: odour and wind sampled every 32 ms (N = 50 -> 1.6 s)
+        mission['sensor_period'] = float(WEBOTS_3D_MISSION['sensor_period'])
+        mission['flyer_z_limits'] = list(WEBOTS_3D_MISSION['flyer_z_limits'])
     return run_mission(mission, spec.seed)
 
 
