@@ -57,9 +57,20 @@ SCENARIOS: Dict[str, Mapping] = {
     'windless': {'scenario': 'wind_tunnel', 'params': 'tracer_tunnel', 'formation': 'line3',
                  'duration': 400.0, 'start': {'recipe': 'right', 'x': 0.7},
                  'param_overrides': {'initial_mode': 'windless', 'windless_heading': 0.0,
-                                     'windless_kp': 1.0, 'windless_ki': 0.01,
+                                     'windless_kp': 3.0, 'windless_ki': 0.01,
                                      'centring_gain': 4000.0},
                  'record_status': True, 'record_period': 1.0},
+    # 19.3, Fig 19.1b: still air, the tunnel flooded with odour for ten minutes first
+    # (config/missions/windless_line3_still.yaml), start 2 m downwind and 0.5 m right
+    'windless_still': {'scenario': 'wind_tunnel', 'params': 'tracer_tunnel', 'formation': 'line3',
+                       'duration': 300.0,
+                       'world_overrides': {'wind_speed': 0.0, 'plume_warmup': 600.0,
+                                           'release_rate': 10.0, 'max_filaments': 6000,
+                                           'molecules_per_filament': 8.3e10},
+                       'start': {'recipe': 'centre', 'x': 11.7, 'offset': 0.0, 'y': 1.4},
+                       'param_overrides': {'initial_mode': 'windless', 'windless_heading': 0.0,
+                                           'windless_kp': 3.0, 'windless_ki': 0.01},
+                       'record_status': True, 'record_period': 1.0},
 }
 
 

@@ -56,3 +56,16 @@ def test_silenced_robot_dropped_and_rest_reach_source():
     assert result['reached']
     assert result['epsilon'] < 0.15
     assert not math.isnan(result['alpha'])
+
+
+def test_windless_tracing_in_flooded_still_air_reaches_source():
+    """Fig 19.1b: no wind, the tunnel flooded with odour first; the windless controller
+    (compass heading, PID on the centring error) still brings the line to the source."""
+    from formation_control.plots import SCENARIOS
+    mission = dict(SCENARIOS['windless_still'], record_status=False)
+    result = run_mission(mission, 1)
+    assert result['reached'] and result['success'], result['epsilon']
+    assert result['epsilon'] < 0.15
+    # the same start without the flood finds no odour gradient to steer by
+    dry = dict(mission, world_overrides=dict(mission['world_overrides'], plume_warmup=0.0))
+    assert run_mission(dry, 1)['epsilon'] > result['epsilon']

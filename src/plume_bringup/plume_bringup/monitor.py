@@ -45,7 +45,7 @@ class MissionMonitor:
         self.sim_time = 0.0
         self.started = False
         self.source: Optional[np.ndarray] = None
-        self.upwind: Optional[np.ndarray] = None
+        self.flow_upwind: Optional[np.ndarray] = None
         self.positions: Dict[str, np.ndarray] = {}
         self.modes: Dict[str, int] = {}
         self.declared: Dict[str, bool] = {}
@@ -78,7 +78,21 @@ class MissionMonitor:
                                 msg.source_position.z])
         flow = np.array([msg.mean_flow.x, msg.mean_flow.y])
         norm = float(np.hypot(*flow))
-        self.upwind = -flow / norm if norm > 0 else None
+        # in still air (19.3) there is no upwind: the axis from the start centroid to the
+        # source stands in for it (see axis())
+        self.flow_upwind = -flow / norm if norm > 0 else None
+
+    @property
+    def upwind(self) -> Optional[np.ndarray]:
+        """Unit upwind axis: against the mean flow, else from the start centroid to the source."""
+        if self.flow_upwind is not None:
+            return self.flow_upwind
+        if self.source is None or not self.centroid_track:
+            return None
+        start = np.asarray(self.centroid_track[0][1:3], float)
+        delta = self.source[:2] - start
+        norm = float(np.hypot(*delta))
+        return delta / norm if norm > 0 else None
 
     def _on_odom(self, name: str, msg) -> None:
         p = msg.pose.pose.position

@@ -308,3 +308,23 @@ def test_malformed_world_overrides_name_the_field(overrides, field):
     scenario = 'freshwater_plume' if 'salinity' in overrides else 'wind_tunnel'
     with pytest.raises(ValueError, match=field.replace('.', r'\.')):
         World.from_config({'scenario': scenario, 'overrides': overrides}, [], seed=1)
+
+
+def test_plume_warmup_floods_still_air_before_t0():
+    """plume.warmup releases odour before t = 0 (19.3: the tunnel flooded for ten minutes)."""
+    overrides = {'wind_speed': 0.0, 'release_rate': 10.0, 'max_filaments': 6000}
+    cold = World.from_config({'scenario': 'wind_tunnel', 'overrides': overrides}, [], seed=2)
+    warm = World.from_config({'scenario': 'wind_tunnel',
+                              'overrides': dict(overrides, plume_warmup=300.0)}, [], seed=2)
+    assert cold.t == warm.t == 0.0
+    assert len(cold.filaments()[1]) == 0
+    # 3000 released at 10/s; those that diffused out of the open arena ends are gone
+    assert 500 < len(warm.filaments()[1]) <= 3000
+    # in still air the odour has only diffused: it surrounds the source, none 3 m downwind
+    source = np.asarray(warm.source_position)
+    near = warm.concentration(np.array([source + [-0.5, 0.0, 0.0]]))[0]
+    far = warm.concentration(np.array([source + [-3.0, 0.0, 0.0]]))[0]
+    assert near > 10.0 * max(far, 1e-9) and near > 0.0
+    with pytest.raises(ValueError, match='warmup'):
+        World.from_config({'scenario': 'wind_tunnel', 'overrides': {'plume_warmup': -1.0}},
+                          [], seed=2)

@@ -59,6 +59,9 @@ class FilamentPlumeParams:
         ring-buffer capacity; the oldest filament is overwritten when it is full.
     cutoff_widths : float
         kernel cut-off radius in filament widths (3 -> exp(-9) = 1.2e-4 of the peak).
+    warmup : float
+        s of release and transport before t = 0 (applied by ``World``): the thesis ran the
+        odour pump for ten minutes before its still-air trials to flood the tunnel (19.3).
     """
 
     source_position: Tuple[float, float, float] = (0.0, 0.0, 0.0)
@@ -72,6 +75,7 @@ class FilamentPlumeParams:
     concentration_scale: float = 1.0e-10
     max_filaments: int = 4000
     cutoff_widths: float = 3.0
+    warmup: float = 0.0
 
     @classmethod
     def from_dict(cls, cfg: dict) -> 'FilamentPlumeParams':
@@ -83,7 +87,7 @@ class FilamentPlumeParams:
         kwargs = {k: v for k, v in cfg.items() if k in known}
         for key in ('source_radius', 'release_rate', 'initial_width', 'growth_rate',
                     'random_walk_std', 'molecules_per_filament', 'concentration_scale',
-                    'cutoff_widths'):
+                    'cutoff_widths', 'warmup'):
             if key in kwargs:
                 try:
                     kwargs[key] = float(kwargs[key])

@@ -54,6 +54,7 @@ FLAT_OVERRIDES = {
     'concentration_scale': ('plume', 'concentration_scale'),
     'max_filaments': ('plume', 'max_filaments'),
     'cutoff_widths': ('plume', 'cutoff_widths'),
+    'plume_warmup': ('plume', 'warmup'),
     'source_radius': ('source', 'radius'),
     'flow_model': ('flow', 'model'),
     'direction_std': ('flow', 'direction_std'),

@@ -97,6 +97,7 @@ class World:
             plume_cfg.setdefault('source_radius', self.source_radius)
             self.plume = FilamentPlume(FilamentPlumeParams.from_dict(plume_cfg), self.arena,
                                        child_rng(seed, 'plume'))
+            self._warm_up(self.plume.params.warmup)
         elif model != 'none':
             raise ValueError(f"world.plume.model must be 'filament' or 'none', got {model!r}")
         self.salinity_field = make_salinity_field(cfg.get('salinity'), self.source_position,
@@ -120,6 +121,16 @@ class World:
         unknown = set(self.vehicle_defaults) - set(PLATFORMS)
         if unknown:
             raise ValueError(f'world.vehicles: unknown platform(s) {sorted(unknown)}')
+
+    def _warm_up(self, duration: float) -> None:
+        """Release and transport odour for ``duration`` s before t = 0 (plume.warmup)."""
+        if duration < 0.0:
+            raise ValueError(f'world.plume.warmup must be >= 0 s, got {duration!r}')
+        steps = int(round(duration / self.dt))
+        for k in range(steps):
+            t = (k - steps) * self.dt
+            self.plume.step(t, self.dt, self.flow_model.velocity)
+            self.flow_model.step(t, self.dt)
 
     # -- construction ------------------------------------------------------------------
     @classmethod
