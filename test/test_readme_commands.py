@@ -28,3 +28,11 @@ def test_documented_command_resolves(word):
     result = subprocess.run([str(ROOT / 'tools' / 'with_env.sh'), 'bash', '-c',
                              f'command -v {word}'], capture_output=True, text=True, timeout=60)
     assert result.returncode == 0, f'{word}: not found by tools/with_env.sh ({result.stderr})'
+
+
+def test_readme_generated_blocks_are_current():
+    """The missions, results, bench and parameter blocks match their sources of truth."""
+    import sys
+    result = subprocess.run([sys.executable, str(ROOT / 'tools' / 'update_readme.py'),
+                             '--check'], capture_output=True, text=True, timeout=60)
+    assert result.returncode == 0, result.stdout + result.stderr
