@@ -24,6 +24,8 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 RESULT_TABLES = [
     ('results/tracer_table18_1.csv', 'Table 18.1 reproduced (headless, wind tunnel)'),
     ('results/tracer_table20_1.csv', 'Table 20.1 reproduced (headless, Webots 3D)'),
+    ('results/tracer_table20_1_paired.csv',
+     'Table 20.1, paired on the seed: final error 3D minus 2D (95 % t interval)'),
     ('results/follower.csv', 'Range-based follower (headless, Part III and V)'),
     ('results/eval_summary.csv', 'Method comparison (make eval)'),
     ('results/missions.csv', 'Every mission through the launcher in the ROS graph'),

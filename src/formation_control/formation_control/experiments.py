@@ -3,14 +3,19 @@
 Usage (from the workspace root, sources or install space on the path)::
 
     nice python -m formation_control.experiments table18_1 [--runs 30] [--jobs 2]
-    nice python -m formation_control.experiments table20_1 [--runs 100] [--jobs 2]
+    nice python -m formation_control.experiments table20_1 [--runs 100] [--jobs 2] \
+        [--set NAME=VALUE ...] [--tag _variant]
     nice python -m formation_control.experiments scenarios
     nice python -m formation_control.experiments all
 
 Writes ``results/tracer_table18_1.csv`` (formation, start, runs, success_rate, alpha_mean_pct,
 alpha_sd_pct, eps_mean_m, eps_sd_m), ``results/tracer_table20_1.csv`` (height_m, mode, runs,
-eps_mean_m, eps_sd_m) and PNG plots under ``results/plots/``. Runs are seeded (seed = run
-index), so the tables are reproducible; they run on ``--jobs`` processes.
+eps_mean_m, eps_sd_m) with its per-run rows (``tracer_table20_1_runs.csv``) and the paired
+3D-minus-2D difference per height (``tracer_table20_1_paired.csv``), and PNG plots under
+``results/plots/``. ``--set`` overrides tracer parameters of the Table 20.1 runs and ``--tag``
+suffixes their file names (e.g. ``--set scale_centre_includes_flyer=true --tag _flyer_centre``).
+Runs are seeded (seed = run index), so the tables are reproducible; they run on ``--jobs``
+processes.
 """
 
 from __future__ import annotations
@@ -171,11 +176,13 @@ def paired_differences(per_run: Iterable[Mapping]) -> List[dict]:
     ``share_3d_lower`` is the fraction of those seeds where the 3D error is the smaller one.
     """
     from scipy import stats
-    by_key = {(r['height_m'], r['mode'], r['seed']): r for r in per_run}
-    heights = sorted({r['height_m'] for r in per_run})
+    by_key = {(float(r['height_m']), r['mode'], int(r['seed'])):
+              dict(r, reached=_truthy(r['reached']), epsilon_m=float(r['epsilon_m']))
+              for r in per_run}
+    heights = sorted({float(r['height_m']) for r in per_run})
     out = []
     for h in heights:
-        seeds = sorted({r['seed'] for r in per_run if r['height_m'] == h})
+        seeds = sorted({s for (hh, _, s) in by_key if hh == h})
         diffs = np.array([by_key[(h, '3d', s)]['epsilon_m'] - by_key[(h, '2d', s)]['epsilon_m']
                           for s in seeds
                           if (h, '3d', s) in by_key and (h, '2d', s) in by_key
@@ -205,6 +212,8 @@ def main(argv: List[str] = None) -> int:
     parser.add_argument('--tag', default='',
                         help='suffix of the table20_1 output files (e.g. _flyer_centre)')
     args = parser.parse_args(argv)
+    if args.set and args.what != 'table20_1':
+        parser.error('--set and --tag apply to table20_1 only')
     if args.what in ('table18_1', 'all'):
         for row in table18_1(args.runs or 30, args.jobs, args.out):
             print(_row_text(row))
@@ -218,6 +227,11 @@ def main(argv: List[str] = None) -> int:
         for path in scenario_plots(args.out / 'plots'):
             print(path)
     return 0
+
+
+def _truthy(value) -> bool:
+    """A per-run flag as written (bool) or read back from CSV ('True'/'False')."""
+    return value if isinstance(value, bool) else str(value).strip().lower() == 'true'
 
 
 def _parse_sets(parser: argparse.ArgumentParser, items: List[str]) -> Dict[str, object]:

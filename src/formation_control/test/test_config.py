@@ -81,3 +81,13 @@ def test_parameter_file_node_section_overrides(tmp_path):
     params, extras = load_params(path)
     assert params.centring_gain == 20.0
     assert extras['formation_file'] == NODE_PARAMETERS['formation_file'][0]
+
+
+def test_readme_lists_every_tracer_parameter():
+    """The tracer_node parameter table documents every TracerParams field."""
+    import dataclasses
+    import pathlib
+    from formation_control.core import TracerParams
+    readme = (pathlib.Path(__file__).resolve().parents[1] / 'README.md').read_text()
+    missing = [f.name for f in dataclasses.fields(TracerParams) if f'| `{f.name}` |' not in readme]
+    assert not missing, missing

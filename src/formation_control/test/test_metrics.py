@@ -49,7 +49,9 @@ def test_table20_paired_differences_hand_computed():
         rows.append({'height_m': 0.1, 'mode': '3d', 'seed': seed, 'reached': True,
                      'epsilon_m': e3})
     rows.append({'height_m': 0.1, 'mode': '3d', 'seed': 3, 'reached': True, 'epsilon_m': 0.0})
-    (row,) = paired_differences(rows)     # seed 3 has no 2D partner: not a pair
+    rows += [{'height_m': '0.1', 'mode': m, 'seed': '4', 'reached': 'False', 'epsilon_m': '0.5'}
+             for m in ('2d', '3d')]             # as read back from the CSV: not reached
+    (row,) = paired_differences(rows)     # seed 3 has no 2D partner, seed 4 did not arrive
     diffs = [-0.002, 0.001, -0.006]
     assert row['pairs'] == 3
     assert row['diff_mean_m'] == pytest.approx(sum(diffs) / 3)

@@ -267,6 +267,29 @@ def test_marine_leader_absolute_positions_and_heading_output():
     assert math.isnan(out.status['wind_direction'])
 
 
+def _scale_after_one_step(include_flyer):
+    formation = load_formation('line3_flyer')
+    params = _params(crosswind_gain=1e-3, crosswind_scale_initial=1.0, crosswind_scale_min=0.3,
+                     crosswind_scale_max=2.0, scale_centre_includes_flyer=include_flyer,
+                     park_until_odour=False)
+    core = TracerCore(params, 'k2', formation)
+    core.add_wind(0.0, 1.0, 0.0)
+    core.add_odour(100.0, 0.0)                       # bottom centre k2 reads 100
+    for t in (0.0, 0.5):
+        for rid, odour in (('k1', 60.0), ('k3', 60.0), ('f1', 300.0)):
+            core.add_share(_share(rid, odour), t)
+            core.add_range(NeighbourMeasurement(rid, 0.5, 0.0, 0.0, t))
+        core.step(t)
+    return core.crosswind_scale
+
+
+def test_flyer_in_centre_class_option_changes_20_5():
+    # (20.5) thesis: c_c = bottom centre = 100 -> ds = 1e-3 * (120 - 100) * 0.5 = +0.01
+    assert _scale_after_one_step(False) == pytest.approx(1.0 + 1e-3 * 20.0 * 0.5)
+    # option: c_c = mean(k2, f1) = 200 -> ds = 1e-3 * (120 - 200) * 0.5 = -0.04
+    assert _scale_after_one_step(True) == pytest.approx(1.0 - 1e-3 * 80.0 * 0.5)
+
+
 def test_flyer_vertical_feedback_scale_and_limits():
     formation = load_formation('line3_flyer')
     params = _params(vertical_gain=1e-3, vertical_scale_initial=0.2, vertical_scale_min=0.15,

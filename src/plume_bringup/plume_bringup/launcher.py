@@ -105,7 +105,7 @@ EMULATED_COUNTS_PER_UNIT = 2.0
 
 
 def robot_parameters(mission: Mission, robot: RobotSpec, seed: int,
-                     device_dir: Optional[pathlib.Path] = None) -> Dict:
+                     device_dir: pathlib.Path) -> Dict:
     """Return the generated ROS parameter file content for one robot.
 
     Values shared by all the robot's nodes go under ``/**``; a per-robot ``params`` entry
@@ -136,20 +136,8 @@ def robot_parameters(mission: Mission, robot: RobotSpec, seed: int,
     if 'modem' in drivers_of(robot):
         scoped['modem_driver'] = {'role': 'master' if robot.role == 'follower' else 'slave'}
     for sensor, flavour in sorted(drivers_of(robot).items()):
-        if flavour != 'emulated':
-            continue
-        base = pathlib.Path(device_dir or '/tmp') / f'{robot.name}_{sensor}'
-        shared[f'{sensor}_port'] = f'{base}.pty'
-        scoped[f'emulated_{sensor}_board'] = {'link_path': f'{base}.pty'}
-        if sensor == 'odour':
-            # the emulated board has no air baseline and the world's units: the driver
-            # publishes counts / counts_per_unit, so both sides use the same scale
-            scoped['emulated_odour_board']['counts_per_unit'] = EMULATED_COUNTS_PER_UNIT
-            scoped['odour_driver'] = {'counts_per_unit': EMULATED_COUNTS_PER_UNIT,
-                                      'baseline_window': 0.0}
-        if sensor == 'wind':
-            shared['wind_calibration_file'] = f'{base}.cal'
-            scoped['emulated_wind_board']['calibration_output'] = f'{base}.cal'
+        if flavour == 'emulated':
+            _emulated_parameters(mission, robot, sensor, pathlib.Path(device_dir), shared, scoped)
     for key, value in robot.params.items():
         if isinstance(value, dict):
             scoped.setdefault(key, {}).update(value)
@@ -159,6 +147,46 @@ def robot_parameters(mission: Mission, robot: RobotSpec, seed: int,
     for node, values in scoped.items():
         document[f'/**/{node}'] = {'ros__parameters': values}
     return document
+
+
+#: parameters of the simulated driver that the emulated board takes over (same meaning)
+EMULATED_BOARD_KEYS = {'odour': ('rate', 'rise_90', 'decay_10'),
+                       'wind': ('rate', 'sigma_axis', 'sigma_direction')}
+
+
+def _sim_driver_settings(mission: Mission, sensor: str) -> Dict:
+    """Return the mission's ``/**/<sensor>_driver`` settings (later parameter files win)."""
+    settings: Dict = {}
+    for param_file in mission.params:
+        document = yaml.safe_load(pathlib.Path(param_file).read_text()) or {}
+        for key in ('/**', f'/**/{sensor}_driver', f'{sensor}_driver'):
+            values = (document.get(key) or {}).get('ros__parameters') or {}
+            settings.update({k: v for k, v in values.items()
+                             if k in EMULATED_BOARD_KEYS[sensor]})
+    return settings
+
+
+def _emulated_parameters(mission: Mission, robot: RobotSpec, sensor: str,
+                         device_dir: pathlib.Path, shared: Dict, scoped: Dict) -> None:
+    """Wire an ``emulated`` sensor: board on a pty under ``device_dir``, serial driver on it.
+
+    The board takes over the simulated driver's noise and response settings.
+    """
+    base = device_dir / f'{robot.name}_{sensor}'
+    for key in ('i2c_bus', 'baud', 'port', 'calibration_file'):   # no hardware here
+        shared.pop(f'{sensor}_{key}', None)
+    shared[f'{sensor}_port'] = f'{base}.pty'
+    board = dict(_sim_driver_settings(mission, sensor), link_path=f'{base}.pty')
+    if sensor == 'odour':
+        # the emulated board has no air baseline and the world's units: the driver
+        # publishes counts / counts_per_unit, so both sides use the same scale
+        board['counts_per_unit'] = EMULATED_COUNTS_PER_UNIT
+        scoped['odour_driver'] = {'counts_per_unit': EMULATED_COUNTS_PER_UNIT,
+                                  'baseline_window': 0.0}
+    else:
+        shared[f'{sensor}_calibration_file'] = f'{base}.cal'
+        board['calibration_output'] = f'{base}.cal'
+    scoped[f'emulated_{sensor}_board'] = board
 
 
 def build_environment(args) -> Dict[str, str]:
@@ -181,7 +209,7 @@ def parse_driver_overrides(values: List[str]) -> Dict[str, str]:
     overrides = {}
     for value in values or []:
         if '=' not in value:
-            raise MissionError(f'--driver {value}: expected SENSOR=sim|serial')
+            raise MissionError(f'--driver {value}: expected SENSOR=sim|serial|emulated')
         sensor, flavour = value.split('=', 1)
         overrides[sensor.strip()] = flavour.strip()
     return overrides
@@ -264,7 +292,8 @@ def main(argv=None) -> int:
     parser.add_argument('mission', help='mission YAML (path, or name in config/missions)')
     parser.add_argument('--robot', help='start only this robot\'s nodes (on a vehicle)')
     parser.add_argument('--driver', action='append', default=[], metavar='SENSOR=FLAVOUR',
-                        help='override a driver flavour for the started robots (sim|serial)')
+                        help='override a driver flavour for the started robots '
+                             '(sim|serial|emulated)')
     parser.add_argument('--seed', type=int, help='override mission.seed')
     parser.add_argument('--duration', type=float, help='s, override mission.duration')
     parser.add_argument('--real-time-factor', type=float,

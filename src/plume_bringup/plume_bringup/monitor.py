@@ -16,6 +16,7 @@ from plume_bringup.mission import Mission, RobotSpec
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+STILL_AIR_UPWIND = np.array([1.0, 0.0])   #: upwind axis when the mean flow is zero
 END_GRACE = 1.0  # s (sim), recording continues this long after the centroid's arrival
 MODE_NAMES = {0: 'parked', 1: 'finding', 2: 'tracing', 3: 'windless', 4: 'declared',
               5: 'stopped'}
@@ -78,21 +79,20 @@ class MissionMonitor:
                                 msg.source_position.z])
         flow = np.array([msg.mean_flow.x, msg.mean_flow.y])
         norm = float(np.hypot(*flow))
-        # in still air (19.3) there is no upwind: the axis from the start centroid to the
-        # source stands in for it (see axis())
+        # in still air (19.3) there is no upwind: see the upwind property
         self.flow_upwind = -flow / norm if norm > 0 else None
 
     @property
     def upwind(self) -> Optional[np.ndarray]:
-        """Unit upwind axis: against the mean flow, else from the start centroid to the source."""
+        """Unit upwind axis: against the mean flow; in still air +x.
+
+        Every scenario has its inlet at the high-x end (plume_sim.core.scenarios), and the
+        analysis and the headless runner test arrival at ``x >= x_s - stop_distance``, so +x
+        keeps the launcher's end rule the same as theirs.
+        """
         if self.flow_upwind is not None:
             return self.flow_upwind
-        if self.source is None or not self.centroid_track:
-            return None
-        start = np.asarray(self.centroid_track[0][1:3], float)
-        delta = self.source[:2] - start
-        norm = float(np.hypot(*delta))
-        return delta / norm if norm > 0 else None
+        return STILL_AIR_UPWIND
 
     def _on_odom(self, name: str, msg) -> None:
         p = msg.pose.pose.position

@@ -132,8 +132,15 @@ def test_emulated_drivers_get_a_pty_and_matching_scales(config_dir, tmp_path):
     from plume_bringup.launcher import EMULATED_COUNTS_PER_UNIT, robot_parameters
     from plume_bringup.nodes_registry import nodes_for_robot
 
+    (config_dir / 'params' / 'drivers.yaml').write_text(yaml.safe_dump(
+        {'/**/wind_driver': {'ros__parameters': {'rate': 10.0, 'sigma_axis': 0.0,
+                                                 'sigma_direction': 0.11}},
+         '/**/odour_driver': {'ros__parameters': {'rise_90': 0.2, 'baseline': 0.0}}}))
+
     def change(m):
+        m['params'] = ['params/tracer.yaml', 'params/drivers.yaml']
         m['robots'][0]['drivers'] = {'odour': 'emulated', 'wind': 'emulated'}
+        m['robots'][0]['hardware'] = {'odour': {'i2c_bus': '/dev/i2c-1', 'baud': 9600}}
     mission = load_mission(write(config_dir, mutated(change)), config_dir=config_dir)
     robot = mission.robots[0]
     modules = nodes_for_robot(robot)
@@ -152,3 +159,9 @@ def test_emulated_drivers_get_a_pty_and_matching_scales(config_dir, tmp_path):
     assert driver['baseline_window'] == 0.0
     wind_board = document['/**/emulated_wind_board']['ros__parameters']
     assert wind_board['calibration_output'] == shared['wind_calibration_file']
+    # the sim drivers' noise and response settings move to the boards that replace them
+    assert (wind_board['rate'], wind_board['sigma_axis'], wind_board['sigma_direction']) == \
+        (10.0, 0.0, 0.11)
+    assert board['rise_90'] == 0.2 and 'baseline' not in board
+    # a hardware block cannot send an emulated driver to a real bus
+    assert 'odour_i2c_bus' not in shared and 'odour_baud' not in shared

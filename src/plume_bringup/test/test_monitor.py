@@ -34,6 +34,14 @@ def test_arrival_ends_the_mission_with_and_without_wind(flow_upwind):
     assert monitor.crosswind_error() < 0.1
 
 
-def test_still_air_axis_points_from_start_to_source():
-    monitor = _monitor(None, (11.7, 1.9))
+def test_still_air_arrival_is_the_analysis_rule_x_past_the_source():
+    """Started 0.5 m to the side: crossing x_s - 0.1 ends it, a sideways overshoot does not."""
+    monitor = _monitor(None, (11.7, 1.4))
     assert monitor.upwind == pytest.approx([1.0, 0.0])
+    monitor.positions['k1'] = np.array([13.55, 2.6, 0.0])     # beside the source, not past
+    monitor.sim_time = 60.0
+    assert monitor.end_reason({}) is None and monitor.arrival_time is None
+    monitor.positions['k1'] = np.array([13.61, 2.6, 0.0])
+    monitor.end_reason({})
+    assert monitor.arrival_time == 60.0
+    assert monitor.crosswind_error() == pytest.approx(0.7)

@@ -191,7 +191,7 @@ def test_marine_follower_relays_freshness_on_the_tracers_scale(name, tmp_path):
     def node_of(role, cls):
         robot = next(r for r in mission.robots if r.role == role)
         own = tmp_path / f'{robot.name}.yaml'
-        own.write_text(yaml.safe_dump(robot_parameters(mission, robot, 1)))
+        own.write_text(yaml.safe_dump(robot_parameters(mission, robot, 1, tmp_path)))
         files = [arg for path in (*mission.params, own) for arg in ('--params-file', str(path))]
         context = rclpy.context.Context()
         rclpy.init(context=context, args=['--ros-args', '-r', f'__ns:=/{robot.name}', *files])

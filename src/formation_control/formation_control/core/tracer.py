@@ -455,10 +455,11 @@ class TracerCore:
         c_c = means['centre'] if _finite(means['centre']) else 0.0
         c_r = means['right'] if _finite(means['right']) else 0.0
         if p.scale_centre_includes_flyer and _finite(means.get('centre_with_flyer', math.nan)):
-            # Deviation (option, default off): the thesis derives (20.6) with c_c of the bottom
-            # centre robot only; counting the centred flyer in c_c of (20.5) makes a raised
-            # plume, which the flyer reads more strongly than the ground robots, narrow the
-            # formation (Table 20.1 study, formation_control README).
+            # Deviation (option, default off): the thesis's text under (20.6) takes c_c of
+            # (20.5) as the bottom centre robot; this counts the centred flyer in c_c too (a
+            # literal "same form as 2D" reading), so a raised plume, which the flyer reads more
+            # strongly than the ground robots, narrows the formation. Measured on Table 20.1:
+            # formation_control README, results/tracer_table20_1_flyer_centre*.csv.
             c_c = means['centre_with_flyer']
         if p.crosswind_scaling == 'integral':
             self.crosswind_scale = bh.integral_crosswind_scale(  # (17.14)/(20.5)/(24.8)

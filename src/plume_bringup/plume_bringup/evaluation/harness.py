@@ -52,7 +52,9 @@ SUCCESS_TOLERANCE = 0.25     #: m, max epsilon of a success (formation_control d
 TIGHT_TOLERANCE = 0.10       #: m, tight success (about one Khepera III diameter, 0.13 m)
 RECORD_PERIOD = 0.5          #: s, track sampling for every method (run_mission default)
 #: m, start-line x; the Webots 3D start is the tracer's Table 20.1 start
-#: (formation_control.experiments.WEBOTS_3D_MISSION), so both tables run the same missions
+#: (formation_control.experiments.WEBOTS_3D_MISSION: ``left`` 0.5 m here is its ``centre`` at
+#: y = 2.5 m), so both tables run the same missions per seed; only the timeout differs (here
+#: 3 x 10 m / 0.07 m/s = 429 s, there 500 s; the runs arrive after ~150 s)
 START_X = {'tunnel': 0.7, 'meander': 0.7, 'webots3d': float(WEBOTS_3D_MISSION['start']['x'])}
 
 #: formation methods -> formation file

@@ -9,6 +9,7 @@ time step. Every random stream is derived from ``seed`` and a fixed label (``plu
 from __future__ import annotations
 
 import copy
+import math
 import zlib
 from typing import Dict, List, Optional, Sequence, Tuple
 
@@ -123,8 +124,12 @@ class World:
             raise ValueError(f'world.vehicles: unknown platform(s) {sorted(unknown)}')
 
     def _warm_up(self, duration: float) -> None:
-        """Release and transport odour for ``duration`` s before t = 0 (plume.warmup)."""
-        if duration < 0.0:
+        """Release and transport odour for ``duration`` s before t = 0 (plume.warmup).
+
+        Meant for steady flows (the still-air trials of 19.3): a meandering flow's sample
+        series starts at t = 0, so its direction is held during the warm-up.
+        """
+        if not math.isfinite(duration) or duration < 0.0:
             raise ValueError(f'world.plume.warmup must be >= 0 s, got {duration!r}')
         steps = int(round(duration / self.dt))
         for k in range(steps):

@@ -43,7 +43,8 @@ class EmulatedBoardNode(SimDriverNode):
 
     Parameters: ``device`` (odour/wind), ``link_path`` (symlink to the pty), ``rate`` (Hz),
     ``counts_per_unit``, ``baseline_counts`` (odour), ``rise_90``, ``decay_10`` (s, odour),
-    ``sigma_axis`` (m/s, wind), ``calibration_output`` (path, wind).
+    ``sigma_axis`` (m/s, wind), ``sigma_direction`` (rad, wind), ``calibration_output``
+    (path, wind).
     """
 
     default_rate = 20.0
@@ -58,6 +59,7 @@ class EmulatedBoardNode(SimDriverNode):
         self.declare_parameter('rise_90', 0.13)
         self.declare_parameter('decay_10', 0.41)
         self.declare_parameter('sigma_axis', 0.1)
+        self.declare_parameter('sigma_direction', 0.0)
         self.declare_parameter('calibration_output', '')
         self.device_kind = self.get_parameter('device').value
         if self.device_kind not in ('odour', 'wind'):
@@ -95,7 +97,8 @@ class EmulatedBoardNode(SimDriverNode):
             self.board = OdourBoardEmulator(int(self.get_parameter('baseline_counts').value),
                                             float(self.get_parameter('counts_per_unit').value))
         else:
-            self.model = WindSensorModel(self.rng, float(self.get_parameter('sigma_axis').value))
+            self.model = WindSensorModel(self.rng, float(self.get_parameter('sigma_axis').value),
+                                         float(self.get_parameter('sigma_direction').value))
             self.board = WindBoardEmulator(self.ring)
 
     def sample(self, t: float) -> None:
