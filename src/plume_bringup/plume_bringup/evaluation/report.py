@@ -356,9 +356,18 @@ DEVIATIONS = (
     'a detection; speed 0.1 m/s (the tracer\'s tunnel linear_gain).',
     'Team alpha is sum_i d_i / Delta_centroid - 1, so an N-robot formation moving straight '
     'scores (N - 1) x 100 %: it prices the extra robots, as the facts ask.',
-    'Table 20.1 uses the tracer\'s Webots 3D mission (tracer_webots_3d parameters, line3 vs '
-    'line3_flyer, start line 0.5 m off-centre); fewer seeds than the thesis\'s 100 per cell '
-    'where the report says so (n=).',
+    'Table 20.1 runs exactly the tracer\'s Webots 3D missions '
+    '(formation_control.experiments.WEBOTS_3D_MISSION: tracer_webots_3d parameters, line3 vs '
+    'line3_flyer, start line 10 m downwind and 0.5 m off-centre, odour sampled every 32 ms), '
+    'so its runs equal results/tracer_table20_1_runs.csv seed for seed; the paired 3D-minus-2D '
+    'analysis is in the formation_control README. Our floor (~8 mm) is above the thesis\'s '
+    '(2.5-6.6 mm): per seed the 2D and 3D errors correlate at 0.89-0.97, i.e. the error is set '
+    'by the plume realisation (filament random walk), not by the formation.',
+    'Start-offset sweep: the tracer assumes a robot starts in the plume (18.1) and waits '
+    'parked until the first odour; from 1.0 m the whole line (0.5 m wide) starts outside the '
+    'detectable plume, so the formations never start (0 %). Plume finding (19.1) is the mode '
+    'for that case; it is not in this sweep because its crosswind direction is given, which '
+    'would flatter it.',
 )
 
 
