@@ -23,7 +23,6 @@ import dataclasses
 import math
 from typing import List, Optional
 
-import rclpy
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 from plume_msgs.msg import (AcousticFrame, CompassHeading, FormationShare, OdourReading,
@@ -31,13 +30,13 @@ from plume_msgs.msg import (AcousticFrame, CompassHeading, FormationShare, Odour
                             TracerStatus, WheelEncoders, WindReading)
 from plume_msgs.srv import SetMode
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, qos_profile_sensor_data, ReliabilityPolicy
 from sensor_msgs.msg import NavSatFix
 
 from formation_control.config import load_formation, NODE_PARAMETERS, params_from_mapping
 from formation_control.core import NeighbourMeasurement, TracerCore, TracerParams
+from sensor_drivers.nodes.common import run_node
 
 EARTH_RADIUS = 6378137.0  # m, WGS-84 equatorial radius (local tangent plane)
 
@@ -285,20 +284,7 @@ class TracerNode(Node):
 
 def main(args: Optional[List[str]] = None) -> None:
     """Run the tracer node (standard Jazzy main)."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = TracerNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except RuntimeError:
-        if rclpy.ok():  # a take/publish racing the SIGINT shutdown is part of it
-            raise
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(TracerNode, args)
 
 
 if __name__ == '__main__':

@@ -29,17 +29,16 @@ import dataclasses
 import math
 from typing import Any, Dict, Optional
 
-import rclpy
 from nav_msgs.msg import Odometry
 from plume_msgs.msg import (AcousticFrame, AcousticRange, FollowerStatus, OdourReading,
                             SalinityReading, SpeedHeadingReference)
 from rcl_interfaces.msg import ParameterDescriptor
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy,
                        qos_profile_sensor_data)
 
 from range_follower.core.follower import FollowerCore, FollowerParams, PARAMETER_DOCS
+from sensor_drivers.nodes.common import run_node
 
 RELIABLE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                           reliability=ReliabilityPolicy.RELIABLE,
@@ -218,18 +217,7 @@ class FollowerNode(Node):
 
 def main(args=None) -> None:
     """Run the follower node."""
-    rclpy.init(args=args)
-    node = FollowerNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except RuntimeError:
-        if rclpy.ok():  # a take/publish racing the SIGINT shutdown is part of it
-            raise
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(FollowerNode, args)
 
 
 if __name__ == '__main__':

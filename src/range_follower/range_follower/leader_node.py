@@ -22,17 +22,16 @@ import math
 from typing import Optional
 
 import numpy as np
-import rclpy
 from nav_msgs.msg import Odometry
 from plume_msgs.msg import AcousticFrame, FormationShare, SpeedHeadingReference
 from rcl_interfaces.msg import ParameterDescriptor
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from range_follower.core.payload import decode_request, PayloadError
 from range_follower.follower_node import RELIABLE_QOS, seconds_stamp, yaw_of
 from range_follower.leader import LawnmowerPath, LeaderCore, LeaderParams
+from sensor_drivers.nodes.common import run_node
 
 SHARE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=20,
                        reliability=ReliabilityPolicy.RELIABLE,
@@ -162,18 +161,7 @@ class LeaderNode(Node):
 
 def main(args=None) -> None:
     """Run the leader node."""
-    rclpy.init(args=args)
-    node = LeaderNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except RuntimeError:
-        if rclpy.ok():  # a take/publish racing the SIGINT shutdown is part of it
-            raise
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(LeaderNode, args)
 
 
 if __name__ == '__main__':

@@ -18,8 +18,10 @@ import threading
 import time
 from typing import Any, Callable, Dict, List, Optional, Tuple
 
+import rclpy
 from builtin_interfaces.msg import Time as TimeMsg
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -329,3 +331,26 @@ class SerialDriverNode(Node):
         """Stop the reader thread, then destroy the node."""
         self.close()
         super().destroy_node()
+
+
+def run_node(node_class: Callable[[], Node], args: Optional[List[str]] = None) -> None:
+    """Standard Jazzy ``main``: init, spin one node until Ctrl-C or shutdown, clean up.
+
+    A take or publish racing the SIGINT shutdown raises ``RuntimeError`` once rclpy has
+    stopped; that is part of stopping and is swallowed, any other error propagates (a bad
+    parameter in the constructor exits non-zero with its message).
+    """
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = node_class()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except RuntimeError:
+        if rclpy.ok():
+            raise
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()

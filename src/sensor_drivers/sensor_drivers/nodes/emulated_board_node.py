@@ -25,15 +25,13 @@ import math
 from typing import Any, List, Optional
 
 import numpy as np
-import rclpy
 from geometry_msgs.msg import Vector3Stamped
 from plume_msgs.msg import FilamentArray, WorldInfo
-from rclpy.executors import ExternalShutdownException
 
 from sensor_drivers.core.sim_models import OdourSensorModel, WindSensorModel, wrap_angle
 from sensor_drivers.core.wind_estimator import ThermistorRingModel, WindCalibrationRecorder
 from sensor_drivers.emulator import OdourBoardEmulator, PtyDevice, WindBoardEmulator
-from sensor_drivers.nodes.common import SENSOR_QOS, SNAPSHOT_QOS
+from sensor_drivers.nodes.common import run_node, SENSOR_QOS, SNAPSHOT_QOS
 from sensor_drivers.nodes.sim_base import SimDriverNode
 from sensor_drivers.nodes.sim_odour_node import filament_concentration
 
@@ -148,18 +146,7 @@ def write_ring_calibration(ring: ThermistorRingModel, path: str, speed: float = 
 
 def main(args: Optional[List[str]] = None) -> None:
     """Run the emulated board."""
-    rclpy.init(args=args)
-    node = EmulatedBoardNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except RuntimeError:
-        if rclpy.ok():  # a take/publish racing the SIGINT shutdown is part of it
-            raise
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(EmulatedBoardNode, args)
 
 
 if __name__ == '__main__':

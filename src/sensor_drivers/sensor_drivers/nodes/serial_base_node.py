@@ -15,14 +15,12 @@ from typing import Any, List, Optional
 import math
 import time
 
-import rclpy
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 from plume_msgs.msg import SpeedHeadingReference, WheelEncoders
-from rclpy.executors import ExternalShutdownException
 
 from sensor_drivers.core.base import DifferentialDriveBase, MedusaBase
-from sensor_drivers.nodes.common import RELIABLE_QOS, SENSOR_QOS, SerialDriverNode
+from sensor_drivers.nodes.common import run_node, RELIABLE_QOS, SENSOR_QOS, SerialDriverNode
 
 
 class SerialBaseNode(SerialDriverNode):
@@ -112,18 +110,7 @@ class SerialBaseNode(SerialDriverNode):
 
 def main(args: Optional[List[str]] = None) -> None:
     """Run the driver."""
-    rclpy.init(args=args)
-    node = SerialBaseNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except RuntimeError:
-        if rclpy.ok():  # a take/publish racing the SIGINT shutdown is part of it
-            raise
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(SerialBaseNode, args)
 
 
 if __name__ == '__main__':

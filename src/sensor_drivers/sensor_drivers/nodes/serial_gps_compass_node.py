@@ -9,14 +9,12 @@ from __future__ import annotations
 from typing import Any, List, Optional
 import math
 
-import rclpy
 from plume_msgs.msg import CompassHeading
-from rclpy.executors import ExternalShutdownException
 from sensor_msgs.msg import NavSatFix, NavSatStatus
 
 from sensor_drivers.core.parsers import GpsCompassParser, GpsFix
 from sensor_drivers.core.sim_models import enu_heading_from_compass, wrap_angle
-from sensor_drivers.nodes.common import SENSOR_QOS, SerialDriverNode
+from sensor_drivers.nodes.common import run_node, SENSOR_QOS, SerialDriverNode
 
 
 class SerialGpsCompassNode(SerialDriverNode):
@@ -73,18 +71,7 @@ class SerialGpsCompassNode(SerialDriverNode):
 
 def main(args: Optional[List[str]] = None) -> None:
     """Run the driver."""
-    rclpy.init(args=args)
-    node = SerialGpsCompassNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except RuntimeError:
-        if rclpy.ok():  # a take/publish racing the SIGINT shutdown is part of it
-            raise
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(SerialGpsCompassNode, args)
 
 
 if __name__ == '__main__':

@@ -11,13 +11,11 @@ budget enforced). Publishes ``modem/rx`` (every received block), ``modem/range``
 from __future__ import annotations
 
 from typing import Any, List, Optional
-import rclpy
 from plume_msgs.msg import AcousticFrame, AcousticRange
-from rclpy.executors import ExternalShutdownException
 
 from sensor_drivers.core.modem import (KIND_DATA, KIND_RANGE_REPLY, KIND_RANGE_REQUEST,
                                        MicronModemCore)
-from sensor_drivers.nodes.common import RELIABLE_QOS, SerialDriverNode
+from sensor_drivers.nodes.common import run_node, RELIABLE_QOS, SerialDriverNode
 from sensor_drivers.nodes.modem_common import range_message, rx_message
 
 
@@ -114,18 +112,7 @@ class SerialModemNode(SerialDriverNode):
 
 def main(args: Optional[List[str]] = None) -> None:
     """Run the driver."""
-    rclpy.init(args=args)
-    node = SerialModemNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except RuntimeError:
-        if rclpy.ok():  # a take/publish racing the SIGINT shutdown is part of it
-            raise
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(SerialModemNode, args)
 
 
 if __name__ == '__main__':

@@ -10,14 +10,12 @@ stream and sets the pump speed (binary protocol).
 from __future__ import annotations
 
 from typing import Any, List, Optional
-import rclpy
 from plume_msgs.msg import OdourReading
-from rclpy.executors import ExternalShutdownException
 
 from sensor_drivers.core.parsers import DeviceParser
 from sensor_drivers.core.records import pump_command, pump_state_byte, stream_command
 from sensor_drivers.core.sim_models import BaselineSubtractor
-from sensor_drivers.nodes.common import SENSOR_QOS, SerialDriverNode
+from sensor_drivers.nodes.common import run_node, SENSOR_QOS, SerialDriverNode
 
 
 class SerialOdourNode(SerialDriverNode):
@@ -100,18 +98,7 @@ class SerialOdourNode(SerialDriverNode):
 
 def main(args: Optional[List[str]] = None) -> None:
     """Run the driver."""
-    rclpy.init(args=args)
-    node = SerialOdourNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except RuntimeError:
-        if rclpy.ok():  # a take/publish racing the SIGINT shutdown is part of it
-            raise
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(SerialOdourNode, args)
 
 
 if __name__ == '__main__':

@@ -12,14 +12,12 @@ from __future__ import annotations
 from typing import Any, List, Optional
 import math
 
-import rclpy
 from plume_msgs.msg import RangeBearing, RangeBearingArray
-from rclpy.executors import ExternalShutdownException
 
 from sensor_drivers.core.ir_board import IrBoardModel
 from sensor_drivers.core.parsers import DeviceParser
 from sensor_drivers.core.records import stream_command
-from sensor_drivers.nodes.common import SENSOR_QOS, SerialDriverNode
+from sensor_drivers.nodes.common import run_node, SENSOR_QOS, SerialDriverNode
 
 
 class SerialRangeBearingNode(SerialDriverNode):
@@ -111,18 +109,7 @@ class SerialRangeBearingNode(SerialDriverNode):
 
 def main(args: Optional[List[str]] = None) -> None:
     """Run the driver."""
-    rclpy.init(args=args)
-    node = SerialRangeBearingNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except RuntimeError:
-        if rclpy.ok():  # a take/publish racing the SIGINT shutdown is part of it
-            raise
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(SerialRangeBearingNode, args)
 
 
 if __name__ == '__main__':

@@ -6,12 +6,10 @@ Publishes ``salinity`` (plume_msgs/SalinityReading, sensor data) and ``/diagnost
 from __future__ import annotations
 
 from typing import Any, List, Optional
-import rclpy
 from plume_msgs.msg import SalinityReading
-from rclpy.executors import ExternalShutdownException
 
 from sensor_drivers.core.parsers import DeviceParser
-from sensor_drivers.nodes.common import SENSOR_QOS, SerialDriverNode
+from sensor_drivers.nodes.common import run_node, SENSOR_QOS, SerialDriverNode
 
 
 class SerialSalinityNode(SerialDriverNode):
@@ -50,18 +48,7 @@ class SerialSalinityNode(SerialDriverNode):
 
 def main(args: Optional[List[str]] = None) -> None:
     """Run the driver."""
-    rclpy.init(args=args)
-    node = SerialSalinityNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except RuntimeError:
-        if rclpy.ok():  # a take/publish racing the SIGINT shutdown is part of it
-            raise
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(SerialSalinityNode, args)
 
 
 if __name__ == '__main__':

@@ -13,15 +13,13 @@ from __future__ import annotations
 from typing import Any, List, Optional
 import math
 
-import rclpy
 from plume_msgs.msg import WindReading
-from rclpy.executors import ExternalShutdownException
 
 from sensor_drivers.core.parsers import DeviceParser
 from sensor_drivers.core.records import WindDir, WindRaw, stream_command
 from sensor_drivers.core.sim_models import wrap_angle
 from sensor_drivers.core.wind_estimator import WindCalibration, WindDirectionEstimator
-from sensor_drivers.nodes.common import SENSOR_QOS, SerialDriverNode
+from sensor_drivers.nodes.common import run_node, SENSOR_QOS, SerialDriverNode
 
 
 class SerialWindNode(SerialDriverNode):
@@ -88,18 +86,7 @@ class SerialWindNode(SerialDriverNode):
 
 def main(args: Optional[List[str]] = None) -> None:
     """Run the serial wind driver."""
-    rclpy.init(args=args)
-    node = SerialWindNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except RuntimeError:
-        if rclpy.ok():  # a take/publish racing the SIGINT shutdown is part of it
-            raise
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(SerialWindNode, args)
 
 
 if __name__ == '__main__':

@@ -9,13 +9,11 @@ from __future__ import annotations
 
 from typing import Any, List, Optional
 import numpy as np
-import rclpy
 from plume_msgs.msg import CompassHeading
-from rclpy.executors import ExternalShutdownException
 from sensor_msgs.msg import NavSatFix, NavSatStatus
 
 from sensor_drivers.core.sim_models import GpsCompassModel
-from sensor_drivers.nodes.common import SENSOR_QOS
+from sensor_drivers.nodes.common import run_node, SENSOR_QOS
 from sensor_drivers.nodes.sim_base import SimDriverNode
 
 
@@ -67,18 +65,7 @@ class SimGpsCompassNode(SimDriverNode):
 
 def main(args: Optional[List[str]] = None) -> None:
     """Run the simulated GPS/compass driver."""
-    rclpy.init(args=args)
-    node = SimGpsCompassNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except RuntimeError:
-        if rclpy.ok():  # a take/publish racing the SIGINT shutdown is part of it
-            raise
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(SimGpsCompassNode, args)
 
 
 if __name__ == '__main__':

@@ -13,13 +13,11 @@ arms the transponder reply payload (the world sends it automatically).
 from __future__ import annotations
 
 from typing import Any, List, Optional
-import rclpy
 from plume_msgs.msg import AcousticFrame, AcousticRange
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
 from sensor_drivers.core.modem import SimModemCore
-from sensor_drivers.nodes.common import (ACOUSTIC_QOS, OK, RELIABLE_QOS, Diagnostics,
+from sensor_drivers.nodes.common import (run_node, ACOUSTIC_QOS, OK, RELIABLE_QOS, Diagnostics,
                                          robot_id_of, sec_to_stamp, stamp_to_sec)
 from sensor_drivers.nodes.modem_common import range_message, rx_message
 
@@ -98,18 +96,7 @@ class SimModemNode(Node):
 
 def main(args: Optional[List[str]] = None) -> None:
     """Run the simulated modem driver."""
-    rclpy.init(args=args)
-    node = SimModemNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except RuntimeError:
-        if rclpy.ok():  # a take/publish racing the SIGINT shutdown is part of it
-            raise
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(SimModemNode, args)
 
 
 if __name__ == '__main__':

@@ -11,12 +11,10 @@ from __future__ import annotations
 
 from typing import Any, List, Optional, Tuple
 import numpy as np
-import rclpy
 from plume_msgs.msg import FilamentArray, OdourReading
-from rclpy.executors import ExternalShutdownException
 
 from sensor_drivers.core.sim_models import BaselineSubtractor, OdourSensorModel
-from sensor_drivers.nodes.common import SENSOR_QOS, SNAPSHOT_QOS
+from sensor_drivers.nodes.common import run_node, SENSOR_QOS, SNAPSHOT_QOS
 from sensor_drivers.nodes.sim_base import SimDriverNode
 
 
@@ -119,18 +117,7 @@ class SimOdourNode(SimDriverNode):
 
 def main(args: Optional[List[str]] = None) -> None:
     """Run the simulated odour driver."""
-    rclpy.init(args=args)
-    node = SimOdourNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except RuntimeError:
-        if rclpy.ok():  # a take/publish racing the SIGINT shutdown is part of it
-            raise
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(SimOdourNode, args)
 
 
 if __name__ == '__main__':

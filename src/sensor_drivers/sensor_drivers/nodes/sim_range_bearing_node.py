@@ -14,13 +14,11 @@ from typing import Any, List, Optional
 import math
 
 import numpy as np
-import rclpy
 from nav_msgs.msg import Odometry
 from plume_msgs.msg import RangeBearing, RangeBearingArray, WorldInfo
-from rclpy.executors import ExternalShutdownException
 
 from sensor_drivers.core.sim_models import RangeBearingModel, segment_occluded
-from sensor_drivers.nodes.common import RELIABLE_QOS, SENSOR_QOS, yaw_from_quaternion
+from sensor_drivers.nodes.common import run_node, RELIABLE_QOS, SENSOR_QOS, yaw_from_quaternion
 from sensor_drivers.nodes.sim_base import SimDriverNode
 
 
@@ -106,18 +104,7 @@ class SimRangeBearingNode(SimDriverNode):
 
 def main(args: Optional[List[str]] = None) -> None:
     """Run the simulated IR range-and-bearing driver."""
-    rclpy.init(args=args)
-    node = SimRangeBearingNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except RuntimeError:
-        if rclpy.ok():  # a take/publish racing the SIGINT shutdown is part of it
-            raise
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(SimRangeBearingNode, args)
 
 
 if __name__ == '__main__':

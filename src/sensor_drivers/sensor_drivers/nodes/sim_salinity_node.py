@@ -12,12 +12,10 @@ from typing import Any, List, Optional
 import math
 
 import numpy as np
-import rclpy
 from plume_msgs.msg import SalinityReading
-from rclpy.executors import ExternalShutdownException
 
 from sensor_drivers.core.sim_models import SalinityProbeModel
-from sensor_drivers.nodes.common import RELIABLE_QOS, SENSOR_QOS
+from sensor_drivers.nodes.common import run_node, RELIABLE_QOS, SENSOR_QOS
 from sensor_drivers.nodes.sim_base import SimDriverNode
 
 
@@ -68,18 +66,7 @@ class SimSalinityNode(SimDriverNode):
 
 def main(args: Optional[List[str]] = None) -> None:
     """Run the simulated salinity driver."""
-    rclpy.init(args=args)
-    node = SimSalinityNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except RuntimeError:
-        if rclpy.ok():  # a take/publish racing the SIGINT shutdown is part of it
-            raise
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(SimSalinityNode, args)
 
 
 if __name__ == '__main__':

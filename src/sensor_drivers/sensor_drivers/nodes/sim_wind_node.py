@@ -10,13 +10,11 @@ from __future__ import annotations
 
 from typing import Any, List, Optional
 import numpy as np
-import rclpy
 from geometry_msgs.msg import Vector3Stamped
 from plume_msgs.msg import WindReading
-from rclpy.executors import ExternalShutdownException
 
 from sensor_drivers.core.sim_models import WindSensorModel
-from sensor_drivers.nodes.common import SENSOR_QOS
+from sensor_drivers.nodes.common import run_node, SENSOR_QOS
 from sensor_drivers.nodes.sim_base import SimDriverNode
 
 
@@ -68,18 +66,7 @@ class SimWindNode(SimDriverNode):
 
 def main(args: Optional[List[str]] = None) -> None:
     """Run the simulated wind driver."""
-    rclpy.init(args=args)
-    node = SimWindNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except RuntimeError:
-        if rclpy.ok():  # a take/publish racing the SIGINT shutdown is part of it
-            raise
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(SimWindNode, args)
 
 
 if __name__ == '__main__':
