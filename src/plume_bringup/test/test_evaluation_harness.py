@@ -175,3 +175,16 @@ def test_offset_report_with_all_successes_and_all_failures(tmp_path):
     assert float(table[('upwind', 'tunnel_offset_1.00m')]['success_rate']) == 1.0
     assert float(table[('surge_cast', 'tunnel_offset_1.00m')]['success_rate']) == 0.0
     assert 'Start-offset sweep' in written['summary_md'].read_text()
+
+
+def test_harness_table20_run_is_the_tracers_table20_run():
+    """The harness's Table 20.1 cell and formation_control.experiments' are the same mission."""
+    from formation_control.experiments import WEBOTS_3D_MISSION
+    from formation_control.headless import run_mission
+    spec = RunSpec('table20', 'formation_line3_flyer', 'webots3d_h0.20', 'left', 0.5, 7)
+    ours = harness.simulate_formation(spec, harness.timeout_for(spec))
+    theirs = run_mission(dict(WEBOTS_3D_MISSION, formation='line3_flyer',
+                              world_overrides={'source_height': 0.2}), 7)
+    assert ours['reached'] and theirs['reached']
+    assert ours['epsilon'] == pytest.approx(theirs['epsilon'], abs=1e-12)
+    assert ours['time_to_source'] == pytest.approx(theirs['time_to_source'])
