@@ -80,9 +80,8 @@ def nodes_for_robot(robot) -> List[str]:
     for sensor, flavour in sorted(drivers_of(robot).items()):
         if flavour not in DRIVERS[sensor]:
             raise MissionError(f'robot {robot.name}: sensor {sensor} has no {flavour!r} driver')
-        module = DRIVERS[sensor][flavour]
-        modules.extend([module] if isinstance(module, str) and module else
-                       list(module) if not isinstance(module, str) else [])
+        module = DRIVERS[sensor][flavour]        # one module, a tuple of them, or '' (none)
+        modules.extend(m for m in ((module,) if isinstance(module, str) else module) if m)
     for module in modules:
         if importlib.util.find_spec(module.split(':')[0]) is None:
             raise MissionError(f'robot {robot.name}: node module {module} is not installed')

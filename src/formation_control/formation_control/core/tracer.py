@@ -377,7 +377,7 @@ class TracerCore:
             vals = [values[r] for r in members if r in values]
             means[key] = sum(vals) / len(vals) if vals else math.nan
         classes = formation.classes()
-        if classes['top_centre']:
+        if self.params.scale_centre_includes_flyer and classes['top_centre']:
             vals = [values[r] for r in classes['centre'] + classes['top_centre'] if r in values]
             means['centre_with_flyer'] = sum(vals) / len(vals) if vals else math.nan
         return means
