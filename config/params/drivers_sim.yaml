@@ -19,8 +19,7 @@
     rate: 10.0                 # Hz (5.3.3)
     range_rel_sigma: 0.1       # 10 % range standard error (5.3.3)
     bearing_sigma: 0.15        # rad (5.3.3)
-    robot_radius: 0.065        # m, occluding disc of a third robot
-    max_range: 0.0             # m, 0 = unlimited
+    max_range: 0.0             # m, 0 = unlimited (occlusion: the world's line of sight)
 /**/salinity_driver:
   ros__parameters:
     rate: 10.0                 # Hz

@@ -16,7 +16,8 @@ setup(
         ('share/' + PACKAGE + '/config', glob('config/*.yaml')),
         # workspace-level configuration owned by this package (docs/CONTRACTS.md)
         ('share/' + PACKAGE + '/config/formations', glob('../../config/formations/*.yaml')),
-        ('share/' + PACKAGE + '/config/params', glob('../../config/params/tracer_*.yaml')),
+        ('share/' + PACKAGE + '/config/params', glob('../../config/params/tracer_*.yaml')
+         + glob('../../config/params/baseline_*.yaml')),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
@@ -28,6 +29,7 @@ setup(
         'console_scripts': [
             # ENTRY_POINTS (keep one per line: 'name = module:main')
             'tracer_node = formation_control.tracer_node:main',
+            'baseline_node = formation_control.baseline_node:main',
             'tracer_experiments = formation_control.experiments:main',
         ],
     },

@@ -13,6 +13,7 @@
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>plume_common</exec_depend>
   <exec_depend>plume_msgs</exec_depend>
   <exec_depend>plume_sim</exec_depend>
   <exec_depend>formation_control</exec_depend>

@@ -25,6 +25,7 @@ setup(
         'console_scripts': [
             'plume-launch = plume_bringup.launcher:main',
             'plume-analyze = plume_bringup.analyze:main',
+            'plume-run = plume_bringup.runner:main',
             'plume-record = plume_bringup.recorder:main',
             'robot_host = plume_bringup.robot_host:main',
         ],

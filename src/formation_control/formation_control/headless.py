@@ -39,6 +39,7 @@ import math
 from typing import Dict, List, Mapping, Optional
 
 import numpy as np
+from plume_common.seeding import stream
 
 from formation_control.config import load_formation, load_params
 from formation_control.core import MODE_BY_NAME, NeighbourMeasurement, TracerCore
@@ -57,12 +58,6 @@ START_DEFAULTS = {'recipe': 'right', 'x': 0.7, 'offset': 0.5, 'spacing': 0.25,
                   'yaw_jitter': 0.2, 'position_jitter': 0.03, 'scatter_x': 0.8,
                   'scatter_y': 1.0, 'min_separation': 0.22, 'y': None}
 RECIPES = ('right', 'left', 'scattered', 'centre')
-
-
-def _rng(seed: int, label: str) -> np.random.Generator:
-    import zlib
-    return np.random.default_rng(np.random.SeedSequence([int(seed) & 0xFFFFFFFF,
-                                                         zlib.crc32(label.encode())]))
 
 
 def start_poses(recipe: str, robot_ids: List[str], crosswind_bias: List[float],
@@ -113,17 +108,17 @@ class _RobotAgent:
         self.core = core
         self.flyer = flyer
         self.period = control_period
-        self.wind_model = WindSensorModel(_rng(seed, f'wind/{name}'), sensors['wind_sigma_axis'],
+        self.wind_model = WindSensorModel(stream(seed, f'wind/{name}'), sensors['wind_sigma_axis'],
                                           sensors['wind_sigma_direction'])
-        self.odour_model = OdourSensorModel(_rng(seed, f'odour/{name}'), sensor_period,
+        self.odour_model = OdourSensorModel(stream(seed, f'odour/{name}'), sensor_period,
                                             sensors['odour_rise_90'], sensors['odour_decay_10'],
                                             0.0, sensors['odour_noise'], sensors['odour_gain'])
-        self.range_model = RangeBearingModel(_rng(seed, f'ir/{name}'),
+        self.range_model = RangeBearingModel(stream(seed, f'ir/{name}'),
                                              sensors['range_rel_sigma'],
                                              sensors['bearing_sigma'],
                                              sensors.get('emitter_bias') or {},
                                              sensors['elevation_sigma'], sensors['range_max'])
-        self.compass_rng = _rng(seed, f'compass/{name}')
+        self.compass_rng = stream(seed, f'compass/{name}')
         self.compass_sigma = sensors['compass_sigma']
         self.silent = False
         self.output = None
@@ -275,7 +270,7 @@ def run_mission(mission: Mapping, seed: int) -> dict:
     control_period = float(extras['control_period'])
     sensor_period = float(mission.get('sensor_period', control_period))
     source = np.asarray(world_cfg['source']['position'], dtype=float)
-    rng = _rng(seed, 'start')
+    rng = stream(seed, 'start')
     poses = start_poses(start_cfg['recipe'], list(formation.robot_ids),
                         list(formation.crosswind_bias), float(source[1]), start_cfg, rng)
     robots = []

@@ -20,7 +20,6 @@ Service
 from __future__ import annotations
 
 import dataclasses
-import math
 from typing import List, Optional
 
 from geometry_msgs.msg import Twist
@@ -28,26 +27,23 @@ from nav_msgs.msg import Odometry
 from plume_msgs.msg import (AcousticFrame, CompassHeading, FormationShare, OdourReading,
                             RangeBearingArray, SalinityReading, SpeedHeadingReference,
                             TracerStatus, WheelEncoders, WindReading)
+from plume_common.angles import yaw_from_quaternion
+from plume_common.node_main import run_node
+from plume_common.qos import reliable, RELIABLE_QOS
 from plume_msgs.srv import SetMode
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, qos_profile_sensor_data, ReliabilityPolicy
+from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import NavSatFix
 
-from formation_control.config import load_formation, NODE_PARAMETERS, params_from_mapping
-from formation_control.core import NeighbourMeasurement, TracerCore, TracerParams
-from sensor_drivers.nodes.common import run_node
-
-EARTH_RADIUS = 6378137.0  # m, WGS-84 equatorial radius (local tangent plane)
+from formation_control.config import NODE_PARAMETERS, params_from_mapping
+from formation_control.controller import TracerController
+from formation_control.core import TracerParams
 
 #: Parameters that size filters or select the structure: changing them needs a restart.
 STRUCTURAL = {'axle_length', 'max_filter_samples', 'max_filter_window', 'marine_leader',
               'initial_mode', 'robot_id', 'formation_file', 'finding_formation_file',
               'control_period', 'odour_input', 'gps_origin_latitude', 'gps_origin_longitude'}
-
-
-def _stamp_seconds(stamp) -> float:
-    return float(stamp.sec) + 1e-9 * float(stamp.nanosec)
 
 
 class TracerNode(Node):
@@ -63,26 +59,16 @@ class TracerNode(Node):
             self.declare_parameter(name, value, ParameterDescriptor(description=description))
         values = {name: self.get_parameter(name).value
                   for name in list(defaults) + list(NODE_PARAMETERS)}
-        params, extras = params_from_mapping(values, where=self.get_fully_qualified_name())
-        robot_id = extras['robot_id'] or self.get_namespace().strip('/').split('/')[-1]
-        if not robot_id:
-            raise ValueError('robot_id: empty and the node has no namespace to take it from')
-        formation = load_formation(extras['formation_file'])
-        finding = (load_formation(extras['finding_formation_file'])
-                   if extras['finding_formation_file'] else None)
-        if finding is not None and robot_id not in finding.robot_ids:
-            finding = None
-        self.robot_id = robot_id
-        self.core = TracerCore(params, robot_id, formation, finding)
-        self.odour_input = extras['odour_input']
-        if self.odour_input not in ('odour', 'salinity'):
-            raise ValueError(f"odour_input: must be 'odour' or 'salinity', got "
-                             f'{self.odour_input!r}')
-        self.origin = (self.get_parameter('gps_origin_latitude').value,
-                       self.get_parameter('gps_origin_longitude').value)
+        namespace_id = self.get_namespace().strip('/').split('/')[-1]
+        self.controller = TracerController(values, namespace_id,
+                                           where=self.get_fully_qualified_name())
+        self.core = self.controller.core
+        self.robot_id = robot_id = self.controller.robot_id
+        self.odour_input = self.controller.odour_input
+        params, formation = self.core.params, self.core.formation
+        extras = self.controller.extras
 
-        reliable10 = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-        share_qos = QoSProfile(depth=20, reliability=ReliabilityPolicy.RELIABLE)
+        share_qos = reliable(20)   # /formation/share
         sensor = qos_profile_sensor_data
         self.create_subscription(WindReading, 'wind', self._on_wind, sensor)
         if self.odour_input == 'odour':
@@ -93,22 +79,19 @@ class TracerNode(Node):
         self.create_subscription(WheelEncoders, 'wheel_encoders', self._on_wheels, sensor)
         self.create_subscription(CompassHeading, 'compass', self._on_compass, sensor)
         self.create_subscription(NavSatFix, 'gps/fix', self._on_fix, sensor)
-        self.create_subscription(Odometry, 'navigation/odom', self._on_odom, reliable10)
-        self.create_subscription(AcousticFrame, 'modem/rx', self._on_modem, reliable10)
+        self.create_subscription(Odometry, 'navigation/odom', self._on_odom, RELIABLE_QOS)
+        self.create_subscription(AcousticFrame, 'modem/rx', self._on_modem, RELIABLE_QOS)
         self.create_subscription(FormationShare, '/formation/share', self._on_share, share_qos)
         self.marine = params.marine_leader
-        self._heading = math.nan
         if self.marine:
             self.reference_pub = self.create_publisher(SpeedHeadingReference, 'reference',
-                                                       reliable10)
+                                                       RELIABLE_QOS)
             # Arms the modem's transponder reply with this leader's heading (11.2.3) and s_cw
             # (26.1), as the leaders of Part V do; the follower needs the heading to follow.
-            self.modem_pub = self.create_publisher(AcousticFrame, 'modem/tx', reliable10)
-            leaders = [r for r in formation.robot_ids if r != formation.follower_id]
-            self.reply_address = leaders.index(robot_id) if robot_id in leaders else 0
+            self.modem_pub = self.create_publisher(AcousticFrame, 'modem/tx', RELIABLE_QOS)
         else:
-            self.cmd_pub = self.create_publisher(Twist, 'cmd_vel', reliable10)
-        self.status_pub = self.create_publisher(TracerStatus, 'tracer/status', reliable10)
+            self.cmd_pub = self.create_publisher(Twist, 'cmd_vel', RELIABLE_QOS)
+        self.status_pub = self.create_publisher(TracerStatus, 'tracer/status', RELIABLE_QOS)
         self.share_pub = self.create_publisher(FormationShare, '/formation/share', share_qos)
         self.create_service(SetMode, 'tracer/set_mode', self._on_set_mode)
         self.add_on_set_parameters_callback(self._on_parameters)
@@ -123,65 +106,42 @@ class TracerNode(Node):
 
     # ---------------------------------------------------------------- callbacks
     def _on_wind(self, msg: WindReading) -> None:
-        self.core.add_wind(msg.direction, msg.speed, self._now(), msg.direction_variance)
+        self.controller.on_wind(msg, self._now())
 
     def _on_odour(self, msg: OdourReading) -> None:
-        if msg.baseline_ready or msg.technology == OdourReading.TECHNOLOGY_SIMULATED:
-            self.core.add_odour(msg.value, self._now())
+        ready = msg.baseline_ready or msg.technology == OdourReading.TECHNOLOGY_SIMULATED
+        self.controller.on_odour(msg.value, ready, self._now())
 
     def _on_salinity(self, msg: SalinityReading) -> None:
-        self.core.add_salinity(msg.salinity, self._now())
+        self.controller.on_salinity(msg.salinity, self._now())
 
     def _on_ranges(self, msg: RangeBearingArray) -> None:
-        t = self._now()
-        for m in msg.measurements:
-            self.core.add_range(NeighbourMeasurement(m.neighbour_id, m.range, m.bearing,
-                                                     m.elevation, t))
+        self.controller.on_ranges(msg.measurements, self._now())
 
     def _on_wheels(self, msg: WheelEncoders) -> None:
-        self.core.add_odometry(msg.left_increment, msg.right_increment, self._now())
+        self.controller.on_wheels(msg.left_increment, msg.right_increment, self._now())
 
     def _on_compass(self, msg: CompassHeading) -> None:
-        self._heading = msg.heading
-        self.core.add_pose(heading=msg.heading)
+        self.controller.on_compass(msg.heading, self._now())
 
     def _on_fix(self, msg: NavSatFix) -> None:
-        if not (math.isfinite(msg.latitude) and math.isfinite(msg.longitude)):
-            return
-        lat0, lon0 = self.origin
-        y = math.radians(msg.latitude - lat0) * EARTH_RADIUS
-        x = math.radians(msg.longitude - lon0) * EARTH_RADIUS * math.cos(math.radians(lat0))
-        self.core.add_pose(position=(x, y))
+        self.controller.on_fix(msg.latitude, msg.longitude, self._now())
 
     def _on_odom(self, msg: Odometry) -> None:
         p = msg.pose.pose.position
-        q = msg.pose.pose.orientation
-        yaw = math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
-        if self.marine:
-            self._heading = yaw
-            self.core.add_pose(position=(p.x, p.y), heading=yaw)
-        self.core.add_pose(altitude=p.z)
+        self.controller.on_navigation((p.x, p.y, p.z),
+                                      yaw_from_quaternion(msg.pose.pose.orientation),
+                                      msg.twist.twist.linear.x, self._now())
 
     def _on_modem(self, msg: AcousticFrame) -> None:
-        if msg.kind != AcousticFrame.KIND_RANGE_REQUEST or not self.core.formation.follower_id:
-            return
-        try:
-            from sensor_drivers.core.acoustic_payload import decode_request, PayloadError
-        except ImportError:  # follower package absent: nothing to relay
-            return
-        try:
-            request = decode_request(bytes(msg.payload))
-        except PayloadError as exc:
-            self.get_logger().warning(f'modem/rx: bad ranging request ({exc})',
+        problem = self.controller.on_modem_rx(msg.kind, msg.source_id, bytes(msg.payload),
+                                              self._now())
+        if problem:
+            self.get_logger().warning(f'modem/rx: bad ranging request ({problem})',
                                       throttle_duration_sec=5.0)
-            return
-        if request.max_filtered_odour is not None:
-            self.core.add_follower_odour(request.max_filtered_odour, self._now())
 
     def _on_share(self, msg: FormationShare) -> None:
-        if msg.robot_id == self.robot_id:
-            return
-        self.core.add_share({
+        self.controller.on_share({
             'robot_id': msg.robot_id,
             'max_filtered_odour': msg.max_filtered_odour,
             'neighbour_ids': list(msg.neighbour_ids),
@@ -195,7 +155,7 @@ class TracerNode(Node):
 
     def _on_set_mode(self, request: SetMode.Request, response: SetMode.Response
                      ) -> SetMode.Response:
-        response.success, response.message = self.core.set_mode(int(request.mode))
+        response.success, response.message = self.controller.set_mode(int(request.mode))
         self.get_logger().info(f'set_mode {request.mode}: {response.message}')
         return response
 
@@ -220,34 +180,27 @@ class TracerNode(Node):
         return SetParametersResult(successful=True)
 
     def _on_timer(self) -> None:
-        t = self._now()
-        out = self.core.step(t)
+        command = self.controller.step(self._now())
         stamp = self.get_clock().now().to_msg()
-        if self.marine:
+        if 'reference' in command:
             ref = SpeedHeadingReference()
             ref.header.stamp = stamp
             ref.header.frame_id = 'map'
-            ref.speed = float(out.speed) if math.isfinite(out.speed) else 0.0
-            ref.heading = float(out.heading) if math.isfinite(out.heading) else 0.0
-            ref.depth = 0.0
+            ref.speed, ref.heading, ref.depth = command['reference']
             self.reference_pub.publish(ref)
-            if math.isfinite(self._heading):
-                from sensor_drivers.core.acoustic_payload import encode_reply
-                arm = AcousticFrame()
-                arm.header.stamp = stamp
-                arm.source_id = self.core.robot_id
-                arm.kind = AcousticFrame.KIND_RANGE_REPLY
-                scale = min(max(float(self.core.crosswind_scale), 0.0), 4.0)
-                arm.payload = list(encode_reply(self.reply_address, self._heading, scale))
-                self.modem_pub.publish(arm)
-        else:
+        if 'modem_tx' in command:
+            arm = AcousticFrame()
+            arm.header.stamp = stamp
+            arm.source_id = self.core.robot_id
+            arm.destination_id, arm.kind, payload = command['modem_tx']
+            arm.payload = list(payload)
+            self.modem_pub.publish(arm)
+        if 'twist' in command:
             twist = Twist()
-            twist.linear.x = float(out.linear_velocity)
-            twist.linear.z = float(out.vertical_velocity)
-            twist.angular.z = float(out.angular_velocity)
+            twist.linear.x, twist.angular.z, twist.linear.z = command['twist']
             self.cmd_pub.publish(twist)
-        self.share_pub.publish(self._share_msg(out.share, stamp))
-        self.status_pub.publish(self._status_msg(out.status, stamp))
+        self.share_pub.publish(self._share_msg(command['share'], stamp))
+        self.status_pub.publish(self._status_msg(command['status'], stamp))
 
     def _share_msg(self, share: dict, stamp) -> FormationShare:
         msg = FormationShare()

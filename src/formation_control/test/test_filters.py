@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from formation_control.core.filters import SlidingMaxFilter, WindKalmanFilter
+from formation_control.core.filters import WindKalmanFilter
 
 
 def test_kalman_first_reading_and_gain():
@@ -41,15 +41,3 @@ def test_kalman_reduces_noise(rng):
         errors_raw.append(z - 0.5)
         errors_kf.append(est - 0.5)
     assert np.std(errors_kf[100:]) < 0.3 * np.std(errors_raw[100:])
-
-
-def test_max_filter_samples_and_window():
-    f = SlidingMaxFilter(samples=3)
-    outs = [f.update(v, t) for t, v in enumerate([1.0, 5.0, 2.0, 0.0, 0.0, 3.0])]
-    assert outs == [1.0, 5.0, 5.0, 5.0, 2.0, 3.0]
-    w = SlidingMaxFilter(window=4.0)
-    assert w.update(9.0, 0.0) == 9.0
-    assert w.update(1.0, 3.9) == 9.0
-    assert w.update(2.0, 4.0) == 2.0  # the sample of t = 0 left the 4 s window
-    with pytest.raises(ValueError):
-        SlidingMaxFilter(samples=0)

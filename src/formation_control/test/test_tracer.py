@@ -156,6 +156,29 @@ def test_parked_until_first_odour_then_tracing():
     assert out.mode == MODE_TRACING and out.linear_velocity > 0.0
 
 
+def test_robot_without_an_odour_sample_is_left_out_not_counted_as_zero():
+    formation = load_formation('line3')
+    core = TracerCore(_params(), 'k2', formation)
+    core.add_wind(0.0, 1.0, 0.0)
+    core.add_share(_share('k1', 4.0), 0.0)
+    core.add_share(_share('k3', 2.0), 0.0)
+    out = core.step(0.0)
+    assert 'k2' not in core.odour_values(0.0)
+    assert math.isnan(out.share['max_filtered_odour'])   # team mates skip a NaN share
+    assert math.isnan(out.status['mean_centre'])         # k2 alone is the centre class
+    assert out.status['mean_left'] == 4.0
+    core.add_odour(3.0, 0.1)
+    assert core.odour_values(0.1)['k2'] == 3.0
+
+
+def test_marine_own_odour_ages_out_of_the_4_s_window():
+    params = TracerParams(marine_leader=True, max_filter_window=4.0, park_until_odour=False)
+    core = TracerCore(params, 'leader_a', load_formation('marine_triangle'))
+    core.add_salinity(34.9, 0.0)                          # freshness 15.1 (24.1)
+    assert core.odour_values(3.9)['leader_a'] == pytest.approx(15.1)
+    assert 'leader_a' not in core.odour_values(4.0)
+
+
 def test_finding_moves_crosswind_then_switches_to_tracing():
     formation = load_formation('line3')
     diagonal = load_formation('diagonal3')

@@ -1,107 +1,167 @@
-"""Run the same tracer mission and seed headless and in the ROS graph, and compare α and ε.
+"""The same mission file and seed in the ROS graph and headless: how close they come.
 
-The headless runner (:func:`formation_control.headless.run_mission`) places the robots with a
-start recipe of 18.2.1; here the same poses (same recipe, seed and random stream) are written
-into a launcher mission, which then runs with the world node, the simulated drivers, one
-robot host per robot and the recorder. The plume realisation is the same (same world seed);
-sensor-noise draws and message timing are not, so the two agree statistically, within the
-stated tolerance, not bit for bit.
+Both runs read the same file through the same loader and build the same world, rigs, modems,
+start poses, controllers and end rule (:mod:`plume_bringup.runner`). The graph runs them as
+nodes behind DDS with the world in lockstep with the controllers; the headless runner calls
+them in one process. What can still differ is the order in which a robot host's callbacks run
+within one sim-time tick (a controller may act on a sample from the previous tick), so the
+runs nearly coincide rather than match bit for bit. The tolerances below are measured
+(``python -m plume_bringup.agreement --seeds 0-9``, results in ``results/agreement.csv``).
 
-``python -m plume_bringup.agreement [--formation line3] [--recipe right] [--seed 3]``
+``python -m plume_bringup.agreement [--family tracer|follower|marine|baseline] [--seeds 0-9]``
 """
 
 from __future__ import annotations
 
 import argparse
+import csv
 import json
+import math
 import pathlib
 import sys
 import tempfile
-from typing import Dict
+from typing import Any, Dict, List, Mapping, Optional
 
-import yaml
+import numpy as np
 
-#: Stated tolerance of the graph/headless agreement (absolute differences).
-ALPHA_TOLERANCE_PCT = 1.0    # percentage points of distance overhead
-EPS_TOLERANCE_M = 0.05       # m of final crosswind error
+#: family -> (mission file, overrides applied to both runs)
+FAMILIES: Dict[str, tuple] = {
+    'tracer': ('tunnel_line3', {}),
+    'follower': ('lawnmower_full', {'duration': 300.0}),
+    'marine': ('marine_triangle_a', {'duration': 300.0}),
+    'baseline': ('tunnel_surge_cast', {}),
+}
 
-
-def graph_mission(formation: str, recipe: str, seed: int, params: str, scenario: str,
-                  duration: float) -> Dict:
-    """Return a launcher mission document whose start poses are the headless recipe's."""
-    import numpy as np
-    from formation_control.config import load_formation, load_params
-    from formation_control.headless import START_DEFAULTS, _rng, start_poses
-    from plume_sim.core.scenarios import build
-    world_cfg = build(scenario)
-    load_params(params)
-    shape = load_formation(formation)
-    source = np.asarray(world_cfg['source']['position'], dtype=float)
-    cfg = dict(START_DEFAULTS, recipe=recipe)
-    poses = start_poses(recipe, list(shape.robot_ids), list(shape.crosswind_bias),
-                        float(source[1]), cfg, _rng(seed, 'start'))
-    robots = [{'name': rid, 'platform': 'khepera3', 'role': 'tracer',
-               'start': {'x': float(poses[rid][0]), 'y': float(poses[rid][1]), 'z': 0.0,
-                         'yaw': float(poses[rid][2])}} for rid in shape.robot_ids]
-    return {'mission': {
-        'name': f'agreement_{formation}_{recipe}', 'seed': seed, 'duration': duration,
-        'world': {'scenario': scenario, 'time_step': 0.032, 'real_time_factor': 0.0},
-        'formation': f'formations/{formation}.yaml', 'params': [f'params/{params}.yaml'],
-        'end': {'source_declared': True, 'reach_source_x': True},
-        'record': {'enabled': True, 'segment_duration': 20.0, 'storage': 'mcap'},
-        'robots': robots}}
+#: family -> metric -> largest accepted |graph - headless| (units of the metric)
+TOLERANCES: Dict[str, Dict[str, float]] = {
+    'tracer': {'eps_m': 0.005, 'alpha_pct': 0.05},
+    'follower': {'delta_p95_m': 0.3},
+    'marine': {'eps_m': 0.5, 'delta_p95_m': 0.3},
+    'baseline': {'eps_m': 0.05},
+}
 
 
-def compare(formation: str = 'line3', recipe: str = 'right', seed: int = 3,
-            params: str = 'tracer_tunnel', scenario: str = 'wind_tunnel',
-            duration: float = 400.0, bag_dir=None) -> Dict:
-    """Run both and return their metrics and absolute differences."""
-    from formation_control.headless import run_mission
-
+def graph_run(mission: str, seed: int, overrides: Mapping[str, Any],
+              work: pathlib.Path) -> Dict[str, Any]:
+    """Run ``mission`` in the ROS graph (launcher, recorder) and analyse its bag."""
     from plume_bringup import analyze, launcher
-    headless = run_mission({'scenario': scenario, 'params': params, 'formation': formation,
-                            'start': {'recipe': recipe}, 'duration': duration}, seed)
-    work = pathlib.Path(bag_dir or tempfile.mkdtemp(prefix='agreement_'))
     work.mkdir(parents=True, exist_ok=True)
-    mission_path = work / f'agreement_{formation}_{recipe}.yaml'
-    mission_path.write_text(yaml.safe_dump(graph_mission(formation, recipe, seed, params,
-                                                         scenario, duration)))
-    summary_path = work / 'summary.json'
-    code = launcher.main([str(mission_path), '--bag-dir', str(work / 'bags'), '--json',
-                          str(summary_path), '--progress-period', '0'])
+    summary_path = work / f'summary_s{seed}.json'
+    argv = [mission, '--seed', str(seed), '--bag-dir', str(work / 'bags'), '--json',
+            str(summary_path), '--progress-period', '0']
+    for key, value in overrides.items():
+        argv += ['--set', f'{key}={json.dumps(value)}']
+    code = launcher.main(argv)
     summary = json.loads(summary_path.read_text())
-    graph = analyze.analyse(pathlib.Path(summary['bag']), plots=False)
-    metrics = headless
-    result = {
-        'formation': formation, 'recipe': recipe, 'seed': seed, 'launcher_exit': code,
-        'headless_alpha_pct': 100.0 * metrics['alpha'], 'graph_alpha_pct': graph['alpha_pct'],
-        'headless_eps_m': metrics['epsilon'], 'graph_eps_m': graph['eps_m'],
-        'headless_success': metrics['success'], 'graph_success': graph['success'],
-        'headless_time_s': metrics['time_to_source'], 'graph_time_s': graph['time_to_source_s'],
-        'graph_real_time_factor': summary['real_time_factor'],
-    }
-    result['alpha_difference_pct'] = abs(result['headless_alpha_pct'] - result['graph_alpha_pct'])
-    result['eps_difference_m'] = abs(result['headless_eps_m'] - result['graph_eps_m'])
-    result['within_tolerance'] = bool(result['alpha_difference_pct'] <= ALPHA_TOLERANCE_PCT
-                                      and result['eps_difference_m'] <= EPS_TOLERANCE_M)
+    result = analyze.analyse(pathlib.Path(summary['bag']), plots=False)
+    result['launcher_exit'] = code
+    result['reason'] = summary['reason']
+    result['wall_time'] = summary['wall_time']
+    result['sim_time'] = summary['sim_time']
+    result['tracks'] = {r: v.tolist() for r, v in
+                        analyze.read_run(pathlib.Path(summary['bag']))['odom'].items()}
     return result
 
 
-def main(argv=None) -> int:
-    """Print the comparison as JSON; exit 1 when outside the tolerance."""
+def headless_run(mission: str, seed: int, overrides: Mapping[str, Any]) -> Dict[str, Any]:
+    """Run ``mission`` headless and return its result with the ground-truth tracks."""
+    from plume_bringup.runner import run_mission
+    result = run_mission(mission, seed, dict(overrides), keep=True)
+    run = result.pop('_run')
+    result['tracks'] = {r: v.tolist() for r, v in run.tracks().items()}
+    return result
+
+
+def metrics_of(result: Mapping[str, Any]) -> Dict[str, float]:
+    """Return the compared metrics of one run (NaN where a metric does not apply)."""
+    out = {'eps_m': float(result.get('eps_m', math.nan) if result.get('eps_m') is not None
+                          else math.nan),
+           'alpha_pct': float(result.get('alpha_pct', math.nan)
+                              if result.get('alpha_pct') is not None else math.nan)}
+    followers = result.get('followers') or {}
+    out['delta_p95_m'] = float(np.mean([f['delta_abs_p95_m'] for f in followers.values()])) \
+        if followers else math.nan
+    out['follower_eps_m'] = float(np.mean([f['eps_mean_m'] for f in followers.values()])) \
+        if followers else math.nan
+    return out
+
+
+def track_difference(a: Mapping[str, list], b: Mapping[str, list]) -> float:
+    """Return the largest distance (m) between the two runs' robots at common times."""
+    worst = 0.0
+    for robot in sorted(set(a) & set(b)):
+        ta, tb = np.asarray(a[robot], float), np.asarray(b[robot], float)
+        if len(ta) < 2 or len(tb) < 2:
+            continue
+        end = min(ta[-1, 0], tb[-1, 0])
+        times = ta[ta[:, 0] <= end, 0]
+        xb = np.interp(times, tb[:, 0], tb[:, 1])
+        yb = np.interp(times, tb[:, 0], tb[:, 2])
+        xa = np.interp(times, ta[:, 0], ta[:, 1])
+        ya = np.interp(times, ta[:, 0], ta[:, 2])
+        if times.size:
+            worst = max(worst, float(np.max(np.hypot(xa - xb, ya - yb))))
+    return worst
+
+
+def compare_results(family: str, seed: int, graph: Mapping[str, Any],
+                    headless: Mapping[str, Any]) -> Dict[str, Any]:
+    """Return the comparison row of one graph run and one headless run of a family."""
+    mission, _ = FAMILIES[family]
+    mg, mh = metrics_of(graph), metrics_of(headless)
+    row: Dict[str, Any] = {'family': family, 'mission': mission, 'seed': seed,
+                           'launcher_exit': graph['launcher_exit'],
+                           'graph_reason': graph['reason'], 'headless_reason': headless['reason'],
+                           'graph_wall_s': graph['wall_time'], 'graph_sim_s': graph['sim_time'],
+                           'headless_sim_s': headless['sim_time'],
+                           'track_max_difference_m': track_difference(graph['tracks'],
+                                                                      headless['tracks'])}
+    within = True
+    for key, tolerance in TOLERANCES[family].items():
+        row[f'graph_{key}'], row[f'headless_{key}'] = mg[key], mh[key]
+        difference = abs(mg[key] - mh[key])
+        row[f'difference_{key}'] = difference
+        within = within and bool(difference <= tolerance)
+    row['within_tolerance'] = within
+    return row
+
+
+def compare(family: str, seed: int, work: Optional[pathlib.Path] = None,
+            headless_overrides: Optional[Mapping[str, Any]] = None) -> Dict[str, Any]:
+    """Run a family's mission both ways and return metrics, differences and the verdict.
+
+    ``headless_overrides`` change the headless run only (e.g. a deliberately broken rig).
+    """
+    mission, overrides = FAMILIES[family]
+    work = pathlib.Path(work or tempfile.mkdtemp(prefix='agreement_'))
+    graph = graph_run(mission, seed, overrides, work)
+    headless = headless_run(mission, seed, {**overrides, **(headless_overrides or {})})
+    return compare_results(family, seed, graph, headless)
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    """Print (and optionally write) the comparison for some families and seeds."""
+    from plume_bringup.runner import parse_seeds
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument('--formation', default='line3')
-    parser.add_argument('--recipe', default='right',
-                        choices=['right', 'left', 'scattered', 'centre'])
-    parser.add_argument('--seed', type=int, default=3)
-    parser.add_argument('--params', default='tracer_tunnel')
-    parser.add_argument('--scenario', default='wind_tunnel')
-    parser.add_argument('--bag-dir')
+    parser.add_argument('--family', action='append', choices=sorted(FAMILIES))
+    parser.add_argument('--seeds', default='1')
+    parser.add_argument('--csv', help='write one row per family and seed')
+    parser.add_argument('--work', help='folder for the graph runs (default: a temp folder)')
     args = parser.parse_args(argv)
-    result = compare(args.formation, args.recipe, args.seed, args.params, args.scenario,
-                     bag_dir=args.bag_dir)
-    print(json.dumps(result, indent=2))
-    return 0 if result['within_tolerance'] else 1
+    rows = []
+    for family in args.family or sorted(FAMILIES):
+        for seed in parse_seeds(args.seeds):
+            work = pathlib.Path(args.work) / family if args.work else None
+            row = compare(family, seed, work)
+            rows.append(row)
+            print(json.dumps(row), flush=True)
+    if args.csv:
+        columns = sorted({k for r in rows for k in r})
+        with open(args.csv, 'w', newline='') as handle:
+            writer = csv.DictWriter(handle, fieldnames=columns)
+            writer.writeheader()
+            writer.writerows(rows)
+    return 0 if all(r['within_tolerance'] for r in rows) else 1
 
 
 if __name__ == '__main__':

@@ -25,8 +25,9 @@ from collections import defaultdict
 from typing import Dict, List, Optional
 
 import numpy as np
+from plume_common.angles import yaw_from_quaternion
 
-from plume_bringup.recorder import segment_paths
+from plume_bringup.bagfiles import segment_paths
 
 STOP_DISTANCE = 0.1       # m, the final coordinate is this far downwind of the source (18.2.2)
 SUCCESS_TOLERANCE = 0.25  # m, maximum final crosswind error of a successful run
@@ -68,8 +69,7 @@ def read_run(bag: pathlib.Path) -> Dict:
                 data['filaments'] = (np.asarray(msg.x), np.asarray(msg.y))
             elif topic.endswith('/ground_truth/odom'):
                 p = msg.pose.pose.position
-                q = msg.pose.pose.orientation
-                yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
+                yaw = yaw_from_quaternion(msg.pose.pose.orientation)
                 data['odom'][robot].append((t, p.x, p.y, p.z, yaw))
             elif topic.endswith('/tracer/status'):
                 data['tracer'][robot].append((
@@ -89,6 +89,8 @@ def read_run(bag: pathlib.Path) -> Dict:
 
 
 def _wanted(topic: str) -> bool:
+    if topic.endswith(('/ground_truth/odour', '/ground_truth/flow')):
+        return False                 # world truth, not the sensor readings
     return topic in ('/world/info', '/world/filaments') or topic.endswith(
         ('/ground_truth/odom', '/tracer/status', '/follower/status', '/odour', '/wind'))
 
@@ -104,9 +106,45 @@ def centroid_track(data: Dict, members: List[str]) -> np.ndarray:
     return np.column_stack([base, *columns])
 
 
+def tracer_metrics(tracks: Dict[str, np.ndarray], tracers: List[str], source: np.ndarray,
+                   end: Dict, duration: float) -> Dict:
+    """Return the 18.2.2 metrics of a tracer mission from ground-truth tracks.
+
+    The one computation of α, ε and success, for a recorded bag and for a headless run.
+
+    Parameters
+    ----------
+    tracks : dict of str to array
+        Per robot (N, 5) rows ``(t, x, y, z, yaw)`` (s, m, rad), as ground_truth/odom.
+    tracers : list of str
+        The robots whose centroid is the formation's position.
+    source : array
+        m, source position (3,).
+    end : dict
+        The mission's ``end`` block (``stop_distance``, ``success_radius``).
+    duration : float
+        s, the mission's timeout.
+    """
+    from formation_control import metrics
+    track = centroid_track({'odom': tracks}, tracers)
+    metrics_run = metrics.evaluate_run(
+        track[:, 0], track[:, 1:4], np.asarray(source, dtype=float),
+        end_x=float(source[0]) - float(end.get('stop_distance', STOP_DISTANCE)),
+        timeout=float(duration),
+        success_tolerance=float(end.get('success_radius', SUCCESS_TOLERANCE)))
+    return {
+        'success': metrics_run['success'], 'reached': metrics_run['reached'],
+        'alpha_pct': 100.0 * metrics_run['alpha'], 'eps_m': metrics_run['epsilon'],
+        'time_to_source_s': metrics_run['time_to_source'],
+        'final_distance_m': metrics_run['final_distance'],
+        'centroid_samples': int(len(track)),
+        'team_path_length_m': float(sum(
+            np.sum(np.linalg.norm(np.diff(tracks[r][:, 1:3], axis=0), axis=1))
+            for r in tracers if r in tracks))}
+
+
 def analyse(bag: pathlib.Path, out: Optional[pathlib.Path] = None, plots: bool = True) -> Dict:
     """Analyse one recording; write analysis.json and plots; return the numbers."""
-    from formation_control import metrics
     data = read_run(bag)
     run_dir = bag.parent if bag.name == 'bag' else bag
     out = pathlib.Path(out) if out else run_dir / 'analysis'
@@ -120,24 +158,11 @@ def analyse(bag: pathlib.Path, out: Optional[pathlib.Path] = None, plots: bool =
     tracers = sorted(data['tracer'])
     data['edges'] = _formation_edges(run_dir)
     if tracers and info is not None:
-        track = centroid_track(data, tracers)
         source = np.array([info.source_position.x, info.source_position.y,
                            info.source_position.z])
         end = _mission_end(run_dir)
-        metrics_run = metrics.evaluate_run(
-            track[:, 0], track[:, 1:4], source,
-            end_x=float(source[0]) - float(end.get('stop_distance', STOP_DISTANCE)),
-            timeout=float(end.get('duration', math.inf)),
-            success_tolerance=float(end.get('success_radius', SUCCESS_TOLERANCE)))
-        result.update({
-            'success': metrics_run['success'], 'reached': metrics_run['reached'],
-            'alpha_pct': 100.0 * metrics_run['alpha'], 'eps_m': metrics_run['epsilon'],
-            'time_to_source_s': metrics_run['time_to_source'],
-            'final_distance_m': metrics_run['final_distance'],
-            'centroid_samples': int(len(track))})
-        result['team_path_length_m'] = float(sum(
-            np.sum(np.linalg.norm(np.diff(data['odom'][r][:, 1:3], axis=0), axis=1))
-            for r in tracers if r in data['odom']))
+        result.update(tracer_metrics(data['odom'], tracers, source, end,
+                                     float(end.get('duration', math.inf))))
         result['source_declared'] = bool(any(data['tracer'][r][:, 6].max() > 0
                                              for r in tracers))
     for robot, status in data['follower'].items():

@@ -25,7 +25,6 @@ import json
 import math
 import os
 import pathlib
-import shutil
 import signal
 import subprocess
 import sys
@@ -33,9 +32,14 @@ import time
 from typing import Dict, List, Optional
 
 import yaml
+from plume_common.seeding import robot_seed
 
-from plume_bringup.mission import Mission, MissionError, RobotSpec, load_mission
+from plume_bringup.mission import (Mission, MissionError, RobotSpec, load_mission,
+                                   parse_override)
 from plume_bringup.nodes_registry import drivers_of, nodes_for_robot
+from plume_bringup.param_schema import robot_parameter_names
+from plume_bringup.params import node_parameters
+from plume_bringup.starts import resolve_start
 
 EXIT_OK = 0
 EXIT_CONFIG = 2
@@ -115,23 +119,20 @@ def robot_parameters(mission: Mission, robot: RobotSpec, seed: int,
     ``emulated`` driver gets its pseudo-terminal (and, for wind, the board's calibration file)
     under ``device_dir``.
     """
-    tracers = [r.name for r in mission.robots if r.role in ('tracer', 'marine_leader')]
     shared = {
         'robot_id': robot.name,
-        'mission_platform': robot.platform,
-        'mission_role': robot.role,
-        'seed': seed + 1000 * (1 + mission.robots.index(robot)),
+        'seed': robot_seed(seed, mission.robots.index(robot)),
         'team': [r.name for r in mission.robots],
-        'tracers': tracers or [''],
-        'mission_file': str(mission.path),
-        'start_x': robot.start['x'], 'start_y': robot.start['y'],
-        'start_z': robot.start['z'], 'start_yaw': robot.start['yaw'],
     }
     if mission.formation is not None:
         shared['formation_file'] = str(mission.formation)
     for sensor, settings in robot.hardware.items():
         for key, value in settings.items():
             shared[f'{sensor}_{key}'] = value
+    # only what a node of this robot declares (ROS would drop the rest): e.g. no
+    # formation_file for a follower, no odour_port for a simulated odour driver
+    declared = robot_parameter_names(robot)
+    shared = {key: value for key, value in shared.items() if key in declared}
     scoped: Dict[str, Dict] = {}
     if 'modem' in drivers_of(robot):
         scoped['modem_driver'] = {'role': 'master' if robot.role == 'follower' else 'slave'}
@@ -189,6 +190,42 @@ def _emulated_parameters(mission: Mission, robot: RobotSpec, sensor: str,
     scoped[f'emulated_{sensor}_board'] = board
 
 
+#: controller node name of each role (the node whose ``control_period`` paces the world)
+CONTROLLER_NODES = {'tracer': 'tracer', 'marine_leader': 'tracer', 'follower': 'follower',
+                    'leader': 'leader', 'baseline': 'baseline'}
+
+
+def parameter_sources(mission: Mission, robot: RobotSpec, seed: int,
+                      device_dir: pathlib.Path) -> List:
+    """Return the parameter documents a robot's nodes start with, in ``--params-file`` order:
+    the mission's files, then the generated per-robot document."""
+    return [*mission.params, robot_parameters(mission, robot, seed, device_dir)]
+
+
+def controller_period(mission: Mission, robot: RobotSpec, seed: int) -> Optional[float]:
+    """Return the control period (s) the robot's controller node is configured with.
+
+    None for robots without a controller. The default 0.1 s is every controller node's
+    declared default.
+    """
+    node = CONTROLLER_NODES.get(robot.role)
+    if node is None:
+        return None
+    values = node_parameters(parameter_sources(mission, robot, seed, pathlib.Path('devices')),
+                             f'/{robot.name}', node)
+    return float(values.get('control_period', 0.1))
+
+
+def resolved_raw(mission: Mission) -> Dict:
+    """Return the mission's document body with its files as absolute paths (for a copy)."""
+    raw = dict(mission.raw)
+    if mission.formation is not None:
+        raw['formation'] = str(mission.formation)
+    if mission.params:
+        raw['params'] = [str(p) for p in mission.params]
+    return raw
+
+
 def build_environment(args) -> Dict[str, str]:
     """Return the children's environment: DDS range and domain, unbuffered Python."""
     env = dict(os.environ)
@@ -242,9 +279,12 @@ def start_children(mission: Mission, args, env: Dict[str, str], run_dir: pathlib
     clock_subscribers = sum(len(nodes_for_robot(r)) for r in robots) + 2 + \
         (2 if recording else 0)
     if not args.robot:
+        periods = [f'{r.name}:{controller_period(mission, r, seed)}' for r in mission.robots
+                   if controller_period(mission, r, seed) is not None]
         children.append(Child('world', [
             '-m', 'plume_sim.world_node', '--ros-args',
-            '-p', f'mission_file:={mission.path}', '-p', f'seed:={seed}',
+            '-p', f'mission_file:={run_dir / "mission.yaml"}', '-p', f'seed:={seed}',
+            '-p', f'control_periods:={json.dumps(periods or [""])}',
             '-p', f'time_step:={float(mission.world.get("time_step", 0.032))}',
             '-p', f'real_time_factor:={float(rtf)}',
             '-p', f'start_clock_subscribers:={clock_subscribers}'], env, logs))
@@ -296,6 +336,9 @@ def main(argv=None) -> int:
                              '(sim|serial|emulated)')
     parser.add_argument('--seed', type=int, help='override mission.seed')
     parser.add_argument('--duration', type=float, help='s, override mission.duration')
+    parser.add_argument('--set', action='append', default=[], metavar='KEY.PATH=VALUE',
+                        help='override a mission field, e.g. world.overrides.wind_speed=0.5 '
+                             '(as plume-run)')
     parser.add_argument('--real-time-factor', type=float,
                         help='world speed: 1 = real time, 0 = as fast as possible')
     parser.add_argument('--bag-dir', default='bags', help='folder for run directories')
@@ -312,7 +355,9 @@ def main(argv=None) -> int:
 
     try:
         overrides = parse_driver_overrides(args.driver)
-        mission = load_mission(args.mission, check_ports=False)
+        mission = load_mission(args.mission, check_ports=False,
+                               overrides=dict(parse_override(s) for s in args.set))
+        mission = resolve_start(mission, mission.seed if args.seed is None else args.seed)
         robots = [mission.robot(args.robot)] if args.robot else list(mission.robots)
         for robot in robots:
             robot.drivers.update(overrides)
@@ -339,7 +384,9 @@ def main(argv=None) -> int:
     duration = mission.duration if args.duration is None else args.duration
     env = build_environment(args)
     run_dir = make_run_dir(pathlib.Path(args.bag_dir), mission, seed)
-    shutil.copy(mission.path, run_dir / 'mission.yaml')
+    # the mission as run (overrides applied): the world node, the analysis and a re-run read it
+    (run_dir / 'mission.yaml').write_text(yaml.safe_dump({'mission': resolved_raw(mission)},
+                                                         sort_keys=False))
     print(f'plume-launch: mission {mission.name} seed {seed} -> {run_dir} '
           f'(ROS_DOMAIN_ID={env["ROS_DOMAIN_ID"]}, '
           f'discovery {env["ROS_AUTOMATIC_DISCOVERY_RANGE"]})', flush=True)
@@ -355,12 +402,20 @@ def main(argv=None) -> int:
     monitor = MissionMonitor(mission, robots, env, duration,
                              simulated=not args.robot)
     reason, code = 'running', EXIT_OK
+    silenced = set()          # children stopped by a silence event (not a failure)
     wall_start = time.monotonic()
     last_progress = wall_start
     try:
         while True:
             monitor.spin_once(0.1)
-            dead = [c for c in children if not c.alive()]
+            # the graph side of the mission's events: set_mode requests, and a silenced
+            # robot's nodes stopped (the world silences its vehicle; plume_bringup.monitor)
+            for name in monitor.apply_events():
+                silenced.add(f'robot_{name}')
+                for child in children:
+                    if child.name == f'robot_{name}':
+                        child.interrupt()
+            dead = [c for c in children if not c.alive() and c.name not in silenced]
             if dead:
                 child = dead[0]
                 reason, code = f'child {child.name} exited with {child.proc.returncode}', \
@@ -375,7 +430,7 @@ def main(argv=None) -> int:
                     and not args.robot:
                 reason, code = f'no /clock within {args.startup_timeout} s', EXIT_CHILD_DIED
                 break
-            end = monitor.end_reason(mission.end)
+            end = monitor.end_reason()
             if end:
                 reason = end
                 break

@@ -20,16 +20,25 @@ Schema (units: m, rad, s)::
         overrides: {}                  # scenario parameters (see plume_sim.core.scenarios)
       formation: formations/rectangle5.yaml   # path relative to config/ (tracers only)
       params: [params/tracer_tunnel.yaml]     # ROS 2 parameter files relative to config/
-      end: {source_declared: true, reach_source_x: true}
+      end: {source_declared: true, reach_source_x: true}   # plume_bringup.end_rule: also
+                                       # stop_distance, arrival_radius, success_radius (m)
+      events: [{t: 30.0, set_mode: windless}, {t: 60.0, silence: k5}]   # plume_bringup.events
       record: {enabled: true, segment_duration: 30.0, storage: mcap}
       robots:
         - name: k1                     # ROS namespace, [a-z][a-z0-9_]*
           platform: khepera4           # khepera3 | khepera4 | flyer | medusa | unicycle
-          role: tracer                 # tracer | follower | leader | marine_leader | passive
+          role: tracer                 # tracer|follower|leader|marine_leader|baseline|passive
           start: {x: 1.0, y: 1.9, z: 0.0, yaw: 0.0}
           drivers: {wind: sim, odour: sim, range_bearing: sim}   # sim | serial | emulated
           hardware: {odour: {port: /dev/ttyUSB0, baud: 115200}}  # serial flavour settings
           params: {}                   # per-robot ROS parameter overrides
+                                       # ({<node>: {name: value}} or {name: value} for all)
+
+Every parameter the files and the robots' ``params`` give a node is checked against what that
+node declares (:mod:`plume_bringup.param_schema`): a name no node it reaches declares (ROS
+would ignore it) and a value rclpy would reject are errors too, naming the file, the section
+and the parameter (``mission.params[0]: <file>: section '/**': centring_gian: ...``) or the
+robot's field (``mission.robots[1].params.tracer.centring_gian: ...``).
 """
 
 from __future__ import annotations
@@ -43,8 +52,12 @@ from typing import Any, Dict, List, Mapping, Optional
 
 import yaml
 
+from plume_bringup.end_rule import END_DEFAULTS, end_problem
+from plume_bringup.events import validate_events
+from plume_bringup.starts import start_settings
+
 PLATFORMS = ('khepera3', 'khepera4', 'flyer', 'medusa', 'unicycle')
-ROLES = ('tracer', 'follower', 'leader', 'marine_leader', 'passive')
+ROLES = ('tracer', 'follower', 'leader', 'marine_leader', 'baseline', 'passive')
 FLAVOURS = ('sim', 'serial', 'emulated')
 #: sensors with an emulated board: the serial driver on a pty fed by the world (sim only)
 EMULATED_SENSORS = ('odour', 'wind')
@@ -52,9 +65,9 @@ SENSORS = ('wind', 'odour', 'range_bearing', 'salinity', 'modem', 'gps_compass',
 NAME_PATTERN = re.compile(r'^[a-z][a-z0-9_]*$')
 
 MISSION_KEYS = {'name', 'description', 'seed', 'duration', 'world', 'formation', 'params',
-                'end', 'record', 'robots', 'leaders', 'thesis'}
+                'end', 'record', 'robots', 'leaders', 'thesis', 'start', 'events'}
 WORLD_KEYS = {'scenario', 'time_step', 'real_time_factor', 'overrides'}
-END_KEYS = {'source_declared', 'reach_source_x', 'success_radius', 'stop_distance'}
+END_KEYS = set(END_DEFAULTS)     # the end rule's keys (plume_bringup.end_rule)
 RECORD_KEYS = {'enabled', 'segment_duration', 'storage', 'topics'}
 ROBOT_KEYS = {'name', 'platform', 'role', 'start', 'drivers', 'hardware', 'params'}
 START_KEYS = {'x', 'y', 'z', 'yaw'}
@@ -94,6 +107,11 @@ class Mission:
     record: Dict[str, Any]
     robots: List[RobotSpec]
     raw: Dict[str, Any]
+    #: a start recipe of 18.2.1 (plume_bringup.starts), resolved per seed; None: the robots'
+    #: own start poses
+    start: Optional[Dict[str, Any]] = None
+    #: timed mission events (plume_bringup.events), validated, in file order
+    events: List[Any] = dataclasses.field(default_factory=list)
 
     def robot(self, name: str) -> RobotSpec:
         """Return the robot called ``name`` or raise :class:`MissionError`."""
@@ -163,18 +181,114 @@ def _number(path, field: str, value: Any, minimum: Optional[float] = None,
     return value
 
 
+def resolve_mission_path(path, config_dir: Optional[pathlib.Path] = None) -> pathlib.Path:
+    """Return the mission file ``path`` names: a path, or a name in ``config/missions``."""
+    config_dir = pathlib.Path(config_dir) if config_dir else config_root()
+    path = pathlib.Path(path)
+    if not path.exists() and (config_dir / 'missions' / path).exists():
+        path = config_dir / 'missions' / path
+    if not path.exists() and (config_dir / 'missions' / f'{path}.yaml').exists():
+        path = config_dir / 'missions' / f'{path}.yaml'
+    return path
+
+
+def read_mission_document(path) -> Dict[str, Any]:
+    """Read a mission file's YAML document (``{mission: {...}}``), naming the file on error."""
+    path = pathlib.Path(path)
+    try:
+        document = yaml.safe_load(path.read_text())
+    except OSError as error:
+        raise MissionError(f'{path}: cannot read mission file: {error.strerror}') from error
+    except yaml.YAMLError as error:
+        raise MissionError(f'{path}: not valid YAML: {error}') from error
+    if not isinstance(document, Mapping):
+        _fail(path, 'mission', 'top-level key "mission" is missing')
+    return dict(document)
+
+
+def parse_override(text: str) -> tuple:
+    """Parse one ``--set key.path=value`` option: the value is read as YAML (``1.5``, ``true``,
+    ``[1, 2]``, ``{a: 1}``, plain text)."""
+    if '=' not in text:
+        raise MissionError(f'--set {text}: expected key.path=value')
+    key, value = text.split('=', 1)
+    try:
+        parsed = yaml.safe_load(value)
+    except yaml.YAMLError:
+        parsed = value
+    return key.strip(), parsed
+
+
+def apply_overrides(document: Mapping, overrides: Optional[Mapping[str, Any]], path=''
+                    ) -> Dict[str, Any]:
+    """Return a deep copy of a mission document with dotted-key overrides applied.
+
+    Keys are paths below ``mission``: ``duration``, ``world.overrides.wind_speed``,
+    ``robots[2].start.x``, ``robots.k2.params.tracer.centring_gain`` (a robot by name) or
+    ``robots.*.params.tracer.centring_gain`` (every robot). Intermediate mappings are created;
+    a list index outside the list, or a path through a non-mapping, is a :class:`MissionError`
+    naming the key. The result is validated by the loader like a file.
+    """
+    document = copy.deepcopy(dict(document))
+    for key, value in (overrides or {}).items():
+        tokens = [t for t in re.split(r'\.|\[(\d+)\]', str(key)) if t]
+        if tokens and tokens[0] == 'mission':
+            tokens = tokens[1:]
+        if not tokens:
+            raise MissionError(f'{path}: override {key!r}: empty key')
+        targets = [document.setdefault('mission', {})]
+        for i, token in enumerate(tokens):
+            last = i == len(tokens) - 1
+            following = []
+            for target in targets:
+                if isinstance(target, list):
+                    if token == '*':
+                        items = list(range(len(target)))
+                    elif token.isdigit() and int(token) < len(target):
+                        items = [int(token)]
+                    else:
+                        named = [j for j, r in enumerate(target)
+                                 if isinstance(r, Mapping) and r.get('name') == token]
+                        if not named:
+                            raise MissionError(f'{path}: override {key!r}: no list item '
+                                               f'{token!r}')
+                        items = named
+                    for j in items:
+                        if last:
+                            target[j] = copy.deepcopy(value)
+                        else:
+                            following.append(target[j])
+                elif isinstance(target, dict):
+                    if last:
+                        target[token] = copy.deepcopy(value)
+                    else:
+                        if target.get(token) is None:
+                            target[token] = {}
+                        following.append(target[token])
+                else:
+                    raise MissionError(f'{path}: override {key!r}: {token!r} is below a '
+                                       f'{type(target).__name__}, not a mapping')
+            targets = following
+    return document
+
+
 def load_mission(path, config_dir: Optional[pathlib.Path] = None,
-                 check_ports: bool = True) -> Mission:
+                 check_ports: bool = True,
+                 overrides: Optional[Mapping[str, Any]] = None) -> Mission:
     """Load and validate a mission YAML.
 
     Parameters
     ----------
-    path : str or pathlib.Path
-        Mission file (absolute, or relative to the working directory or to ``config/missions``).
+    path : str or pathlib.Path or mapping
+        Mission file (absolute, or relative to the working directory or to ``config/missions``),
+        or an already-read document ``{mission: {...}}`` (then relative files resolve against
+        ``config_dir``).
     config_dir : pathlib.Path, optional
         Root for relative ``formation`` and ``params`` paths (default :func:`config_root`).
     check_ports : bool
         Open every serial port a ``serial`` driver names, to fail before anything starts.
+    overrides : mapping, optional
+        Dotted-key overrides (see :func:`apply_overrides`), applied before validation.
 
     Raises
     ------
@@ -182,17 +296,14 @@ def load_mission(path, config_dir: Optional[pathlib.Path] = None,
         On any malformed, unknown or inconsistent field, naming the file and the field.
     """
     config_dir = pathlib.Path(config_dir) if config_dir else config_root()
-    path = pathlib.Path(path)
-    if not path.exists() and (config_dir / 'missions' / path).exists():
-        path = config_dir / 'missions' / path
-    if not path.exists() and (config_dir / 'missions' / f'{path}.yaml').exists():
-        path = config_dir / 'missions' / f'{path}.yaml'
-    try:
-        document = yaml.safe_load(path.read_text())
-    except OSError as error:
-        raise MissionError(f'{path}: cannot read mission file: {error.strerror}') from error
-    except yaml.YAMLError as error:
-        raise MissionError(f'{path}: not valid YAML: {error}') from error
+    if isinstance(path, Mapping):
+        document = dict(path)
+        path = config_dir / 'missions' / f'{(document.get("mission") or {}).get("name", "x")}'
+    else:
+        path = resolve_mission_path(path, config_dir)
+        document = read_mission_document(path)
+    if overrides:
+        document = apply_overrides(document, overrides, path)
     if not isinstance(document, Mapping) or 'mission' not in document:
         _fail(path, 'mission', 'top-level key "mission" is missing')
     raw = document['mission']
@@ -216,6 +327,9 @@ def load_mission(path, config_dir: Optional[pathlib.Path] = None,
 
     end = dict(raw.get('end', {}) or {})
     _check_keys(path, 'mission.end', end, END_KEYS)
+    problem = end_problem(end)
+    if problem:
+        _fail(path, f'mission.end.{problem[0]}', problem[1])
     record = {'enabled': True, 'segment_duration': 30.0, 'storage': 'mcap', 'topics': 'all'}
     record.update(raw.get('record', {}) or {})
     _check_keys(path, 'mission.record', record, RECORD_KEYS)
@@ -243,6 +357,7 @@ def load_mission(path, config_dir: Optional[pathlib.Path] = None,
     duplicates = sorted({n for n in names if names.count(n) > 1})
     if duplicates:
         _fail(path, 'mission.robots', f'duplicate robot names: {", ".join(duplicates)}')
+    _check_parameters(path, params, robots)
     if formation is not None:
         members = [r.name for r in robots if r.role in ('tracer', 'marine_leader', 'follower')]
         _check_formation(path, formation, members)
@@ -252,9 +367,20 @@ def load_mission(path, config_dir: Optional[pathlib.Path] = None,
                 if flavour == 'serial':
                     _check_port(path, f'mission.robots[{i}].hardware.{sensor}.port',
                                 robot.hardware.get(sensor, {}).get('port'))
+    try:
+        events = validate_events(raw.get('events'), {r.name: r.role for r in robots})
+    except ValueError as error:
+        raise MissionError(f'{path}: {error}') from None
+    start = None
+    if raw.get('start') is not None:
+        try:
+            start = start_settings(raw['start'])
+        except ValueError as error:
+            raise MissionError(f'{path}: {error}') from None
     return Mission(path=path, name=name, description=str(raw.get('description', '')),
                    seed=seed, duration=duration, world=dict(world), formation=formation,
-                   params=params, end=end, record=record, robots=robots, raw=dict(raw))
+                   params=params, end=end, record=record, robots=robots, raw=dict(raw),
+                   start=start, events=events)
 
 
 def _resolve_file(path, field: str, value: Any, config_dir: pathlib.Path) -> pathlib.Path:
@@ -276,6 +402,26 @@ def _check_param_file(path, field: str, param_file: pathlib.Path) -> None:
             isinstance(v, Mapping) and 'ros__parameters' in v for v in data.values()):
         _fail(path, field, f'{param_file} is not a ROS 2 parameter file '
                            '(expected <node or /**>: {ros__parameters: {...}})')
+
+
+def _check_parameters(path, param_files: List[pathlib.Path], robots: List[RobotSpec]) -> None:
+    """Check every parameter the mission gives a node: the files' and each robot's ``params``.
+
+    Unknown names (ROS would ignore them) and values rclpy would reject are reported together,
+    one line each; a robot's ``params`` come back with integers for doubles made floats
+    (see :mod:`plume_bringup.param_schema`).
+    """
+    from plume_bringup.param_schema import parameter_file_problems, robot_parameter_problems
+    problems = []
+    for i, param_file in enumerate(param_files):
+        problems += [f'{path}: mission.params[{i}]: {problem}'
+                     for problem in parameter_file_problems(param_file, robots)]
+    for i, robot in enumerate(robots):
+        robot.params, found = robot_parameter_problems(robot)
+        problems += [f'{path}: mission.robots[{i}].{field}: {problem}'
+                     for field, problem in found]
+    if problems:
+        raise MissionError('\n'.join(problems))
 
 
 def _robot(path, index: int, raw: Any) -> RobotSpec:

@@ -1,9 +1,29 @@
-"""The launcher's own small node: watches a running mission for progress and its end."""
+"""The launcher's own small node: watches a running mission, applies its controller events.
+
+It only translates messages: ``/clock`` (sim time), the latched ``/world/info`` (source, mean
+flow and arena, from which it builds the mission's :class:`~plume_bringup.end_rule.EndRule`),
+every robot's ``ground_truth/odom`` and the tracers' ``tracer/status`` (mode, declaration).
+Whether the mission has ended is the end rule's answer, the same rule the headless runner
+asks.
+
+Events (:mod:`plume_bringup.events`): the world node applies the world actions itself; the
+monitor applies the controller side at its sim time --
+
+* ``set_mode``: a ``tracer/set_mode`` (plume_msgs/srv/SetMode) request to the named tracer,
+  or to every tracer not silenced; a rejection is printed, not fatal;
+* ``silence``: the robot is dropped from the end rule and :meth:`MissionMonitor.apply_events`
+  returns its name, so the launcher stops that robot's nodes (its host process): it no longer
+  senses, commands or shares. The world has silenced the vehicle at the same sim time (it
+  stops, its commands are ignored, its modem, radio and IR board are off). Not modelled: the
+  few control periods of sim time between the world's silence and the host's exit (DDS and
+  lockstep latency), during which the robot's last shares may still arrive.
+"""
 
 from __future__ import annotations
 
 import math
 import os
+import time
 from typing import Dict, List, Optional
 
 import numpy as np
@@ -12,14 +32,16 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
+from plume_bringup.end_rule import EndRule, member_names, MEMBER_ROLES
+from plume_bringup.events import (controller_events, EventSchedule, mode_value,
+                                  set_mode_targets, TRACER_ROLES)
 from plume_bringup.mission import Mission, RobotSpec
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
-STILL_AIR_UPWIND = np.array([1.0, 0.0])   #: upwind axis when the mean flow is zero
-END_GRACE = 1.0  # s (sim), recording continues this long after the centroid's arrival
 MODE_NAMES = {0: 'parked', 1: 'finding', 2: 'tracing', 3: 'windless', 4: 'declared',
               5: 'stopped'}
+SERVICE_WAIT = 10.0   # s (wall), how long a set_mode request waits for its service
 
 
 class MissionMonitor:
@@ -28,6 +50,7 @@ class MissionMonitor:
     def __init__(self, mission: Mission, robots: List[RobotSpec], env: Dict[str, str],
                  duration: float, simulated: bool = True) -> None:
         from plume_msgs.msg import FollowerStatus, TracerStatus, WorldInfo
+        from plume_msgs.srv import SetMode
         from nav_msgs.msg import Odometry
         from rosgraph_msgs.msg import Clock
         for key in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE'):
@@ -40,34 +63,47 @@ class MissionMonitor:
                    signal_handler_options=SignalHandlerOptions.NO)
         self.node = Node('launcher_monitor', context=self.context,
                          parameter_overrides=[Parameter('use_sim_time', value=simulated)])
-        self.duration = duration
-        self.simulated = simulated
-        self.robots = robots
-        self.sim_time = 0.0
-        self.started = False
-        self.source: Optional[np.ndarray] = None
-        self.flow_upwind: Optional[np.ndarray] = None
-        self.positions: Dict[str, np.ndarray] = {}
-        self.modes: Dict[str, int] = {}
-        self.declared: Dict[str, bool] = {}
-        self.centroid_track: List[tuple] = []
-        self.arrival_time: Optional[float] = None
+        self._reset(mission, robots, duration, simulated)
+        self._set_mode_request = SetMode.Request
         self.node.create_subscription(Clock, '/clock', self._on_clock, 10)
         self.node.create_subscription(WorldInfo, '/world/info', self._on_info, LATCHED)
         for robot in robots:
             self.node.create_subscription(
                 Odometry, f'/{robot.name}/ground_truth/odom',
                 lambda msg, name=robot.name: self._on_odom(name, msg), 10)
-            if robot.role in ('tracer', 'marine_leader'):
+            if robot.role in MEMBER_ROLES:           # tracers and baselines report status
                 self.node.create_subscription(
                     TracerStatus, f'/{robot.name}/tracer/status',
                     lambda msg, name=robot.name: self._on_status(name, msg), 10)
+            if robot.role in TRACER_ROLES:
+                self.mode_clients[robot.name] = self.node.create_client(
+                    SetMode, f'/{robot.name}/tracer/set_mode')
             if robot.role == 'follower':
                 self.node.create_subscription(
                     FollowerStatus, f'/{robot.name}/follower/status', lambda msg: None, 10)
-        self.tracers = [r.name for r in robots if r.role in ('tracer', 'marine_leader')]
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
+
+    def _reset(self, mission: Mission, robots: List[RobotSpec], duration: float,
+               simulated: bool) -> None:
+        """Set the bookkeeping (no ROS here; the unit tests build the monitor with this)."""
+        self.mission = mission
+        self.duration = duration
+        self.simulated = simulated
+        self.robots = robots
+        self.sim_time = 0.0
+        self.started = False
+        self.rule: Optional[EndRule] = None
+        self.positions: Dict[str, np.ndarray] = {}
+        self.modes: Dict[str, int] = {}
+        self.declared: Dict[str, bool] = {}
+        self.members = member_names(robots)
+        self.tracers = [r.name for r in robots if r.role in TRACER_ROLES]
+        self.events = EventSchedule(controller_events(list(getattr(mission, 'events', []))))
+        self.silenced: set = set()
+        self.events_applied: List[str] = []
+        self.mode_clients: Dict[str, object] = {}
+        self._requests: List[tuple] = []        # (robot, mode name, event, wall deadline)
 
     # -- callbacks ---------------------------------------------------------------------------
     def _on_clock(self, msg) -> None:
@@ -75,84 +111,100 @@ class MissionMonitor:
         self.started = True
 
     def _on_info(self, msg) -> None:
-        self.source = np.array([msg.source_position.x, msg.source_position.y,
-                                msg.source_position.z])
-        flow = np.array([msg.mean_flow.x, msg.mean_flow.y])
-        norm = float(np.hypot(*flow))
-        # in still air (19.3) there is no upwind: see the upwind property
-        self.flow_upwind = -flow / norm if norm > 0 else None
-
-    @property
-    def upwind(self) -> Optional[np.ndarray]:
-        """Unit upwind axis: against the mean flow; in still air +x.
-
-        Every scenario has its inlet at the high-x end (plume_sim.core.scenarios), and the
-        analysis and the headless runner test arrival at ``x >= x_s - stop_distance``, so +x
-        keeps the launcher's end rule the same as theirs.
-        """
-        if self.flow_upwind is not None:
-            return self.flow_upwind
-        return STILL_AIR_UPWIND
+        if self.rule is not None:
+            return                               # the end rule's geometry is the start's
+        source = (msg.source_position.x, msg.source_position.y, msg.source_position.z)
+        flow = (msg.mean_flow.x, msg.mean_flow.y, msg.mean_flow.z)
+        arena = ((msg.arena_min.x, msg.arena_min.y, msg.arena_min.z),
+                 (msg.arena_max.x, msg.arena_max.y, msg.arena_max.z))
+        self.rule = EndRule(self.mission.end, self.duration, source, flow, self.members, arena)
+        for name in self.silenced:
+            self.rule.drop(name)
 
     def _on_odom(self, name: str, msg) -> None:
         p = msg.pose.pose.position
         self.positions[name] = np.array([p.x, p.y, p.z])
-        members = [n for n in (self.tracers or self.positions) if n in self.positions]
-        if members and name == members[-1]:
-            centroid = np.mean([self.positions[n] for n in members], axis=0)
-            self.centroid_track.append((self.sim_time, *centroid))
 
     def _on_status(self, name: str, msg) -> None:
         self.modes[name] = msg.mode
         self.declared[name] = bool(msg.source_declared)
+
+    # -- events ------------------------------------------------------------------------------
+    def apply_events(self) -> List[str]:
+        """Apply the controller events due at the current sim time.
+
+        Returns
+        -------
+        list of str
+            the robots silenced now: the launcher stops their nodes.
+        """
+        if not self.started:
+            return []
+        silenced_now = []
+        for event in self.events.due(self.sim_time):
+            if event.action == 'silence':
+                name = event.params['silence']
+                self.silenced.add(name)
+                if self.rule is not None:
+                    self.rule.drop(name)
+                if any(r.name == name for r in self.robots):
+                    silenced_now.append(name)
+                self._log(event, f'{name} silenced (its nodes are stopped)')
+            elif event.action == 'set_mode':
+                deadline = time.monotonic() + SERVICE_WAIT
+                for name in set_mode_targets(event, self.tracers, self.silenced):
+                    self._requests.append((name, event.params['set_mode'], event, deadline))
+        self._send_requests()
+        return silenced_now
+
+    def _send_requests(self) -> None:
+        waiting = []
+        for name, mode, event, deadline in self._requests:
+            client = self.mode_clients.get(name)
+            if client is None:
+                self._log(event, f'set_mode {mode}: {name} is not started here; skipped')
+            elif client.service_is_ready():
+                future = client.call_async(self._set_mode_request(mode=mode_value(mode)))
+                future.add_done_callback(
+                    lambda f, n=name, m=mode, e=event: self._on_mode_reply(n, m, e, f))
+            elif time.monotonic() > deadline:
+                self._log(event, f'set_mode {mode}: {name}/tracer/set_mode not available '
+                                 f'within {SERVICE_WAIT:g} s; not applied')
+            else:
+                waiting.append((name, mode, event, deadline))
+        self._requests = waiting
+
+    def _on_mode_reply(self, name: str, mode: str, event, future) -> None:
+        response = future.result()
+        if response is not None and response.success:
+            self._log(event, f'{name} set to {mode}')
+        else:
+            why = response.message if response is not None else 'no response'
+            self._log(event, f'{name} rejected set_mode {mode}: {why}')
+
+    def _log(self, event, text: str) -> None:
+        line = f'{event.where} (t={event.t:g} s) at t_sim={self.sim_time:.2f} s: {text}'
+        self.events_applied.append(line)
+        print(f'[plume-launch] event {line}', flush=True)
 
     # -- queries -----------------------------------------------------------------------------
     def spin_once(self, timeout: float) -> None:
         """Process pending callbacks for at most ``timeout`` s."""
         self.executor.spin_once(timeout_sec=timeout)
 
-    def centroid(self) -> Optional[np.ndarray]:
-        """Return the tracers' (or all robots') current centroid, if known."""
-        members = [n for n in (self.tracers or self.positions) if n in self.positions]
-        if not members:
+    def end_reason(self) -> Optional[str]:
+        """Return why the mission ends now (the end rule's reason), or None."""
+        if self.rule is None or not self.started:
             return None
-        return np.mean([self.positions[n] for n in members], axis=0)
+        return self.rule.update(self.sim_time, self.positions, self.declared)
 
     def distance_to_source(self) -> float:
-        """Return the centroid's horizontal distance to the source (m), NaN if unknown."""
-        centroid = self.centroid()
-        if centroid is None or self.source is None:
-            return math.nan
-        return float(np.hypot(*(centroid[:2] - self.source[:2])))
+        """Return the members' centroid horizontal distance to the source (m), NaN if unknown."""
+        return math.nan if self.rule is None else self.rule.distance_to_source(self.positions)
 
     def crosswind_error(self) -> float:
-        """Return the centroid's crosswind distance from the source (m), NaN if unknown."""
-        centroid = self.centroid()
-        if centroid is None or self.source is None or self.upwind is None:
-            return math.nan
-        delta = centroid[:2] - self.source[:2]
-        return float(abs(delta[0] * -self.upwind[1] + delta[1] * self.upwind[0]))
-
-    def end_reason(self, end_config: Dict) -> Optional[str]:
-        """Return why the mission should end now, or None."""
-        if self.started and self.sim_time >= self.duration:
-            return f'timeout ({self.duration:.0f} s sim time)'
-        if end_config.get('source_declared', True) and self.tracers and \
-                any(self.declared.get(n) for n in self.tracers):
-            return 'source declared'
-        if end_config.get('reach_source_x', True) and self.tracers:
-            centroid = self.centroid()
-            if centroid is not None and self.source is not None and self.upwind is not None \
-                    and len(self.positions) >= len(self.tracers):
-                stop_distance = float(end_config.get('stop_distance', 0.1))
-                if float(np.dot(centroid[:2] - self.source[:2], self.upwind)) >= -stop_distance:
-                    if self.arrival_time is None:
-                        self.arrival_time = self.sim_time
-                # END_GRACE s of sim time after arrival, so the bag surely holds the crossing.
-                if self.arrival_time is not None and \
-                        self.sim_time >= self.arrival_time + END_GRACE:
-                    return 'centroid reached the source'
-        return None
+        """Return the members' centroid crosswind distance from the source (m), NaN if unknown."""
+        return math.nan if self.rule is None else self.rule.crosswind_error(self.positions)
 
     def progress_line(self, wall: float) -> str:
         """Return one progress line."""
@@ -170,8 +222,11 @@ class MissionMonitor:
             'real_time_factor': self.sim_time / wall if wall > 0 else 0.0,
             'centroid_distance_to_source': self.distance_to_source(),
             'final_crosswind_error': self.crosswind_error(),
+            'arrival_time': None if self.rule is None else self.rule.arrival_time,
             'modes': {n: MODE_NAMES.get(m, str(m)) for n, m in self.modes.items()},
             'source_declared': any(self.declared.values()),
+            'silenced': sorted(self.silenced),
+            'events': list(self.events_applied),
         }
 
     def close(self) -> None:

@@ -19,12 +19,9 @@ import builtin_interfaces.msg
 import plume_msgs.msg
 import plume_msgs.srv
 import rclpy
+from plume_common.qos import LATCHED_QOS
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 def custom_message_types() -> List[type]:
@@ -101,7 +98,7 @@ class RoundTripPublisher(Node):
         super().__init__('roundtrip_publisher')
         self._roundtrip_publishers = []
         for msg_class in custom_message_types():
-            pub = self.create_publisher(msg_class, f'roundtrip/{msg_class.__name__}', LATCHED)
+            pub = self.create_publisher(msg_class, f'roundtrip/{msg_class.__name__}', LATCHED_QOS)
             pub.publish(distinctive_instance(msg_class))
             self._roundtrip_publishers.append(pub)
         self.create_service(plume_msgs.srv.SetMode, 'roundtrip/set_mode', self._on_set_mode)
@@ -123,7 +120,8 @@ class RoundTripReceiver(Node):
         for msg_class in custom_message_types():
             self.create_subscription(
                 msg_class, f'roundtrip/{msg_class.__name__}',
-                lambda msg, name=msg_class.__name__: self.received.setdefault(name, msg), LATCHED)
+                lambda msg, name=msg_class.__name__: self.received.setdefault(name, msg),
+                LATCHED_QOS)
         self.client = self.create_client(plume_msgs.srv.SetMode, 'roundtrip/set_mode')
 
     def intact(self) -> Dict[str, bool]:

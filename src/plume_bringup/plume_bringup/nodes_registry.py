@@ -21,6 +21,7 @@ CONTROLLERS: Dict[str, str] = {
     'marine_leader': 'formation_control.tracer_node',
     'follower': 'range_follower.follower_node',
     'leader': 'range_follower.leader_node',
+    'baseline': 'formation_control.baseline_node',
     'passive': '',
 }
 
@@ -54,6 +55,7 @@ DEFAULT_SENSORS: Dict[str, List[str]] = {
     'marine_leader': ['salinity', 'gps_compass', 'modem'],
     'follower': ['salinity', 'modem'],
     'leader': ['modem'],
+    'baseline': ['wind', 'odour'],
     'passive': [],
 }
 
@@ -65,13 +67,13 @@ def drivers_of(robot) -> Dict[str, str]:
     return drivers
 
 
-def nodes_for_robot(robot) -> List[str]:
-    """Return the node modules to start for ``robot`` (a mission RobotSpec).
+def node_modules(robot) -> List[str]:
+    """Return the node modules of ``robot`` (a mission RobotSpec), without importing them.
 
     Raises
     ------
     MissionError
-        If a driver flavour has no implementation in this installation.
+        If a driver flavour has no implementation.
     """
     modules = []
     controller = CONTROLLERS[robot.role]
@@ -82,6 +84,18 @@ def nodes_for_robot(robot) -> List[str]:
             raise MissionError(f'robot {robot.name}: sensor {sensor} has no {flavour!r} driver')
         module = DRIVERS[sensor][flavour]        # one module, a tuple of them, or '' (none)
         modules.extend(m for m in ((module,) if isinstance(module, str) else module) if m)
+    return modules
+
+
+def nodes_for_robot(robot) -> List[str]:
+    """Return the node modules to start for ``robot`` (a mission RobotSpec).
+
+    Raises
+    ------
+    MissionError
+        If a driver flavour has no implementation in this installation.
+    """
+    modules = node_modules(robot)
     for module in modules:
         if importlib.util.find_spec(module.split(':')[0]) is None:
             raise MissionError(f'robot {robot.name}: node module {module} is not installed')

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import pathlib
 import sys
-from typing import Dict, List, Optional, Tuple
+from typing import Any, Dict, Optional, Tuple
 
 import rclpy
 from rclpy.clock import Clock, ClockType
@@ -30,6 +30,9 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+from plume_bringup.bagfiles import RECORDER_PARAMETERS
+from plume_bringup.bagfiles import segment_paths  # noqa: F401 - the recorder's layout
 
 SKIPPED_TOPICS = ('/parameter_events',)
 
@@ -56,14 +59,6 @@ def message_class(type_name: str):
     package, _, name = type_name.split('/')
     module = __import__(f'{package}.msg', fromlist=[name])
     return getattr(module, name)
-
-
-def segment_paths(bag_dir) -> List[pathlib.Path]:
-    """Return the complete segments (folders with metadata.yaml) of a recording, in order."""
-    bag_dir = pathlib.Path(bag_dir)
-    if (bag_dir / 'metadata.yaml').exists():
-        return [bag_dir]
-    return sorted(p.parent for p in bag_dir.glob('segment_*/metadata.yaml'))
 
 
 def salvage_segment(segment_dir) -> Optional[pathlib.Path]:
@@ -126,17 +121,18 @@ def _matched_qos(publishers) -> QoSProfile:
 class Recorder(Node):
     """Records every discovered topic into rosbag2 MCAP segments (see module docstring)."""
 
-    def __init__(self) -> None:
-        super().__init__('recorder')
-        self.bag_dir = pathlib.Path(
-            self.declare_parameter('bag_path', 'bags/recording').value)
-        self.segment_duration = float(self.declare_parameter('segment_duration', 30.0).value)
-        self.storage = self.declare_parameter('storage', 'mcap').value
-        self.discovery_period = float(self.declare_parameter('discovery_period', 0.5).value)
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__('recorder', **kwargs)
+        for name, default in RECORDER_PARAMETERS.items():
+            self.declare_parameter(name, default)
+        self.bag_dir = pathlib.Path(self.get_parameter('bag_path').value)
+        self.segment_duration = float(self.get_parameter('segment_duration').value)
+        self.storage = self.get_parameter('storage').value
+        self.discovery_period = float(self.get_parameter('discovery_period').value)
         # 'topic:period' entries: keep at most one message per period (s, recorder clock) of
         # these topics, e.g. the world's 10 Hz filament snapshots (~45 kB each).
         self.throttle = {}
-        for entry in self.declare_parameter('throttle_topics', ['']).value:
+        for entry in self.get_parameter('throttle_topics').value:
             if not entry:
                 continue
             topic, _, period = entry.rpartition(':')

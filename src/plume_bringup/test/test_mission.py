@@ -80,6 +80,14 @@ def test_good_mission_loads(config_dir):
     (lambda m: m.update(formation='formations/none.yaml'), 'mission.formation', 'not found'),
     (lambda m: m['world'].pop('scenario'), 'mission.world.scenario', 'missing'),
     (lambda m: m.update(seed=1.5), 'mission.seed', 'integer'),
+    (lambda m: m.update(end={'stop_distance': -1.0}), 'mission.end.stop_distance', '>= 0'),
+    (lambda m: m.update(end={'arrival_radus': 5.0}), 'mission.end.arrival_radus',
+     'did you mean'),
+    (lambda m: m.update(events=[{'t': 5.0, 'silence': 'k7'}]), 'mission.events[0].silence',
+     'no robot'),
+    (lambda m: m.update(events=[{'t': 1.0, 'outage': 'radio', 'until': 2.0},
+                                {'t': 9.0, 'outage': 'radio', 'until': 2.0}]),
+     'mission.events[1].until', 'must be >'),
 ])
 def test_bad_field_is_named(config_dir, change, field, words):
     """Each malformed field raises MissionError naming the file and the field."""
@@ -89,6 +97,18 @@ def test_bad_field_is_named(config_dir, change, field, words):
     message = str(error.value)
     assert message.startswith(f'{path}: {field}'), message
     assert words in message
+
+
+def test_events_and_end_rule_keys_load(config_dir):
+    """A mission's events come validated, in file order; the end block takes every rule key."""
+    def change(m):
+        m['end'] = {'reach_source_x': True, 'stop_distance': 0.2, 'arrival_radius': 1.0,
+                    'success_radius': 0.3, 'source_declared': False}
+        m['events'] = [{'t': 60.0, 'silence': 'k3'}, {'t': 30.0, 'set_mode': 'windless'}]
+    mission = load_mission(write(config_dir, mutated(change)), config_dir=config_dir)
+    assert [(e.t, e.action) for e in mission.events] == [(60.0, 'silence'), (30.0, 'set_mode')]
+    assert mission.end['arrival_radius'] == 1.0
+    assert load_mission(write(config_dir, GOOD), config_dir=config_dir).events == []
 
 
 def test_edge_naming_unknown_robot(config_dir):
@@ -165,3 +185,113 @@ def test_emulated_drivers_get_a_pty_and_matching_scales(config_dir, tmp_path):
     assert board['rise_90'] == 0.2 and 'baseline' not in board
     # a hardware block cannot send an emulated driver to a real bus
     assert 'odour_i2c_bus' not in shared and 'odour_baud' not in shared
+
+
+def _param_file(config_dir, document) -> None:
+    (config_dir / 'params' / 'tracer.yaml').write_text(
+        document if isinstance(document, str) else yaml.safe_dump(document))
+
+
+def test_parameter_typo_is_named_with_did_you_mean(config_dir):
+    """A name no node declares (ROS would ignore it) names file, section and parameter."""
+    _param_file(config_dir, {'/**': {'ros__parameters': {'linear_gain': 1.0,
+                                                         'centring_gian': 10.0}}})
+    path = write(config_dir, GOOD)
+    with pytest.raises(MissionError) as error:
+        load_mission(path, config_dir=config_dir)
+    message = str(error.value)
+    assert message.startswith(f'{path}: mission.params[0]: ')
+    assert "tracer.yaml: section '/**': centring_gian: unknown parameter" in message
+    assert "did you mean 'centring_gain'?" in message
+
+
+@pytest.mark.parametrize('text, words', [
+    ('rate: "fast"', "rate: expected a double (declared default 10.0), got string 'fast'"),
+    ('rate: 10', 'rate: expected a double (declared default 10.0), got integer 10: write 10.0'),
+    ('sigma_axis: [0.1]', 'sigma_axis: expected a double'),
+    ('rate:', 'rcl cannot load it: line 3: no value'),
+])
+def test_parameter_of_the_wrong_type_is_named(config_dir, text, words):
+    """A value rclpy would reject when the node starts fails the mission before it starts."""
+    _param_file(config_dir, f'/**/wind_driver:\n  ros__parameters:\n    {text}\n')
+    path = write(config_dir, GOOD)
+    with pytest.raises(MissionError) as error:
+        load_mission(path, config_dir=config_dir)
+    message = str(error.value)
+    assert message.startswith(f'{path}: mission.params[0]: ')
+    assert words in message, message
+    if 'section' in message:
+        assert "section '/**/wind_driver'" in message and '[node wind_driver]' in message
+
+
+def test_unknown_node_section_is_named(config_dir):
+    """A section for a node that exists nowhere (``/**/odur_driver``) is an error."""
+    _param_file(config_dir, {'/**/odur_driver': {'ros__parameters': {'rate': 10.0}}})
+    with pytest.raises(MissionError, match=r"section '/\*\*/odur_driver': no node is called "
+                                           r"'odur_driver' \(did you mean 'odour_driver'\?\)"):
+        load_mission(write(config_dir, GOOD), config_dir=config_dir)
+
+
+def test_shared_file_may_configure_drivers_the_mission_does_not_run(config_dir):
+    """A driver section for a sensor no robot has is checked against that driver, not refused;
+    a /** key counts if any node it reaches declares it."""
+    _param_file(config_dir, {
+        '/**': {'ros__parameters': {'linear_gain': 1.0, 'rate': 5.0, 'use_sim_time': True}},
+        '/**/salinity_driver': {'ros__parameters': {'ambient': 35.0, 'noise': 'half_normal'}}})
+    load_mission(write(config_dir, GOOD), config_dir=config_dir)
+    _param_file(config_dir, {'/**/salinity_driver': {'ros__parameters': {'ambiant': 35.0}}})
+    with pytest.raises(MissionError, match=r"ambiant: unknown parameter: node salinity_driver "
+                                           r"does not declare it \(did you mean 'ambient'\?\)"):
+        load_mission(write(config_dir, GOOD), config_dir=config_dir)
+
+
+@pytest.mark.parametrize('params, field, words', [
+    ({'tracer': {'centring_gian': 10.0}}, 'mission.robots[1].params.tracer.centring_gian',
+     "unknown parameter: node tracer does not declare it (did you mean 'centring_gain'?)"),
+    ({'tracer': {'initial_mode': 3}}, 'mission.robots[1].params.tracer.initial_mode',
+     'expected a string'),
+    ({'leader': {'leader_index': 1}}, 'mission.robots[1].params.leader',
+     "robot k2 runs no node 'leader'"),
+    ({'control_perod': 0.2}, 'mission.robots[1].params.control_perod',
+     "did you mean 'control_period'?"),
+])
+def test_per_robot_parameter_problems_are_named(config_dir, params, field, words):
+    """A robot's ``params`` are checked against the nodes that robot runs."""
+    def change(m):
+        m['robots'][1]['params'] = params
+    path = write(config_dir, mutated(change))
+    with pytest.raises(MissionError) as error:
+        load_mission(path, config_dir=config_dir)
+    message = str(error.value)
+    assert message.startswith(f'{path}: {field}: '), message
+    assert words in message, message
+
+
+def test_per_robot_integers_for_doubles_are_written_as_floats(config_dir, tmp_path):
+    """The launcher writes a robot's params: an integer for a double becomes a float there."""
+    from plume_bringup.launcher import robot_parameters
+
+    def change(m):
+        m['robots'][1]['params'] = {'tracer': {'centring_gain': 10, 'max_filter_samples': 7},
+                                    'control_period': 1}
+        m['robots'][1]['hardware'] = {'odour': {'port': '/dev/ttyUSB0'}}
+    mission = load_mission(write(config_dir, mutated(change)), config_dir=config_dir)
+    robot = mission.robots[1]
+    assert robot.params == {'tracer': {'centring_gain': 10.0, 'max_filter_samples': 7},
+                            'control_period': 1.0}
+    assert type(robot.params['tracer']['max_filter_samples']) is int
+    document = robot_parameters(mission, robot, 1, tmp_path)
+    shared = document['/**']['ros__parameters']
+    assert shared['control_period'] == 1.0 and shared['robot_id'] == 'k2'
+    # only what the robot's nodes declare: its odour driver is simulated, so no odour_port
+    assert 'odour_port' not in shared and 'formation_file' in shared and 'seed' in shared
+    assert document['/**/tracer']['ros__parameters']['centring_gain'] == 10.0
+
+
+def test_hardware_setting_of_the_wrong_type_is_named(config_dir):
+    """``hardware.<sensor>.<key>`` becomes a serial driver's string parameter."""
+    def change(m):
+        m['robots'][0]['hardware'] = {'odour': {'i2c_bus': 1}}
+    with pytest.raises(MissionError, match=r'mission\.robots\[0\]\.hardware\.odour\.i2c_bus: '
+                                           r'expected a string'):
+        load_mission(write(config_dir, mutated(change)), config_dir=config_dir)

@@ -2,19 +2,28 @@
 
 It owns ``/clock`` and advances the world in fixed steps (32 ms default) at a configurable
 real-time factor, driven by a steady (wall) timer so that it never depends on the clock it
-publishes. Real-time factor 0 runs as fast as the slowest controller allows (lockstep: the
-world stays within ``sync_lead`` of the controllers' stamped outputs).
+publishes. Real-time factor 0 runs as fast as the slowest controller allows (lockstep,
+:class:`plume_sim.core.lockstep.LockstepGate`: with the controllers' periods known the world
+steps only once every controller has published its last tick's output, so commands act from
+the next step as in the headless runner).
 
 Per robot it subscribes to ``<robot>/cmd_vel`` (geometry_msgs/Twist; Kheperas, flyer,
 unicycle) and ``<robot>/reference`` (plume_msgs/SpeedHeadingReference; MEDUSA, unicycle), and
 publishes ``<robot>/ground_truth/odom`` (nav_msgs/Odometry), ``<robot>/wheel_encoders``
 (Kheperas and the flyer), ``<robot>/navigation/odom`` (MEDUSA and unicycle),
 ``<robot>/ground_truth/flow`` (geometry_msgs/Vector3Stamped, local wind/current in the map
-frame, direction it blows to) and, in marine scenarios, ``<robot>/ground_truth/salinity``
+frame, direction it blows to), ``<robot>/ground_truth/line_of_sight``
+(plume_msgs/LineOfSight: ``World.line_of_sight`` to every other robot, the one occlusion
+model), all at ``odometry_period`` from the same world state, ``<robot>/ground_truth/odour``
+(plume_msgs/OdourConcentration: ``World.odour_concentration``, (7.17) at the robot's odour
+sensor) after every world step, and, in marine scenarios, ``<robot>/ground_truth/salinity``
 (plume_msgs/SalinityReading, noise-free). World-wide it publishes ``world/filaments``,
 ``world/markers`` (low rate) and the latched ``world/info``, and carries ``world/acoustic_tx``
 frames through the acoustic medium to ``world/acoustic_rx``. Every stamp is world (sim) time.
-Topic names and QoS follow docs/CONTRACTS.md.
+Topic names and QoS follow docs/CONTRACTS.md. The mission's world events (``events:``, see
+:mod:`plume_sim.core.events`: silence, radio and acoustic loss, outages, scripted flow) are
+applied at the first step that starts at or after their time; ``world/info`` keeps the
+mission's initial description.
 """
 
 from __future__ import annotations
@@ -23,7 +32,6 @@ import array
 import math
 import pathlib
 import time
-from collections import deque
 from typing import Dict, List, Optional
 
 import numpy as np
@@ -31,47 +39,34 @@ import rclpy
 from builtin_interfaces.msg import Time as TimeMsg
 from geometry_msgs.msg import Point, Twist, Vector3Stamped
 from nav_msgs.msg import Odometry
-from plume_msgs.msg import (AcousticFrame, FilamentArray, FollowerStatus, SalinityReading,
-                            SpeedHeadingReference, TracerStatus, WheelEncoders, WorldInfo)
+# shared helpers under the names this module has always used
+from plume_common.angles import quaternion_from_yaw as yaw_quaternion
+from plume_common.qos import LATCHED_QOS as LATCHED, reliable
+from plume_common.stamps import seconds as from_time_msg, to_time_msg
+from plume_msgs.msg import (AcousticFrame, FilamentArray, FollowerStatus, LineOfSight,
+                            OdourConcentration, SalinityReading, SpeedHeadingReference,
+                            TracerStatus, WheelEncoders, WorldInfo)
 from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
-from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy,
-                       qos_profile_sensor_data)
+from rclpy.qos import qos_profile_sensor_data
 from rosgraph_msgs.msg import Clock as ClockMsg
 from visualization_msgs.msg import Marker, MarkerArray
 
+from plume_sim.core.events import apply_world_event, EventSchedule, world_events
+from plume_sim.core.lockstep import LockstepGate
 from plume_sim.core.world import World
+from plume_sim.node_parameters import WORLD_NODE_PARAMETERS
 
 TWIST_PLATFORMS = ('khepera3', 'khepera4', 'flyer', 'unicycle')
 MAX_SYNC_LEAD = 5.0          # s, cap of the adaptive lockstep lead
 REFERENCE_PLATFORMS = ('medusa', 'unicycle')
 WHEELED_PLATFORMS = ('khepera3', 'khepera4', 'flyer')
 MARINE_PLATFORMS = ('medusa', 'unicycle')
-
-
-def reliable(depth: int) -> QoSProfile:
-    """Reliable, volatile, keep-last QoS of the given depth."""
-    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
-                      reliability=ReliabilityPolicy.RELIABLE,
-                      durability=DurabilityPolicy.VOLATILE)
-
-
-LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                     reliability=ReliabilityPolicy.RELIABLE,
-                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
-
-
-def to_time_msg(t: float) -> TimeMsg:
-    """Convert seconds to builtin_interfaces/Time."""
-    ns = int(round(t * 1e9))
-    return TimeMsg(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
-
-
-def from_time_msg(stamp: TimeMsg) -> float:
-    """Convert builtin_interfaces/Time to seconds."""
-    return stamp.sec + stamp.nanosec * 1e-9
+#: platforms with a navigation solution on ``navigation/odom`` (GPS/compass on the ASVs and
+#: the AUV's navigation; the flyer's position on its traversing system, which gives its height)
+NAVIGATION_PLATFORMS = MARINE_PLATFORMS + ('flyer',)
 
 
 def parse_robot_spec(spec: str) -> dict:
@@ -107,11 +102,6 @@ def load_mission(path: str) -> dict:
     if not isinstance(mission.get('robots', []), list):
         raise ValueError(f'mission_file {path}: mission.robots must be a list')
     return mission
-
-
-def yaw_quaternion(yaw: float):
-    """Return (x, y, z, w) of a rotation by ``yaw`` about z."""
-    return 0.0, 0.0, math.sin(yaw / 2.0), math.cos(yaw / 2.0)
 
 
 def odometry_msg(world: World, name: str, stamp: TimeMsg) -> Odometry:
@@ -150,6 +140,38 @@ def salinity_msg(robot: str, salinity: float, z: float, stamp: TimeMsg) -> Salin
     msg.depth = max(-z, 0.0)
     msg.temperature = 24.0          # degC, the Fluent set-up of 25.1
     msg.conductivity = math.nan
+    return msg
+
+
+def odour_truth_msgs(world: World, names: List[str], stamp: TimeMsg
+                     ) -> List[OdourConcentration]:
+    """Build the noise-free odour at each named robot's odour sensor (one message each).
+
+    The concentration is ``World.odour_concentration`` ((7.17) with a filament plume) at
+    ``World.odour_sensor_point`` (the robot's pose raised by its ``odour_sensor_height``).
+    """
+    values = world.odour_concentration(names)
+    out = []
+    for name, value in zip(names, values):
+        msg = OdourConcentration()
+        msg.header.stamp = stamp
+        msg.header.frame_id = 'map'
+        msg.robot_id = name
+        point = world.odour_sensor_point(name)
+        msg.sensor_position = Point(x=float(point[0]), y=float(point[1]), z=float(point[2]))
+        msg.concentration = float(value)
+        out.append(msg)
+    return out
+
+
+def line_of_sight_msg(world: World, observer: str, stamp: TimeMsg) -> LineOfSight:
+    """Build ``World.line_of_sight`` from ``observer`` to every other robot."""
+    msg = LineOfSight()
+    msg.header.stamp = stamp
+    msg.header.frame_id = 'map'
+    msg.observer_id = observer
+    msg.robot_ids = [n for n in world.robot_names if n != observer]
+    msg.visible = [bool(world.line_of_sight(observer, n)) for n in msg.robot_ids]
     return msg
 
 
@@ -265,23 +287,8 @@ class WorldNode(Node):
 
     def __init__(self, **kwargs) -> None:
         super().__init__('world', **kwargs)
-        p = self.declare_parameter
-        p('mission_file', '')
-        p('scenario', 'wind_tunnel')
-        p('robots', [''])
-        p('seed', -1)
-        p('time_step', 0.0)
-        p('real_time_factor', 1.0)
-        p('odometry_period', 0.1)
-        p('wheel_encoder_period', 0.1)
-        p('filament_period', 0.1)
-        p('marker_period', 0.5)
-        p('command_timeout', 0.5)
-        p('max_wall_per_callback', 0.05)
-        p('sync_lead', 0.25)
-        p('sync_timeout', 2.0)
-        p('start_clock_subscribers', 0)
-        p('start_timeout', 60.0)
+        for name, default in WORLD_NODE_PARAMETERS.items():    # plume_sim.node_parameters
+            self.declare_parameter(name, default)
         g = self.get_parameter
         mission_file = g('mission_file').value
         robots: List[dict] = []
@@ -313,23 +320,29 @@ class WorldNode(Node):
             if float(g(param).value) < 0:
                 raise ValueError(f'{param}: must be >= 0 s, got {g(param).value}')
         self.world = World.from_config(world_block, robots, seed)
+        # the mission's timed world events (plume_sim.core.events), applied before each step
+        self.events = EventSchedule(world_events(
+            mission.get('events') if mission_file else None, self.world))
+        self._apply_events()
         self.scenario_name = name
         self.command_timeout = float(g('command_timeout').value)
         self.max_wall = max(float(g('max_wall_per_callback').value), 1e-3)
         # lockstep at real-time factor 0: run at most sync_lead ahead of the slowest commander
         self.sync_lead = float(g('sync_lead').value)
         self.sync_timeout = float(g('sync_timeout').value)
-        self._sync_wall: Optional[float] = None
-        self._witness_t: Dict[str, float] = {}
-        self._sync_exempt: set = set()
         self._witness_topics: Dict[str, List[str]] = {}
-        self._lead: Dict[str, float] = {}
-        self._period_known: set = set()
-        self._witness_seen: set = set()
-        self._witness_gaps: Dict[str, deque] = {}
-        self._grow_wall = 0.0
         self._controller_cache: Dict[str, tuple] = {}
-        self._sync_timeouts = 0
+        periods = {}
+        for entry in g('control_periods').value:
+            if not entry.strip():
+                continue
+            robot, _, value = entry.partition(':')
+            try:
+                periods[robot.strip()] = float(value)
+            except ValueError:
+                raise ValueError(f"control_periods: entry {entry!r} must be 'robot:seconds'")
+        self.lockstep = LockstepGate(periods, self.sync_lead, max(self.sync_timeout, 1e-3),
+                                     dt=self.world.dt, max_lead=MAX_SYNC_LEAD)
         self._last_clock_wall = -math.inf
         dt = self.world.dt
         self._odom_schedule = Schedule(g('odometry_period').value)
@@ -353,12 +366,18 @@ class WorldNode(Node):
         self.wheel_pubs = {}
         self.flow_pubs = {}
         self.salinity_pubs = {}
+        self.odour_truth_pubs = {}
+        self.sight_pubs = {}
         for robot in self.world.robot_names:
             platform = self.world.vehicles[robot].platform
             self.odom_pubs[robot] = self.create_publisher(
                 Odometry, f'{robot}/ground_truth/odom', reliable(10))
             self.flow_pubs[robot] = self.create_publisher(
                 Vector3Stamped, f'{robot}/ground_truth/flow', qos_profile_sensor_data)
+            self.odour_truth_pubs[robot] = self.create_publisher(
+                OdourConcentration, f'{robot}/ground_truth/odour', reliable(10))
+            self.sight_pubs[robot] = self.create_publisher(
+                LineOfSight, f'{robot}/ground_truth/line_of_sight', reliable(10))
             if self.world.salinity_field is not None:
                 self.salinity_pubs[robot] = self.create_publisher(
                     SalinityReading, f'{robot}/ground_truth/salinity', reliable(10))
@@ -366,12 +385,11 @@ class WorldNode(Node):
                 self.wheel_pubs[robot] = self.create_publisher(
                     WheelEncoders, f'{robot}/wheel_encoders', qos_profile_sensor_data)
                 self._last_wheel_t[robot] = 0.0
-            if platform in MARINE_PLATFORMS:
+            if platform in NAVIGATION_PLATFORMS:
                 self.nav_pubs[robot] = self.create_publisher(
                     Odometry, f'{robot}/navigation/odom', reliable(10))
             # sim-time witnesses of the robot's controller (stamped messages, for lockstep)
-            self._witness_t[robot] = self.world.t
-            self._lead[robot] = self.sync_lead
+            self.lockstep.add(robot)
             self._witness_topics[robot] = [f'{robot}/tracer/status', f'{robot}/follower/status']
             self.create_subscription(TracerStatus, f'{robot}/tracer/status',
                                      lambda msg, r=robot: self._on_witness(r, msg.header.stamp),
@@ -390,6 +408,7 @@ class WorldNode(Node):
                                          reliable(10))
         self.info_pub.publish(world_info_msg(self.world, self.scenario_name,
                                              to_time_msg(self.world.t)))
+        self._publish_odour_truth()
         self._publish_clock()
         self._publish_outputs(force=True)
         # stepping: a steady-clock timer, independent of use_sim_time and of /clock
@@ -455,23 +474,7 @@ class WorldNode(Node):
 
     def _on_witness(self, robot: str, stamp: TimeMsg) -> None:
         """Record the sim time a robot's controller has reached (from a stamped message)."""
-        t = from_time_msg(stamp)
-        previous = self._witness_t[robot]
-        if t > previous:
-            self._witness_t[robot] = t
-            if robot in self._witness_seen:
-                # The controller's period is the median of its recent gaps between stamps (a
-                # late timer fire makes one short and one long gap: rcl keeps the timer's
-                # phase). The lead must exceed it, or a controller on a sim-time timer could
-                # never be released.
-                gaps = self._witness_gaps.setdefault(robot, deque(maxlen=21))
-                gaps.append(t - previous)
-                period = float(np.median(gaps))
-                self._lead[robot] = min(max(self.sync_lead, 1.5 * period + 2 * self.world.dt),
-                                        MAX_SYNC_LEAD)
-                self._period_known.add(robot)
-            self._witness_seen.add(robot)
-        self._sync_exempt.discard(robot)
+        self.lockstep.witness(robot, from_time_msg(stamp))
 
     def _on_acoustic_tx(self, msg: AcousticFrame) -> None:
         frame = {'source_id': msg.source_id, 'destination_id': msg.destination_id,
@@ -543,65 +546,51 @@ class WorldNode(Node):
         return cached[1]
 
     def _sync_ready(self) -> bool:
-        """Lockstep gate at real-time factor 0 (as fast as the slowest controller allows).
+        """Lockstep gate at real-time factor 0 (:class:`plume_sim.core.lockstep.LockstepGate`).
 
         A controller's progress in sim time is read from the stamps of its stamped outputs
-        (``tracer/status``, ``follower/status``, ``reference``). The world does not step more
-        than a lead past any controller: ``max(sync_lead, 1.5 * period + 2 * dt)``, with the
-        controller's period the median of its last 21 gaps between stamps (so a controller on
-        a sim-time timer is always released). Until a period is known the lead doubles every
-        0.25 s of waiting. A controller silent for
-        ``sync_timeout`` wall seconds is not waited for until it publishes again; robots
-        without a controller are never waited for.
+        (``tracer/status``, ``follower/status``, ``reference``). With its control period
+        known (``control_periods``, set by the launcher from the controller's parameters)
+        the world steps from ``t`` only once that controller has published the output of its
+        last tick at or before ``t``; otherwise it stays within a learnt lead. A controller
+        silent for ``sync_timeout`` wall seconds is not waited for until it publishes again;
+        robots without a controller are never waited for.
         """
         if self.sync_lead <= 0:
             return True
-        t_next = self.world.t + self.world.dt
-        blocking = [r for r, t_seen in self._witness_t.items()
-                    if t_next - t_seen > self._lead[r] + 1e-9 and r not in self._sync_exempt
-                    and self._has_controller(r)]
-        if not blocking:
-            self._sync_wall = None
-            return True
-        now = time.monotonic()
-        if self._sync_wall is None:
-            self._sync_wall = self._grow_wall = now
-        # A controller whose period is not known yet (no stamp so far) may run on a timer
-        # longer than the lead: let the lead grow (x2 every 0.25 s of waiting) until it fires.
-        unknown = [r for r in blocking if r not in self._period_known]
-        if unknown and now - self._grow_wall > 0.25:
-            self._grow_wall = now
-            for r in unknown:
-                self._lead[r] = min(2.0 * self._lead[r], MAX_SYNC_LEAD)
-            self.get_logger().info(f'lockstep: no control period known yet for {unknown}; '
-                                   f'lead now {[self._lead[r] for r in unknown]} s',
-                                   throttle_duration_sec=5.0)
-            return False
-        if now - self._sync_wall < self.sync_timeout:
-            return False
-        self._sync_timeouts += 1
-        self._sync_exempt.update(blocking)
-        self._sync_wall = None
-        detail = ', '.join(f'{r} at {self._witness_t[r]:.2f} s (lead {self._lead[r]:.2f} s)'
-                           for r in blocking)
-        self.get_logger().warn(f'lockstep: world at {self.world.t:.2f} s, nothing newer from '
-                               f'{detail} within {self.sync_timeout:g} s; not waiting for them '
-                               f'until they publish again ({self._sync_timeouts} timeouts)',
-                               throttle_duration_sec=10.0)
-        return True
+        t = self.world.t
+        present = {r: self._has_controller(r) for r in self.lockstep.blocking(t)}
+        releases = self.lockstep.releases
+        ready = self.lockstep.ready(t, time.monotonic(), present)
+        if self.lockstep.releases > releases:
+            self.get_logger().warn(
+                f'lockstep: world at {t:.2f} s, nothing newer from '
+                f'{sorted(present)} within {self.sync_timeout:g} s; not waiting for them until '
+                f'they publish again ({self.lockstep.releases} releases)',
+                throttle_duration_sec=10.0)
+        return ready
 
     # -- stepping and publishing -------------------------------------------------------
     def step_once(self) -> None:
         """Advance the world one step and publish everything that is due."""
         world = self.world
+        self._apply_events()
         if self.command_timeout > 0:
             for robot, t_cmd in list(self._last_command_t.items()):
                 if world.t - t_cmd > self.command_timeout:
                     self._stop_robot(robot)
                     del self._last_command_t[robot]
         world.step()
+        self._publish_odour_truth()
         self._publish_clock()
         self._publish_outputs()
+
+    def _apply_events(self) -> None:
+        """Apply the world events due at the current sim time (before the next step)."""
+        for event in self.events.due(self.world.t):
+            text = apply_world_event(self.world, event)
+            self.get_logger().info(f'event mission.events[{event.index}] at '
+                                   f'{self.world.t:.3f} s: {text}')
 
     def _stop_robot(self, robot: str) -> None:
         vehicle = self.world.vehicles[robot]
@@ -609,6 +598,18 @@ class WorldNode(Node):
             vehicle.command_twist(0.0, 0.0, 0.0)
         else:
             vehicle.command_reference(0.0, float(vehicle.yaw), -float(vehicle.z))
+
+    def _publish_odour_truth(self) -> None:
+        """Publish every robot's odour truth of the current step.
+
+        Every step and just before the step's ``/clock``, so a sim odour driver whose timer
+        fires at this time normally samples the concentration of this very step, as a
+        headless runner that queries ``World.odour_concentration`` at its sample times: the
+        truth it holds is at most one step (``time_step``) old.
+        """
+        stamp = to_time_msg(self.world.t)
+        for msg in odour_truth_msgs(self.world, list(self.odour_truth_pubs), stamp):
+            self.odour_truth_pubs[msg.robot_id].publish(msg)
 
     def _publish_clock(self) -> None:
         self._last_clock_wall = time.monotonic()
@@ -635,6 +636,8 @@ class WorldNode(Node):
                 if salinity is not None:
                     self.salinity_pubs[robot].publish(
                         salinity_msg(robot, float(salinity[i]), float(points[i, 2]), stamp))
+                # the same world state as the poses: the IR driver measures these poses
+                self.sight_pubs[robot].publish(line_of_sight_msg(world, robot, stamp))
         if self._wheel_schedule.due(t) or force:
             for robot, pub in self.wheel_pubs.items():
                 left, right = world.wheel_increments(robot)

@@ -8,9 +8,10 @@ import pytest
 pytest.importorskip('plume_msgs.msg', reason='needs the colcon install (tools/with_env.sh)')
 
 from plume_sim.core.world import World  # noqa: E402
-from plume_sim.world_node import (filament_msg, from_time_msg, load_mission,  # noqa: E402
-                                  marker_msg, odometry_msg, parse_robot_spec, salinity_msg,
-                                  Schedule, to_time_msg, world_info_msg)
+from plume_sim.world_node import (filament_msg, from_time_msg,  # noqa: E402
+                                  line_of_sight_msg, load_mission, marker_msg,
+                                  odometry_msg, odour_truth_msgs, parse_robot_spec,
+                                  salinity_msg, Schedule, to_time_msg, world_info_msg)
 
 
 def _world():
@@ -51,6 +52,36 @@ def test_odometry_filaments_info_markers():
     assert len(markers['arena'].points) == 24 and len(markers['filaments'].points) > 0
     reading = salinity_msg('auv', 34.5, -0.5, stamp)
     assert reading.depth == 0.5 and reading.salinity == 34.5
+
+
+def test_odour_truth_is_the_worlds_concentration_at_the_odour_sensor():
+    """One odour path: the message carries World.odour_concentration at the sensor point."""
+    robots = [{'name': 'k1', 'platform': 'khepera3', 'start': {'x': 13.2, 'y': 1.9},
+               'options': {'odour_sensor_height': 0.05}},
+              {'name': 'k2', 'platform': 'khepera3', 'start': {'x': 13.0, 'y': 1.85}}]
+    world = World.from_config({'scenario': 'wind_tunnel'}, robots, seed=3)
+    for _ in range(60):
+        world.step()
+    msgs = odour_truth_msgs(world, ['k1', 'k2'], to_time_msg(world.t))
+    expected = world.concentration(np.array([world.pose('k1')[:3] + (0, 0, 0.05),
+                                             world.pose('k2')[:3]]))
+    assert [m.robot_id for m in msgs] == ['k1', 'k2']
+    assert [m.concentration for m in msgs] == list(expected)
+    assert max(expected) > 0.0
+    assert msgs[0].sensor_position.z == pytest.approx(0.05)
+    assert from_time_msg(msgs[1].header.stamp) == pytest.approx(world.t)
+
+
+def test_line_of_sight_is_the_worlds_cylinder_occlusion():
+    """A robot behind another (within its radius, below its height) is not visible."""
+    robots = [{'name': n, 'platform': 'khepera3', 'start': {'x': x, 'y': y}}
+              for n, x, y in (('k1', 0.0, 0.0), ('k2', 1.0, 0.0), ('k3', 0.0, 2.0),
+                              ('k4', 3.0, 0.06))]
+    world = World.from_config({'scenario': 'wind_tunnel'}, robots, seed=1)
+    msg = line_of_sight_msg(world, 'k1', to_time_msg(0.0))
+    assert msg.observer_id == 'k1' and list(msg.robot_ids) == ['k2', 'k3', 'k4']
+    assert list(msg.visible) == [True, True, False]
+    assert list(line_of_sight_msg(world, 'k4', to_time_msg(0.0)).visible) == [False, True, True]
 
 
 def test_schedule_fires_on_the_first_step_after_each_due_time():

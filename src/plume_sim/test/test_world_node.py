@@ -1,5 +1,6 @@
 """World node in a child process: /clock and odometry at the expected sim rates, commands,
-latched world info, filaments and acoustic frames (waits on topics, never sleeps)."""
+latched world info, filaments, odour and line-of-sight truth and acoustic frames (waits on
+topics, never sleeps)."""
 
 import math
 
@@ -46,7 +47,8 @@ def test_clock_odometry_rates_commands_and_info(world_process, rclpy_context, tm
     from geometry_msgs.msg import Twist, Vector3Stamped
     from nav_msgs.msg import Odometry
     from plume_bringup.testing import spin_until
-    from plume_msgs.msg import AcousticFrame, FilamentArray, WheelEncoders, WorldInfo
+    from plume_msgs.msg import (AcousticFrame, FilamentArray, LineOfSight, OdourConcentration,
+                                WheelEncoders, WorldInfo)
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.qos import (DurabilityPolicy, QoSProfile, ReliabilityPolicy,
                            qos_profile_sensor_data)
@@ -72,6 +74,9 @@ def test_clock_odometry_rates_commands_and_info(world_process, rclpy_context, tm
     node.create_subscription(WorldInfo, 'world/info', infos.append, latched)
     node.create_subscription(FilamentArray, 'world/filaments', filaments.append, 1)
     node.create_subscription(AcousticFrame, 'world/acoustic_rx', frames.append, 50)
+    odours, sights = [], []
+    node.create_subscription(OdourConcentration, 'k1/ground_truth/odour', odours.append, 500)
+    node.create_subscription(LineOfSight, 'k1/ground_truth/line_of_sight', sights.append, 100)
     cmd = node.create_publisher(Twist, 'k1/cmd_vel', 10)
     tx = node.create_publisher(AcousticFrame, 'world/acoustic_tx', 50)
     try:
@@ -113,6 +118,27 @@ def test_clock_odometry_rates_commands_and_info(world_process, rclpy_context, tm
         assert flows and flows[-1].vector.x == pytest.approx(-1.0)
         assert filaments and len(filaments[-1].x) == len(filaments[-1].width) > 10
         assert filaments[-1].molecules_per_filament == pytest.approx(8.3e9)
+        # odour truth after every step, at the odour sensor (height 0: the odometry position)
+        odour_stamps = [t_of(m.header.stamp) for m in odours if t_of(m.header.stamp) >
+                        start_clock + 0.5]
+        gaps = [b - a for a, b in zip(odour_stamps, odour_stamps[1:])]
+        assert sorted(gaps)[len(gaps) // 2] == pytest.approx(0.032, abs=1e-6)
+        at_odom = {t_of(m.header.stamp): m.pose.pose.position for m in odoms}
+        matched = [(m, at_odom[t_of(m.header.stamp)]) for m in odours
+                   if t_of(m.header.stamp) in at_odom]
+        assert len(matched) > 20
+        for m, p in matched:
+            assert m.robot_id == 'k1' and m.header.frame_id == 'map'
+            assert (m.sensor_position.x, m.sensor_position.y, m.sensor_position.z) == (
+                p.x, p.y, p.z)
+            assert m.concentration >= 0.0
+        # line of sight with the odometry, to every other robot (the MEDUSAs drift with the
+        # tunnel's flow and may pass between the Kheperas: the geometry is tested on its own)
+        sight_stamps = {t_of(m.header.stamp) for m in sights} & set(stamps)
+        assert len(sight_stamps) >= 0.9 * len(stamps)          # one with every odometry
+        for m in sights:
+            assert m.observer_id == 'k1' and list(m.robot_ids) == ['k2', 'm1', 'm2']
+            assert len(m.visible) == 3 and all(isinstance(v, bool) for v in m.visible)
         # the range request reached m2 with time of flight ~3 m / 1500 m/s and the medium's
         # transponder answered after the reply latency
         heard = [f for f in frames if f.header.frame_id == 'm2' and f.kind == 0]

@@ -26,49 +26,22 @@ name (see ``PARAMETER_DOCS``), plus ``robot_id``, ``control_period`` (s), ``odou
 from __future__ import annotations
 
 import dataclasses
-import math
-from typing import Any, Dict, Optional
+from typing import Any, Dict
 
 from nav_msgs.msg import Odometry
 from plume_msgs.msg import (AcousticFrame, AcousticRange, FollowerStatus, OdourReading,
                             SalinityReading, SpeedHeadingReference)
+from plume_common.angles import yaw_from_quaternion
+from plume_common.node_main import run_node
+from plume_common.qos import RELIABLE_QOS
+from plume_common.stamps import seconds, to_time_msg
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
-from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy,
-                       qos_profile_sensor_data)
+from rclpy.qos import qos_profile_sensor_data
 
-from range_follower.core.follower import FollowerCore, FollowerParams, PARAMETER_DOCS
-from sensor_drivers.nodes.common import run_node
-
-RELIABLE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
-                          reliability=ReliabilityPolicy.RELIABLE,
-                          durability=DurabilityPolicy.VOLATILE)
-
-NODE_PARAMETER_DOCS: Dict[str, tuple] = {
-    'robot_id': ('-', "this vehicle's id (source_id of the requests); '' = namespace"),
-    'control_period': ('s', 'period of the control loop, TDMA polling and status'),
-    'odour_source': ('-', "'salinity' (freshness S_max - S, 24.1), 'odour' or 'none'"),
-    'salinity_bound': ('ppt', 'S_max of (24.1)'),
-}
-NODE_DEFAULTS: Dict[str, Any] = {'robot_id': '', 'control_period': 0.1,
-                                 'odour_source': 'salinity', 'salinity_bound': 50.0}
-
-
-def stamp_seconds(stamp) -> float:
-    """Return a builtin_interfaces/Time as seconds."""
-    return float(stamp.sec) + 1e-9 * float(stamp.nanosec)
-
-
-def seconds_stamp(t: float):
-    """Return seconds as a builtin_interfaces/Time."""
-    from builtin_interfaces.msg import Time
-    sec = math.floor(t)
-    return Time(sec=int(sec), nanosec=int(round((t - sec) * 1e9)) % 1000000000)
-
-
-def yaw_of(q) -> float:
-    """Return the yaw (rad) of a geometry_msgs/Quaternion."""
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+from range_follower.controllers import FollowerController
+from range_follower.core.follower import (FollowerParams, NODE_DEFAULTS, NODE_PARAMETER_DOCS,
+                                          PARAMETER_DOCS)
 
 
 def declare_dataclass_parameters(node: Node, cls: type, docs: Dict[str, tuple]
@@ -97,20 +70,13 @@ class FollowerNode(Node):
             unit, text = NODE_PARAMETER_DOCS[name]
             self.declare_parameter(name, default,
                                    ParameterDescriptor(description=f'{text} [{unit}]'))
-        self.robot_id = self.get_parameter('robot_id').value or \
-            self.get_namespace().strip('/').split('/')[-1] or 'follower'
-        self.control_period = float(self.get_parameter('control_period').value)
-        if not self.control_period > 0.0:
-            raise ValueError('control_period: must be > 0 s')
-        self.odour_source = self.get_parameter('odour_source').value
-        if self.odour_source not in ('salinity', 'odour', 'none'):
-            raise ValueError("odour_source: must be 'salinity', 'odour' or 'none', got "
-                             f'{self.odour_source!r}')
-        self.salinity_bound = float(self.get_parameter('salinity_bound').value)
-        self.core = FollowerCore(FollowerParams.from_dict(values))   # ValueError names field
-        self.own_heading: Optional[float] = None
-        self.own_speed: Optional[float] = None
-        self._last_range_t: Dict[str, float] = {}
+        values.update({name: self.get_parameter(name).value for name in NODE_DEFAULTS})
+        self.controller = FollowerController(
+            values, self.get_namespace().strip('/').split('/')[-1])   # ValueError names field
+        self.core = self.controller.core
+        self.robot_id = self.controller.robot_id
+        self.control_period = self.controller.period
+        self.odour_source = self.controller.odour_source
         self.reference_pub = self.create_publisher(SpeedHeadingReference, 'reference',
                                                    RELIABLE_QOS)
         self.tx_pub = self.create_publisher(AcousticFrame, 'modem/tx', RELIABLE_QOS)
@@ -134,66 +100,53 @@ class FollowerNode(Node):
 
     # ---------------------------------------------------------------- inputs
     def _on_range(self, msg: AcousticRange) -> None:
-        if msg.responder_id not in self.core.params.leader_ids:
-            self.get_logger().warn(f'range from unknown responder {msg.responder_id!r}',
-                                   throttle_duration_sec=10.0)
-            return
-        t = stamp_seconds(msg.header.stamp) or self._now()
-        self._last_range_t[msg.responder_id] = t
-        self.core.on_range(
-            msg.responder_id, float(msg.range), t,
+        known = self.controller.on_range(
+            msg.responder_id, float(msg.range), seconds(msg.header.stamp) or self._now(),
             heading=float(msg.responder_heading) if msg.has_heading else None,
             crosswind_scale=float(msg.crosswind_scale) if msg.has_crosswind_scale else None,
             vertical_scale=float(msg.vertical_scale) if msg.has_vertical_scale else None)
+        if not known:
+            self.get_logger().warn(f'range from unknown responder {msg.responder_id!r}',
+                                   throttle_duration_sec=10.0)
 
     def _on_rx(self, msg: AcousticFrame) -> None:
-        if (msg.kind != AcousticFrame.KIND_RANGE_REPLY
-                or msg.source_id not in self.core.params.leader_ids):
-            return
-        t = stamp_seconds(msg.header.stamp) or self._now()
-        if abs(t - self._last_range_t.get(msg.source_id, -math.inf)) < 1.0:
-            return   # already absorbed through modem/range
-        self.core.on_reply_payload(msg.source_id, bytes(msg.payload), t)
+        self.controller.on_modem_rx(msg.kind, msg.source_id, bytes(msg.payload),
+                                    seconds(msg.header.stamp) or self._now())
 
     def _on_odom(self, msg: Odometry) -> None:
-        self.own_heading = yaw_of(msg.pose.pose.orientation)
-        self.own_speed = float(msg.twist.twist.linear.x)    # child frame: surge
+        p = msg.pose.pose.position
+        self.controller.on_navigation((p.x, p.y, p.z),
+                                      yaw_from_quaternion(msg.pose.pose.orientation),
+                                      float(msg.twist.twist.linear.x), self._now())
 
     def _on_salinity(self, msg: SalinityReading) -> None:
-        if math.isfinite(msg.salinity):
-            # (24.1) freshness c = S_max - S
-            self.core.on_odour(self.salinity_bound - float(msg.salinity),
-                               stamp_seconds(msg.header.stamp) or self._now())
+        self.controller.on_salinity(float(msg.salinity), seconds(msg.header.stamp) or self._now())
 
     def _on_odour(self, msg: OdourReading) -> None:
-        if math.isfinite(msg.value):
-            self.core.on_odour(float(msg.value), stamp_seconds(msg.header.stamp) or self._now())
+        self.controller.on_odour(float(msg.value), seconds(msg.header.stamp) or self._now())
 
     # ---------------------------------------------------------------- loop
     def _on_timer(self) -> None:
         t = self._now()
-        request = self.core.poll_request(t)
-        if request is not None:
+        command = self.controller.step(t)
+        if 'modem_tx' in command:
             frame = AcousticFrame()
-            frame.header.stamp = seconds_stamp(t)
+            frame.header.stamp = to_time_msg(t)
             frame.header.frame_id = f'{self.robot_id}/base_link'
-            frame.source_id, frame.destination_id = self.robot_id, request[0]
-            frame.kind = AcousticFrame.KIND_RANGE_REQUEST
-            frame.payload = list(request[1])
+            frame.source_id = self.robot_id
+            frame.destination_id, frame.kind, payload = command['modem_tx']
+            frame.payload = list(payload)
             self.tx_pub.publish(frame)
-        try:
-            command = self.core.step(t, own_heading=self.own_heading, own_speed=self.own_speed)
-        except ValueError as exc:   # range_rates heading needs navigation/odom first
-            self.get_logger().warn(str(exc), throttle_duration_sec=5.0)
+        if 'error' in command:   # range_rates heading needs navigation/odom first
+            self.get_logger().warn(command['error'], throttle_duration_sec=5.0)
             return
         reference = SpeedHeadingReference()
-        reference.header.stamp = seconds_stamp(t)
+        reference.header.stamp = to_time_msg(t)
         reference.header.frame_id = 'map'
-        reference.speed, reference.heading = float(command.speed), float(command.heading)
-        reference.depth = float(command.depth)
+        reference.speed, reference.heading, reference.depth = command['reference']
         self.reference_pub.publish(reference)
         self.status_pub.publish(self._status_message(t))
-        if self.core.status()['crosswind_scale_bound_violated']:
+        if command['status']['crosswind_scale_bound_violated']:
             self.get_logger().warn(
                 f's_cw = {self.core.crosswind_scale:.2f} violates (24.16) for d = '
                 f'{self.core.params.desired_range} m, D = {self.core.params.depth} m: the '
@@ -203,7 +156,7 @@ class FollowerNode(Node):
     def _status_message(self, t: float) -> FollowerStatus:
         status = self.core.status()
         msg = FollowerStatus()
-        msg.header.stamp = seconds_stamp(t)
+        msg.header.stamp = to_time_msg(t)
         msg.robot_id = self.robot_id
         for name in ('common_mode_error', 'differential_mode_error', 'range_a', 'range_b',
                      'range_rate_a', 'range_rate_b', 'desired_range', 'formation_heading',

@@ -39,9 +39,9 @@ import math
 from typing import Any, Dict, List, Optional
 
 import numpy as np
+from plume_common.payload import decode_reply, decode_request, PayloadError
 
 from range_follower.core.follower import FollowerCore, FollowerParams
-from range_follower.core.payload import decode_reply, decode_request, PayloadError
 from range_follower.leader import LawnmowerPath, LeaderCore, LeaderParams
 
 KIND_RANGE_REQUEST = 0

@@ -27,12 +27,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import List, Optional, Sequence, Tuple
+from typing import Any, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
-
-from range_follower.core import payload as payload_codec
-from range_follower.core.laws import wrap_angle
+from plume_common import payload as payload_codec
+from plume_common.angles import wrap_angle
 
 
 @dataclass(frozen=True)
@@ -264,3 +263,76 @@ class LeaderCore:
         """Return the 4-byte ranging reply carrying ``heading`` (rad), 11.2.3."""
         return payload_codec.encode_reply(self.params.address, heading, crosswind_scale,
                                           vertical_scale)
+
+
+#: name -> (default, unit, description)
+LEADER_PARAMETERS = {
+    'robot_id': ('', '-', "this vehicle's id; '' = namespace"),
+    'partner_id': ('', '-', 'id of the other leader (its FormationShare is used)'),
+    'leader_index': (0, '-', '0 = leader A (right / front), 1 = leader B (left / back)'),
+    'arrangement': ('side_by_side', '-', "'side_by_side' (11.1) or 'in_line' (13)"),
+    'leader_separation': (13.0, 'm', 'd between the leaders'),
+    'speed': (0.5, 'm/s', 'v_f, nominal centre-path speed'),
+    'path_start_x': (300.0, 'm', 'lawnmower centre-path start, map x'),
+    'path_start_y': (160.0, 'm', 'lawnmower centre-path start, map y'),
+    'path_heading': (math.pi, 'rad', 'heading of the first leg'),
+    'leg_length': (60.0, 'm', 'length of each straight leg'),
+    'legs': (3, '-', 'number of legs'),
+    'turn_radius': (20.0, 'm', 'radius of the turns'),
+    'first_turn': ('left', '-', "'left' or 'right'"),
+    'lookahead': (6.0, 'm', 'line-of-sight lookahead distance'),
+    'coordination_gain': (0.2, 'm/s', 'k_coord of the tanh along-path synchronisation'),
+    'speed_max': (1.0, 'm/s', 'speed saturation'),
+    'control_period': (0.1, 's', 'control loop period'),
+}
+
+
+def leader_from_parameters(values: Mapping[str, Any]
+                           ) -> Tuple['LeaderCore', 'LeaderCore', str, float]:
+    """Build a leader from its node's parameter values (:data:`LEADER_PARAMETERS` names).
+
+    The leader node and the headless runner both build their leader here.
+
+    Returns
+    -------
+    tuple
+        ``(core, partner, partner_id, control_period)``: this leader, a model of the partner
+        leader on the same path (its coordination state is projected from the partner's
+        shared position), the partner's id and the control period (s).
+
+    Raises
+    ------
+    ValueError
+        Naming the parameter when a value is out of range.
+    """
+    merged = {name: default for name, (default, _, _) in LEADER_PARAMETERS.items()}
+    merged.update({k: v for k, v in values.items() if k in merged})
+    index = int(merged['leader_index'])
+    if index not in (0, 1):
+        raise ValueError(f'leader_index: must be 0 or 1, got {index}')
+    d = float(merged['leader_separation'])
+    if not d > 0.0:
+        raise ValueError('leader_separation: must be > 0 m')
+    arrangement = merged['arrangement']
+    if arrangement == 'side_by_side':
+        offsets = [(-0.5 * d, 0.0), (0.5 * d, 0.0)]
+    elif arrangement == 'in_line':
+        offsets = [(0.0, 0.0), (0.0, -d)]
+    else:
+        raise ValueError(f"arrangement: must be 'side_by_side' or 'in_line', got "
+                         f'{arrangement!r}')
+    period = float(merged['control_period'])
+    if not period > 0.0:
+        raise ValueError('control_period: must be > 0 s')
+    path = LawnmowerPath((float(merged['path_start_x']), float(merged['path_start_y'])),
+                         float(merged['path_heading']), float(merged['leg_length']),
+                         int(merged['legs']), float(merged['turn_radius']),
+                         merged['first_turn'])
+    core = LeaderCore(path, LeaderParams(
+        lateral_offset=offsets[index][0], along_offset=offsets[index][1],
+        speed=float(merged['speed']), lookahead=float(merged['lookahead']),
+        coordination_gain=float(merged['coordination_gain']),
+        speed_max=float(merged['speed_max']), address=index))
+    partner = LeaderCore(path, LeaderParams(lateral_offset=offsets[1 - index][0],
+                                            along_offset=offsets[1 - index][1]))
+    return core, partner, str(merged['partner_id']), period

@@ -32,9 +32,10 @@ import math
 from typing import Any, Dict, List
 
 import numpy as np
+from plume_common.payload import decode_request, encode_reply, PayloadError
+from plume_common.seeding import stream
 
 from range_follower.core.follower import FollowerCore, FollowerParams
-from range_follower.core.payload import PayloadError, decode_request, encode_reply
 
 LEADERS = ('leader_a', 'leader_b')
 FOLLOWER = 'auv'
@@ -89,7 +90,7 @@ def run_mission(mission: Dict[str, Any], seed: int = 0) -> Dict[str, Any]:
     from formation_control.core import TracerCore
     from plume_sim.core.headless import HeadlessRunner
     from plume_sim.core.scenarios import build
-    from plume_sim.core.world import child_rng, World
+    from plume_sim.core.world import World
     from sensor_drivers.core.sim_models import SalinityProbeModel
 
     cfg = _merge(mission)
@@ -110,7 +111,7 @@ def run_mission(mission: Dict[str, Any], seed: int = 0) -> Dict[str, Any]:
                  'control_period': cfg['leader_period'], **cfg['tracer_overrides']}
     params, _ = load_params('tracer_marine', overrides=overrides)
     tracers = {name: TracerCore(copy.deepcopy(params), name, formation) for name in LEADERS}
-    probes = {name: SalinityProbeModel(child_rng(seed, f'probe_{name}'),
+    probes = {name: SalinityProbeModel(stream(seed, f'probe_{name}'),
                                        sigma=cfg['salinity_sigma'])
               for name in (*LEADERS, FOLLOWER)}
     follower = FollowerCore(FollowerParams.from_dict({
@@ -196,8 +197,8 @@ def run_mission(mission: Dict[str, Any], seed: int = 0) -> Dict[str, Any]:
                       'following': float((pf[:2] - mid) @ forward < 0.0),
                       'crosswind_scale': tracers['leader_a'].crosswind_scale,
                       'odour_f': status['max_filtered_odour'],
-                      'odour_a': float(tracers['leader_a'].max_filter.value),
-                      'odour_b': float(tracers['leader_b'].max_filter.value),
+                      'odour_a': tracers['leader_a'].max_filter.value(t),
+                      'odour_b': tracers['leader_b'].max_filter.value(t),
                       'source_distance': float(np.linalg.norm(mid - source[:2]))}
             samples.append(sample)
             if math.isnan(state['arrived']) and sample['source_distance'] < cfg['arrival_radius']:

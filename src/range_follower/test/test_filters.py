@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from range_follower.core.filters import (CircularKalmanFilter, GateDecision, OutlierGate,
-                                         RangeKalmanFilter, SlidingMaxFilter)
+                                         RangeKalmanFilter)
 
 
 def test_range_filter_first_update_by_hand():
@@ -145,13 +145,3 @@ def test_gate_rejects_bad_parameters():
         OutlierGate(0.0)
     with pytest.raises(ValueError, match='accept_gain'):
         OutlierGate(1.0, accept_gain=1.5)
-
-
-def test_sliding_max_filter_window():
-    f = SlidingMaxFilter(window=4.0)
-    assert f.update(1.0, 0.0) == 1.0
-    assert f.update(5.0, 1.0) == 5.0
-    assert f.update(2.0, 3.0) == 5.0
-    assert f.update(0.5, 5.0) == 2.0      # 5.0 from t = 1 left the (1, 5] window
-    assert f.value(7.5) == 0.5
-    assert math.isnan(f.value(20.0))

@@ -4,8 +4,8 @@ import math
 
 import numpy as np
 import pytest
+from plume_common import payload as pl
 
-from range_follower.core import payload as pl
 from range_follower.core.along_cross import (AlongCrossTrackController, along_cross_errors,
                                              trilaterate_inline)
 from range_follower.core.filters import GateDecision
@@ -108,6 +108,16 @@ def test_requests_carry_the_max_filtered_odour_and_alternate():
     decoded = pl.decode_request(core.poll_request(7.0)[1])
     assert decoded.max_filtered_odour == pytest.approx(1.0)
     assert core.status()['replies_missing'] == 2       # nobody answered
+
+
+def test_requests_carry_no_odour_before_the_first_sample_or_after_the_window():
+    core = _core()
+    assert pl.decode_request(core.poll_request(1.0)[1]).max_filtered_odour is None
+    assert math.isnan(core.status()['max_filtered_odour'])
+    core.on_odour(3.0, 2.0)
+    assert pl.decode_request(core.poll_request(3.0)[1]).max_filtered_odour == 3.0
+    # the sample of t = 2 leaves the 4 s window at t = 6: no odour, not a relayed 0
+    assert pl.decode_request(core.poll_request(7.0)[1]).max_filtered_odour is None
 
 
 # ------------------------------------------------------------------ 26.1, 26.2, 24.16

@@ -4,8 +4,8 @@ import math
 
 import numpy as np
 import pytest
+from plume_common import payload as pl
 
-from range_follower.core import payload as pl
 from range_follower.leader import LawnmowerPath, LeaderCore, LeaderParams
 
 

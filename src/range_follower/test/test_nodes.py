@@ -30,7 +30,7 @@ def test_follower_node_end_to_end(ros_env, rclpy_context, tmp_path):
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.qos import QoSProfile, qos_profile_sensor_data, ReliabilityPolicy
 
-    from range_follower.core import payload as pl
+    from plume_common import payload as pl
 
     log = tmp_path / 'follower.log'
     proc = start_process(['-m', 'range_follower.follower_node', '--ros-args',
@@ -101,7 +101,7 @@ def test_leader_node_end_to_end(ros_env, rclpy_context, tmp_path):
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.qos import QoSProfile, ReliabilityPolicy
 
-    from range_follower.core import payload as pl
+    from plume_common import payload as pl
 
     log = tmp_path / 'leader.log'
     proc = start_process(['-m', 'range_follower.leader_node', '--ros-args',

@@ -5,8 +5,7 @@ import math
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
-
-from range_follower.core import payload as pl
+from plume_common import payload as pl
 
 
 def test_crc4_catalogue_check_value():

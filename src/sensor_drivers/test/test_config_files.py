@@ -24,9 +24,22 @@ DECLARE = re.compile(r"declare_parameter\('(\w+)'")
 
 
 def _declared(node_name):
+    import dataclasses
+
+    from sensor_drivers.core.rigs import DRIVER_NODE_NAMES, PARAMS_TYPES
     names = {'use_sim_time'}
     for module in MODULES[node_name] + ['common', 'sim_base']:
         names |= set(DECLARE.findall((NODES / f'{module}.py').read_text()))
+    # the sim drivers declare their rig's parameters from its dataclass
+    for sensor, driver in DRIVER_NODE_NAMES.items():
+        if driver == node_name:
+            names |= {f.name for f in dataclasses.fields(PARAMS_TYPES[sensor])}
+    # the serial drivers declare theirs from the ROS-free tables
+    from sensor_drivers.core.parameters import (SERIAL_DRIVER_NODE_NAMES,
+                                                serial_driver_parameters)
+    for sensor, driver in SERIAL_DRIVER_NODE_NAMES.items():
+        if driver == node_name:
+            names |= set(serial_driver_parameters(sensor))
     return names
 
 

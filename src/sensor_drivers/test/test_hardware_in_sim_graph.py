@@ -28,7 +28,7 @@ def test_serial_odour_driver_in_sim_graph_matches_sim_driver(rclpy_context, ros_
     world = start_process(
         ['-m', 'plume_sim.world_node', '--ros-args', '-p', 'scenario:=wind_tunnel',
          '-p', 'robots:=["hw1 khepera3 10.7 1.9 0.0 0.0"]', '-p', 'seed:=3',
-         '-p', 'real_time_factor:=2.0', '-p', 'filament_period:=0.032'],
+         '-p', 'real_time_factor:=2.0'],
         ros_env, str(tmp_path / 'world.log'))
     sim_time = [Parameter('use_sim_time', value=True)]
     link = str(tmp_path / 'ttyVOC')
@@ -69,11 +69,11 @@ def test_serial_odour_driver_in_sim_graph_matches_sim_driver(rclpy_context, ros_
         assert len(nearest) >= 100
         hw = np.array([v for v, _ in nearest])
         assert np.max(hw) < 65535 / 5.0  # the emulated ADC did not saturate
-        # same physics, same snapshots: on an idle machine the two series are equal up to the
+        # same physics, same truth: on an idle machine the two series are equal up to the
         # 1/5 ADC quantisation once aligned for the pty + executor latency (measured: r =
         # 0.998, median |difference| 0.04 at a mean of 1348). On a loaded machine the serial
         # reading's stamp (when the driver processed it) jitters by a sample or two and the
-        # two nodes may sample different 0.1 s snapshots, so the bounds leave room for that.
+        # two nodes may sample the truth of different world steps, so the bounds leave room.
         best = max(range(-4, 5), key=lambda lag: np.corrcoef(
             hw, [sim_v[k + lag] for _, k in nearest])[0, 1])
         aligned = np.array([sim_v[k + best] for _, k in nearest])

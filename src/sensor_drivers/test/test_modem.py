@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from plume_common.payload import encode_reply
 
 from sensor_drivers.core.modem import (KIND_RANGE_REPLY, KIND_RANGE_REQUEST, MicronModemCore,
                                        MicronStreamParser, SimModemCore, air_time,
@@ -128,7 +129,6 @@ def test_sim_modem_range_from_timestamps():
 
 
 def test_decode_reply_fields_with_follower_codec():
-    from sensor_drivers.core.acoustic_payload import encode_reply
     fields = decode_reply_fields(encode_reply(1, 1.0, crosswind_scale=1.5))
     assert fields['heading'] == pytest.approx(1.0, abs=2 * math.pi / 256)
     assert fields['crosswind_scale'] == pytest.approx(1.5, abs=4.0 / 255)

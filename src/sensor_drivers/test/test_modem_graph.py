@@ -13,6 +13,7 @@ pytest.importorskip('plume_sim.world_node')
 pytest.importorskip('plume_bringup.robot_host')
 
 from plume_bringup.testing import spin_until, start_process, stop_process  # noqa: E402
+from plume_common.payload import encode_reply  # noqa: E402
 from plume_msgs.msg import AcousticFrame, AcousticRange  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 
@@ -22,7 +23,6 @@ pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 
 def test_sim_modems_range_through_the_world(rclpy_context, ros_env, tmp_path):
-    from sensor_drivers.core.acoustic_payload import encode_reply
     distance = 50.0
     world = start_process(
         ['-m', 'plume_sim.world_node', '--ros-args', '-p', 'scenario:=lagoon',

@@ -9,14 +9,15 @@ rclpy = pytest.importorskip('rclpy')
 pytest.importorskip('plume_msgs.msg', reason='needs the colcon install (tools/with_env.sh)')
 
 from nav_msgs.msg import Odometry  # noqa: E402
-from plume_msgs.msg import (AcousticFrame, AcousticRange, FilamentArray,  # noqa: E402
-                            OdourReading, RangeBearingArray, WindReading, WorldInfo)
+from plume_msgs.msg import (AcousticFrame, AcousticRange, LineOfSight,  # noqa: E402
+                            OdourConcentration, OdourReading, RangeBearingArray, WindReading,
+                            WorldInfo)
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from rosgraph_msgs.msg import Clock  # noqa: E402
 
 from sensor_drivers.nodes.common import (ACOUSTIC_QOS, LATCHED_QOS, RELIABLE_QOS,  # noqa: E402
-                                         SENSOR_QOS, SNAPSHOT_QOS, sec_to_stamp, stamp_to_sec)
+                                         SENSOR_QOS, sec_to_stamp, stamp_to_sec)
 
 pytestmark = pytest.mark.ros
 
@@ -59,13 +60,13 @@ class _SimWorld:
             for _ in range(spins):
                 self.executor.spin_once(timeout_sec=0.002)
 
-    def run_until(self, predicate, dt, wall_timeout=20.0):
+    def run_until(self, predicate, dt, wall_timeout=20.0, on_step=None):
         """Advance sim time until ``predicate()`` (discovery done), with a wall deadline."""
         import time
         deadline = time.monotonic() + wall_timeout
         while not predicate():
             assert time.monotonic() < deadline, 'driver never produced output'
-            self.run(self.t + dt, dt)
+            self.run(self.t + dt, dt, on_step)
 
     def close(self):
         self.executor.remove_node(self.driver)
@@ -100,13 +101,17 @@ def test_sim_wind_rate_and_noise_in_sim_time(rclpy_context):
         assert np.mean(directions) == pytest.approx(0.0, abs=0.02)
         assert np.std(directions) == pytest.approx(0.1, rel=0.15)
         assert readings[-1].robot_id == 'k1'
-        # graph and headless agree: the node's readings are exactly the core's samples from
+        # graph and headless agree: the node's readings are exactly the rig's samples from
         # the generator a headless runner gets from driver_generator(42, 'k1', 'wind_driver')
-        from sensor_drivers.core import WindSensorModel, driver_generator
-        core = WindSensorModel(driver_generator(42, 'k1', 'wind_driver'), 0.1)
-        expected = [core.sample((-1.0, 0.0, 0.0), 0.0)[0] for _ in range(len(readings) + 50)]
-        first = expected.index(readings[0].direction)
-        assert [m.direction for m in readings] == expected[first:first + len(readings)]
+        from sensor_drivers.core import driver_generator
+        from sensor_drivers.core.rigs import make_rig
+        rig = make_rig('wind', {'rate': 10.0}, driver_generator(42, 'k1', 'wind_driver'))
+        expected = [rig.sample((-1.0, 0.0, 0.0), 0.0, 0.0) for _ in range(len(readings) + 50)]
+        directions = [e.direction for e in expected]
+        first = directions.index(readings[0].direction)   # readings before discovery are lost
+        assert [m.direction for m in readings] == directions[first:first + len(readings)]
+        assert [m.speed for m in readings] == [e.speed for e in
+                                               expected[first:first + len(readings)]]
     finally:
         world.close()
 
@@ -116,25 +121,24 @@ def test_sim_odour_response_and_recovery_in_sim_time(rclpy_context):
     driver = SimOdourNode(context=rclpy_context, namespace='k1',
                           parameter_overrides=_sim_params(rate=200.0))
     world = _SimWorld(rclpy_context, {'k1': (0.0, 0.0, 0.0)}, driver)
-    filaments = world.node.create_publisher(FilamentArray, '/world/filaments', SNAPSHOT_QOS)
+    truth = world.node.create_publisher(OdourConcentration, '/k1/ground_truth/odour',
+                                        RELIABLE_QOS)
     readings = []
     world.node.create_subscription(OdourReading, '/k1/odour', readings.append, SENSOR_QOS)
     on, off = math.inf, math.inf
 
     def plume(t):
-        msg = FilamentArray(molecules_per_filament=1.0, concentration_scale=1.0)
-        if on <= t < off:  # one filament of width 1 m at the robot: c = 1 / 1^3 = 1
-            msg.x, msg.y, msg.z, msg.width = [0.0], [0.0], [0.0], [1.0]
-        filaments.publish(msg)
+        # the world's truth at the sensor: a unit step on [on, off)
+        truth.publish(OdourConcentration(robot_id='k1', concentration=float(on <= t < off)))
     try:
-        world.run_until(lambda: len(readings) >= 2, 0.005)
+        world.run_until(lambda: len(readings) >= 2, 0.005, on_step=plume)
         on, off = world.t + 1.0, world.t + 3.0
         world.run(world.t + 5.0, 0.005, plume)
         series = [(stamp_to_sec(m.header.stamp), m.raw) for m in readings]
         rise = next(t for t, v in series if t > on and v >= 0.9) - on
         decay = next(t for t, v in series if t > off and v <= 0.1) - off
         # 0.13 s to 90 % and 0.41 s to 10 % (5.3.2), to within the 5 ms sample period plus
-        # one snapshot of filament latency
+        # one step of truth latency
         assert rise == pytest.approx(0.13, abs=0.02)
         assert decay == pytest.approx(0.41, abs=0.02)
         assert max(v for _, v in series) == pytest.approx(1.0, abs=0.01)
@@ -149,12 +153,20 @@ def test_sim_range_bearing_occlusion_and_noise(rclpy_context):
     robots = {'k1': (0.0, 0.0, 0.0), 'k2': (1.0, 0.0, 0.0), 'k3': (0.0, 2.0, 0.0),
               'k4': (3.0, 0.0, 0.0)}  # k4 hides behind k2
     world = _SimWorld(rclpy_context, robots, driver)
+    sight = world.node.create_publisher(LineOfSight, '/k1/ground_truth/line_of_sight',
+                                        RELIABLE_QOS)
     arrays = []
     world.node.create_subscription(RangeBearingArray, '/k1/range_bearing', arrays.append,
                                    SENSOR_QOS)
+
+    def line_of_sight(t):
+        # the world's occlusion (its vehicle cylinders): k4 hides behind k2
+        sight.publish(LineOfSight(observer_id='k1', robot_ids=['k2', 'k3', 'k4'],
+                                  visible=[True, True, False]))
     try:
-        world.run_until(lambda: any(len(a.measurements) == 2 for a in arrays), 0.02)
-        world.run(world.t + 40.0, 0.02)
+        world.run_until(lambda: any(len(a.measurements) == 2 for a in arrays), 0.02,
+                        on_step=line_of_sight)
+        world.run(world.t + 40.0, 0.02, line_of_sight)
         seen = [a for a in arrays if len(a.measurements) == 2]
         assert len(seen) > 300
         names = {m.neighbour_id for a in seen for m in a.measurements}
@@ -207,22 +219,6 @@ def test_sim_modem_range_from_world_timestamps(rclpy_context):
         assert ranges[0].responder_id == 'leader_a' and ranges[0].requester_id == 'auv'
     finally:
         world.close()
-
-
-def test_filament_concentration_equals_the_worlds(rng):
-    from plume_sim.core.plume import concentration_from_filaments
-
-    from sensor_drivers.nodes.sim_odour_node import filament_arrays, filament_concentration
-    n = 2000
-    msg = FilamentArray(molecules_per_filament=8.3e9, concentration_scale=1e-10)
-    msg.x, msg.y = list(rng.uniform(0, 14, n)), list(rng.uniform(1.5, 2.3, n))
-    msg.z, msg.width = list(rng.uniform(0, 0.2, n)), list(rng.uniform(0.1, 0.12, n))
-    positions, widths = filament_arrays(msg)
-    for point in rng.uniform([0, 1.5, 0], [14, 2.3, 0.1], (100, 3)):
-        expected = concentration_from_filaments(positions, widths, point[None, :], 8.3e9,
-                                                1e-10)[0]
-        assert filament_concentration(msg, point) == pytest.approx(expected, rel=1e-12,
-                                                                   abs=1e-300)
 
 
 def test_wind_calibration_node_on_a_simulated_turntable(rclpy_context, tmp_path, rng):

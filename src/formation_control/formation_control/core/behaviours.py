@@ -17,26 +17,10 @@ import math
 from typing import Iterable, Tuple
 
 import numpy as np
+from plume_common.angles import wrap_angle
 
 #: (17.9) maximum crosswind centring urge, dimensionless.
 DEFAULT_CENTRING_MAX = 0.5
-
-
-def wrap_angle(angle: float) -> float:
-    """Wrap an angle to (-pi, pi].
-
-    Parameters
-    ----------
-    angle : float
-        Angle in rad.
-
-    Returns
-    -------
-    float
-        The same direction in (-pi, pi] rad.
-    """
-    wrapped = math.atan2(math.sin(angle), math.cos(angle))
-    return math.pi if wrapped == -math.pi else wrapped
 
 
 def rotation(theta: float, dims: int = 2) -> np.ndarray:

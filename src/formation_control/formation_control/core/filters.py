@@ -1,12 +1,14 @@
-"""Sensing filters of the tracer (17.1.1): wind-direction Kalman filter and odour max filter."""
+"""Sensing filter of the tracer (17.1.1): the wind-direction Kalman filter.
+
+The odour max filter of 17.1.1 is :class:`plume_common.filters.SlidingMaxFilter`.
+"""
 
 from __future__ import annotations
 
-import collections
 import math
-from typing import Deque, Optional, Tuple
+from typing import Optional
 
-from formation_control.core.behaviours import wrap_angle
+from plume_common.angles import wrap_angle
 
 
 class WindKalmanFilter:
@@ -88,39 +90,3 @@ class WindKalmanFilter:
         self.estimate = wrap_angle(self.estimate + gain * innovation)
         self.variance = (1.0 - gain) * self.variance
         return self.estimate
-
-
-class SlidingMaxFilter:
-    """Maximum of the last N odour samples (17.1.1), or of the samples in a time window (24.1).
-
-    Parameters
-    ----------
-    samples : int
-        N, number of most recent samples kept (Webots 50, tunnel 5). Ignored when
-        ``window`` is positive.
-    window : float
-        Window length in s (marine: 4 s); 0 selects the sample-count form.
-    """
-
-    def __init__(self, samples: int = 5, window: float = 0.0) -> None:
-        if window <= 0.0 and samples < 1:
-            raise ValueError(f'max filter needs samples >= 1 or window > 0, got {samples}')
-        self.samples = int(samples)
-        self.window = float(window)
-        maxlen = None if self.window > 0.0 else self.samples
-        self._buffer: Deque[Tuple[float, float]] = collections.deque(maxlen=maxlen)
-        self._value = 0.0
-
-    def update(self, value: float, t: float) -> float:
-        """Add one sample taken at ``t`` (s) and return the current maximum."""
-        self._buffer.append((float(t), float(value)))
-        if self.window > 0.0:
-            while self._buffer and self._buffer[0][0] <= t - self.window:
-                self._buffer.popleft()
-        self._value = max(v for _, v in self._buffer)
-        return self._value
-
-    @property
-    def value(self) -> float:
-        """Current maximum (0 before the first sample)."""
-        return self._value

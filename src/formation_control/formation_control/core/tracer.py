@@ -15,9 +15,10 @@ import math
 from typing import Deque, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
+from plume_common.filters import SlidingMaxFilter
 
 from formation_control.core import behaviours as bh
-from formation_control.core.filters import SlidingMaxFilter, WindKalmanFilter
+from formation_control.core.filters import WindKalmanFilter
 from formation_control.core.formation import Formation
 
 # Modes, identical to plume_msgs/TracerStatus MODE_* (kept numeric so the core stays ROS-free).
@@ -355,8 +356,15 @@ class TracerCore:
         return {rid: share for rid, (ts, share) in self.shares.items() if t - ts <= expiry}
 
     def odour_values(self, t: float) -> Dict[str, float]:
-        """Latest non-expired max-filtered odour per robot (own value always present)."""
-        values = {self.robot_id: self.max_filter.value}
+        """Latest non-expired max-filtered odour per robot.
+
+        A robot without a value (its own max filter still empty, its share expired or NaN) is
+        left out, so it does not count as a zero in the class means (17.1.1).
+        """
+        values = {}
+        own = self.max_filter.value(t)
+        if _finite(own):
+            values[self.robot_id] = own
         for rid, share in self._fresh_shares(t).items():
             value = share.get('max_filtered_odour', math.nan)
             if _finite(value):
@@ -497,11 +505,11 @@ class TracerCore:
         p = self.params
         dt = 0.0 if self.last_t is None else max(t - self.last_t, 0.0)
         self.last_t = t
-        values = self.odour_values(t)
+        peak = max(self.odour_values(t).values(), default=-math.inf)   # -inf: no value yet
         if self.mode == MODE_PARKED:
-            if max(values.values()) > p.parked_threshold:
+            if peak > p.parked_threshold:
                 self.mode = self._requested
-        if self.mode == MODE_FINDING and max(values.values()) > p.finding_threshold:
+        if self.mode == MODE_FINDING and peak > p.finding_threshold:
             self.mode = MODE_TRACING  # 19.1: plume found, switch to tracing
         formation = self.formation
         if self.mode == MODE_FINDING and self.finding_formation is not None:
@@ -591,7 +599,7 @@ class TracerCore:
         position = (tuple(self.position) + (0.0,)) if self.position is not None else None
         share = {
             'robot_id': self.robot_id,
-            'max_filtered_odour': self.max_filter.value,
+            'max_filtered_odour': self.max_filter.value(t),
             'neighbour_ids': [rid for rid, _ in measured],
             'neighbour_ranges': [r for _, r in measured],
             'has_position': position is not None,
@@ -621,7 +629,7 @@ class TracerCore:
             else math.nan,
             'wind_direction_map': wind_map,
             'wind_speed': self.wind_speed if not p.marine_leader else self.current_speed,
-            'max_filtered_odour': self.max_filter.value,
+            'max_filtered_odour': self.max_filter.value(t),
             'linear_velocity': v if not p.marine_leader else speed,
             'angular_velocity': omega,
             # marine: (24.13) heading; windless Kheperas: the formation heading psi_f (19.5)

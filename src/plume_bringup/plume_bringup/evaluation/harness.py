@@ -36,15 +36,15 @@ import os
 import pathlib
 import sys
 import time
-import zlib
 from typing import Callable, Dict, Iterable, List, Mapping, Optional, Sequence, TextIO
 
 import numpy as np
+from plume_common import seeding
 
+from formation_control.core.baselines import BaselineParams, make_controller, METHODS
 from formation_control.experiments import WEBOTS_3D_MISSION
 from plume_bringup.evaluation import metrics as em
-from plume_bringup.evaluation.baselines import (BaselineAgent, BaselineParams, METHODS,
-                                                make_controller)
+from plume_bringup.evaluation.baselines import BaselineAgent
 
 TIMEOUT_FACTOR = 3.0         #: timeout = 3 x straight-line travel time (issue 8)
 STOP_DISTANCE = 0.1          #: m, final coordinate x_s - 0.1 (formation_control.headless)
@@ -151,12 +151,6 @@ def timeout_for(spec: RunSpec) -> float:
         nominal_speed(spec.condition)
 
 
-def _stream(seed: int, label: str) -> np.random.Generator:
-    """Seeded stream, derived like formation_control.headless's (seed, crc32(label))."""
-    return np.random.default_rng(np.random.SeedSequence([int(seed) & 0xFFFFFFFF,
-                                                         zlib.crc32(label.encode())]))
-
-
 class _TrackRecorder:
     """HeadlessRunner component sampling the true poses of the robots."""
 
@@ -189,15 +183,15 @@ def simulate_baseline(spec: RunSpec, timeout: float,
     source = np.asarray(world_cfg['source']['position'], float)
     start_cfg = dict(START_DEFAULTS, **start_config(spec, start_x))
     x, y, yaw = start_poses(spec.recipe, ['k1'], [0.0], float(source[1]), start_cfg,
-                            _stream(spec.seed, 'start'))['k1']
+                            seeding.stream(spec.seed, 'start'))['k1']
     robot = 'k1'
     world = World.from_config(world_cfg, [{'name': robot, 'platform': 'khepera3',
                                            'start': {'x': x, 'y': y, 'z': 0.0, 'yaw': yaw}}],
                               spec.seed)
     period = 0.1
     agent = BaselineAgent(robot, make_controller(spec.method, params, spec.seed),
-                          WindSensorModel(_stream(spec.seed, f'wind/{robot}'), 0.1, 0.0),
-                          OdourSensorModel(_stream(spec.seed, f'odour/{robot}'), period),
+                          WindSensorModel(seeding.stream(spec.seed, f'wind/{robot}'), 0.1, 0.0),
+                          OdourSensorModel(seeding.stream(spec.seed, f'odour/{robot}'), period),
                           BaselineSubtractor(0.0), period=period)
     runner = HeadlessRunner(world)
     runner.add(agent)

@@ -1,6 +1,7 @@
 """Per-run and per-configuration statistics of the evaluation (18.2.2 and the facts' protocol).
 
-Per run, from ground-truth tracks sampled at a fixed rate:
+Per run, from ground-truth tracks sampled at a fixed rate (:func:`team_metrics`,
+:func:`follower_errors`, :func:`follower_metrics`: the one computation every sweep row uses):
 
 - distance overhead alpha = d / Delta - 1 (18.2.2): d the path length of the formation
   centroid (Riemann sum of its step displacements), Delta the norm of its displacement;
@@ -16,7 +17,7 @@ Per configuration: success rate with a Wilson 95 % score interval, means, sd, me
 from __future__ import annotations
 
 import math
-from typing import Dict, Iterable, Sequence, Tuple
+from typing import Dict, Iterable, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -103,3 +104,161 @@ def describe(values: Sequence[float]) -> Dict[str, float]:
     return {'n': int(arr.size), 'mean': float(arr.mean()),
             'sd': float(arr.std(ddof=1)) if arr.size > 1 else 0.0,
             'median': float(med), 'q1': float(q1), 'q3': float(q3)}
+
+
+# -- per-run metrics from ground-truth tracks (the one computation of the sweeps) -------------
+def resample(times: np.ndarray, track: np.ndarray, columns: Sequence[int] = (1, 2, 3)
+             ) -> np.ndarray:
+    """Return ``track``'s ``columns`` (rows ``(t, x, y, z, yaw)``) interpolated at ``times``."""
+    track = np.asarray(track, float)
+    return np.column_stack([np.interp(times, track[:, 0], track[:, k]) for k in columns])
+
+
+def team_metrics(tracks: Mapping[str, np.ndarray], members: Sequence[str],
+                 source: Sequence[float], stop_distance: float,
+                 tight_tolerance: float = 0.10) -> Dict[str, float]:
+    """Return the method-comparison metrics of a tracer run from its ground-truth tracks.
+
+    The centroid of ``members`` (on the first member's time base) is followed up to the
+    first sample at the final coordinate ``x >= x_s - stop_distance`` (18.2.2), or to the
+    end when it never gets there. Horizontal quantities only.
+
+    Parameters
+    ----------
+    tracks : mapping of str to numpy.ndarray
+        Per robot (N, 5) rows ``(t, x, y, z, yaw)`` (s, m, rad).
+    members : sequence of str
+        The robots whose centroid is the formation's position (one robot for a baseline).
+    source : sequence of float
+        Source position (m).
+    stop_distance : float
+        m, the final coordinate's distance downwind of the source.
+    tight_tolerance : float
+        m, |y_c - y_s| of a tight success (about one Khepera III diameter).
+
+    Returns
+    -------
+    dict
+        ``robots``, ``alpha_team_pct`` (sum_i d_i / Delta - 1, %), ``path_m`` (centroid
+        path, m), ``team_path_m`` (m), ``shortest_m`` (start centroid to source, m: the l of
+        :func:`spl`), ``min_distance_m`` (closest centroid approach to the source, m) and
+        ``eps_tight_ok`` (the final coordinate reached with |y_c - y_s| <=
+        ``tight_tolerance``).
+    """
+    members = [m for m in members if m in tracks and len(tracks[m])]
+    source = np.asarray(source, float)
+    if not members:
+        return {}
+    base = np.asarray(tracks[members[0]], float)[:, 0]
+    robot_xy = [resample(base, tracks[m], (1, 2)) for m in members]
+    centroid = np.mean(robot_xy, axis=0)
+    hits = np.nonzero(centroid[:, 0] >= float(source[0]) - float(stop_distance))[0]
+    last = int(hits[0]) + 1 if hits.size else centroid.shape[0]
+    track = centroid[:last]
+    shortest = float(np.linalg.norm(centroid[0] - source[:2]))
+    final_y = float(track[-1, 1])
+    if hits.size and hits[0] > 0:     # interpolated at the final coordinate, as epsilon is
+        k = int(hits[0])
+        x0, x1 = centroid[k - 1, 0], centroid[k, 0]
+        w = 0.0 if x1 == x0 else (float(source[0]) - float(stop_distance) - x0) / (x1 - x0)
+        final_y = float((1.0 - w) * centroid[k - 1, 1] + w * centroid[k, 1])
+    return {
+        'robots': len(members),
+        'alpha_team_pct': 100.0 * team_distance_overhead(track, [r[:last] for r in robot_xy]),
+        'path_m': path_length(track),
+        'team_path_m': float(sum(path_length(r[:last]) for r in robot_xy)),
+        'shortest_m': shortest,
+        'min_distance_m': float(np.min(np.linalg.norm(centroid - source[:2], axis=1))),
+        'eps_tight_ok': bool(hits.size and crosswind_error(final_y, source[1]) <=
+                             tight_tolerance),
+    }
+
+
+def follower_errors(times: np.ndarray, leader_a: np.ndarray, leader_b: np.ndarray,
+                    follower: np.ndarray, desired_range, formation: str = 'range',
+                    desired_along: float = math.nan, desired_cross: float = -10.0,
+                    side: int = -1) -> Dict[str, np.ndarray]:
+    """Return the follower's true errors per sample (ground truth, m).
+
+    ``range`` formation (11.1): epsilon = (z_A + z_B)/2 - d (common mode), delta = z_B - z_A
+    (differential mode) on the true slant ranges, and ``following`` when the follower is
+    behind the leaders' baseline (A on the right, B on the left, forward = baseline rotated
+    by -90 deg). ``along_cross`` (13.1-13.2): epsilon = -(a - a_d), delta = -(c - c_d) in the
+    front leader's frame, ``following`` on the ``side`` of the leaders (-1 right).
+
+    Parameters
+    ----------
+    times : numpy.ndarray
+        (N,) s.
+    leader_a, leader_b, follower : numpy.ndarray
+        (N, 3) positions (m) at ``times``.
+    desired_range : float or numpy.ndarray
+        d (m), a scalar or per sample (d_f of 26.1 with the scale adjustment).
+    formation, desired_along, desired_cross, side :
+        the follower's formation parameters (FollowerParams).
+    """
+    pa, pb, pf = (np.asarray(p, float) for p in (leader_a, leader_b, follower))
+    z_a = np.linalg.norm(pa - pf, axis=1)
+    z_b = np.linalg.norm(pb - pf, axis=1)
+    if formation == 'along_cross':
+        forward = pa[:, :2] - pb[:, :2]
+        forward /= np.maximum(np.linalg.norm(forward, axis=1), 1e-9)[:, None]
+        left = np.column_stack([-forward[:, 1], forward[:, 0]])
+        rel = pf[:, :2] - pa[:, :2]
+        along = np.sum(rel * forward, axis=1)
+        cross = np.sum(rel * left, axis=1)
+        return {'eps': -(along - desired_along), 'delta': -(cross - desired_cross),
+                'following': cross * side > 0.0, 'z_a': z_a, 'z_b': z_b}
+    baseline = pb[:, :2] - pa[:, :2]
+    forward = np.column_stack([baseline[:, 1], -baseline[:, 0]])
+    mid = 0.5 * (pa[:, :2] + pb[:, :2])
+    following = np.sum((pf[:, :2] - mid) * forward, axis=1) < 0.0
+    return {'eps': 0.5 * (z_a + z_b) - np.asarray(desired_range, float),
+            'delta': z_b - z_a, 'following': following, 'z_a': z_a, 'z_b': z_b}
+
+
+def follower_metrics(times: np.ndarray, errors: Mapping[str, np.ndarray],
+                     in_turn: Optional[np.ndarray] = None, settle: float = 150.0,
+                     eps_tolerance: float = 3.0, delta_tolerance: float = 4.0,
+                     following_from: float = 60.0) -> Dict[str, float]:
+    """Return the follower's per-run statistics from its true errors (12.x, 13.1, 25.3).
+
+    After ``settle`` s: mean and sd of epsilon, the 95th percentile of |delta| (all samples,
+    and on the straight legs), the largest |delta| in the turns, and the fraction of samples
+    "in formation" (|epsilon| <= ``eps_tolerance``, |delta| <= ``delta_tolerance`` and on the
+    following side). ``following_fraction`` is over every sample; ``following_throughout``
+    over the samples from ``following_from`` s.
+
+    Parameters
+    ----------
+    times : numpy.ndarray
+        (N,) s.
+    errors : mapping
+        :func:`follower_errors` of the run.
+    in_turn : numpy.ndarray of bool, optional
+        (N,) True while the sample counts as "in a turn" (None: no turns, all straight).
+    settle, eps_tolerance, delta_tolerance, following_from : float
+        s, m, m, s (see above).
+    """
+    t = np.asarray(times, float)
+    eps, delta = np.asarray(errors['eps'], float), np.asarray(errors['delta'], float)
+    following = np.asarray(errors['following'], bool)
+    turn = np.zeros(t.size, bool) if in_turn is None else np.asarray(in_turn, bool)
+    after = t >= t[0] + settle if t.size and t[-1] - t[0] > settle else np.ones(t.size, bool)
+    straight, turning = after & ~turn, after & turn
+    nan = float('nan')
+    in_formation = after & following & (np.abs(eps) <= eps_tolerance) & \
+        (np.abs(delta) <= delta_tolerance)
+    late = t >= min(following_from, t[-1]) if t.size else t.astype(bool)
+    return {
+        'eps_mean_m': float(np.mean(eps[after])) if after.any() else nan,
+        'eps_sd_m': float(np.std(eps[after])) if after.any() else nan,
+        'delta_abs_p95_m': float(np.percentile(np.abs(delta[after]), 95))
+        if after.any() else nan,
+        'delta_straight_p95_m': float(np.percentile(np.abs(delta[straight]), 95))
+        if straight.any() else nan,
+        'delta_turn_max_m': float(np.max(np.abs(delta[turning]))) if turning.any() else nan,
+        'in_formation_fraction': float(np.sum(in_formation) / max(int(np.sum(after)), 1)),
+        'following_fraction': float(np.mean(following)) if following.size else nan,
+        'following_throughout': bool(np.all(following[late])) if following.size else False,
+    }

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 from typing import Dict, List, Sequence
 
-from plume_bringup.evaluation.baselines import METHODS
+from formation_control.core.baselines import METHODS
 from plume_bringup.evaluation.harness import RunSpec
 
 COMPARE_METHODS = ('formation_rectangle5', 'formation_inverted_v5', 'formation_line3',

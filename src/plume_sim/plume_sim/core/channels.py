@@ -22,6 +22,9 @@ Acoustic timing model (Tritech Micron style; thesis 11.2 and the marine facts fi
   ``c * (t_reply_rx - t_request_tx - reply_latency - 2 * duration) / 2``, where the times are
   the request's ``send_stamp`` and the reply's ``receive_stamp``.
   With ``auto_reply`` false every frame is transmitted as given.
+* Mission events (:mod:`plume_sim.core.events`) may change ``loss_probability`` and
+  ``outlier_probability``, add outage windows (receptions arriving inside are lost) and mute a
+  modem (a silenced robot: it neither sends, nor receives, nor answers requests).
 """
 
 from __future__ import annotations
@@ -64,6 +67,22 @@ def segment_blocked(a: np.ndarray, b: np.ndarray, centre: np.ndarray, radius: fl
     if np.linalg.norm(closest[:2] - c[:2]) >= radius:
         return False
     return c[2] <= closest[2] <= c[2] + height
+
+
+def _probability(name: str, value: float) -> float:
+    """Return ``value`` as a float in [0, 1] or raise ``ValueError`` naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or \
+            not 0.0 <= float(value) <= 1.0:
+        raise ValueError(f'{name} must be in [0, 1], got {value!r}')
+    return float(value)
+
+
+def _window(name: str, start: float, end: float) -> tuple:
+    """Return ``(start, end)`` (s) or raise ``ValueError`` unless ``end > start``."""
+    start, end = float(start), float(end)
+    if not (math.isfinite(start) and end > start):
+        raise ValueError(f'{name}: expected start < end, got [{start}, {end})')
+    return start, end
 
 
 @dataclass
@@ -184,8 +203,10 @@ class AcousticMedium:
         self._receptions: Dict[str, List[_Reception]] = {}
         self._scheduled: List[tuple] = []             # heap of (t_send, seq, frame)
         self._seq = itertools.count()
+        self._outages: List[tuple] = []               # [(start, end)] s, mission events
+        self.muted: set = set()                       # silenced modems (mission events)
         self.stats = {k: 0 for k in ('sent', 'delivered', 'lost', 'collisions', 'half_duplex',
-                                     'out_of_range', 'outliers', 'replies')}
+                                     'out_of_range', 'outliers', 'replies', 'outages')}
 
     def add_modem(self, name: str) -> None:
         """Register a modem carried by vehicle ``name``."""
@@ -194,6 +215,27 @@ class AcousticMedium:
             self._transmissions[name] = []
             self._receptions[name] = []
             self._armed.setdefault(name, b'')
+
+    # -- mission events (plume_sim.core.events) ------------------------------------------
+    def set_loss_probability(self, probability: float) -> None:
+        """Set the per-reception loss probability (0-1) from now on."""
+        self.params.loss_probability = _probability('acoustic.loss_probability', probability)
+
+    def set_outlier_probability(self, probability: float) -> None:
+        """Set the multipath outlier probability (0-1) of frames sent from now on."""
+        self.params.outlier_probability = _probability('acoustic.outlier_probability',
+                                                       probability)
+
+    def add_outage(self, start: float, end: float) -> None:
+        """Lose every reception whose last bit arrives in ``[start, end)`` (s)."""
+        self._outages.append(_window('acoustic outage', start, end))
+
+    def mute(self, name: str) -> None:
+        """Silence modem ``name``: it no longer transmits, receives or answers requests."""
+        self.muted.add(name)
+
+    def _in_outage(self, t: float) -> bool:
+        return any(start <= t < end for start, end in self._outages)
 
     def duration(self, payload: bytes) -> float:
         """Return the air time (s) of a frame with ``payload`` at a receiver."""
@@ -223,6 +265,8 @@ class AcousticMedium:
         payload = bytes(frame.get('payload', b''))
         dest = frame.get('destination_id', '') or ''
         clean = {'source_id': src, 'destination_id': dest, 'kind': kind, 'payload': payload}
+        if src in self.muted:
+            return
         if kind == KIND_RANGE_REPLY and self.params.auto_reply:
             self.arm_reply(src, payload)
             return
@@ -262,6 +306,8 @@ class AcousticMedium:
         """Transmit the automatic replies due by time ``t`` (s)."""
         while self._scheduled and self._scheduled[0][0] <= t + 1e-12:
             t_send, _, frame = heapq.heappop(self._scheduled)
+            if frame['source_id'] in self.muted:
+                continue
             self.stats['replies'] += 1
             self._transmit(frame, t_send)
 
@@ -288,6 +334,11 @@ class AcousticMedium:
         out = []
         while self._pending and self._pending[0].t_end <= t + 1e-12:
             rec = heapq.heappop(self._pending)
+            if not rec.lost and rec.receiver in self.muted:
+                rec.lost, rec.cause = True, 'silenced'
+            elif not rec.lost and self._in_outage(rec.t_end):
+                rec.lost, rec.cause = True, 'outage'
+                self.stats['outages'] += 1
             if not rec.lost:
                 cause = self._overlaps(rec)
                 if cause:
@@ -346,6 +397,21 @@ class RadioLinks:
         self.loss_probability = float(loss_probability)
         self.max_range = float(max_range)
         self.stats = {'sent': 0, 'lost': 0}
+        self._outages: List[tuple] = []               # [(start, end)] s, mission events
+        self.muted: set = set()                       # silenced robots (mission events)
+
+    # -- mission events (plume_sim.core.events) ------------------------------------------
+    def set_loss_probability(self, probability: float) -> None:
+        """Set the per-link loss probability (0-1) from now on."""
+        self.loss_probability = _probability('radio.loss_probability', probability)
+
+    def add_outage(self, start: float, end: float) -> None:
+        """Lose every transmission sent in ``[start, end)`` (s)."""
+        self._outages.append(_window('radio outage', start, end))
+
+    def mute(self, name: str) -> None:
+        """Silence robot ``name``: nothing it sends or should receive gets through."""
+        self.muted.add(name)
 
     def broadcast(self, src: str, receivers, t: float) -> list:
         """Return the receivers (from ``receivers``, ``src`` excluded) a broadcast reaches."""
@@ -357,6 +423,9 @@ class RadioLinks:
         distance = float(np.linalg.norm(np.asarray(self.positions(src), float) -
                                         np.asarray(self.positions(dst), float)))
         ok = distance <= self.max_range and self.rng.random() >= self.loss_probability
+        # after the loss draw, so an outage or a silenced robot leaves the stream unchanged
+        ok = ok and src not in self.muted and dst not in self.muted and \
+            not any(start <= t < end for start, end in self._outages)
         if not ok:
             self.stats['lost'] += 1
         return ok

@@ -36,6 +36,14 @@ class UniformFlow:
     def __init__(self, velocity: Sequence[float]) -> None:
         self.mean_velocity = _vector3(velocity, 'flow.velocity')
 
+    def check_mean_velocity(self, velocity: Sequence[float]) -> np.ndarray:
+        """Return ``velocity`` (m/s) as an array if it can be the flow; else ValueError."""
+        return _vector3(velocity, 'flow velocity')
+
+    def set_mean_velocity(self, velocity: Sequence[float]) -> None:
+        """Change the flow (m/s, direction it blows to) from now on (a scripted event)."""
+        self.mean_velocity = self.check_mean_velocity(velocity)
+
     def step(self, t: float, dt: float) -> None:
         """Nothing to advance (steady flow)."""
 
@@ -139,18 +147,31 @@ class MeanderingFlow:
                  direction_std: float = 0.15, speed_std: float = 0.05,
                  correlation_time: float = 5.0, inlet: Sequence[float] = (0.0, 0.0, 0.0),
                  length: float = 30.0) -> None:
-        self.mean_velocity = _vector3(velocity, 'flow.velocity')
-        speed = float(np.linalg.norm(self.mean_velocity[:2]))
-        if speed <= 0:
-            raise ValueError('flow.velocity must have a non-zero horizontal part for a '
-                             'meandering flow')
-        self.speed = speed
-        self.along = np.array([self.mean_velocity[0], self.mean_velocity[1], 0.0]) / speed
-        self.cross = np.array([-self.along[1], self.along[0], 0.0])
+        self.set_mean_velocity(velocity)
         self.inlet = _vector3(inlet, 'flow.inlet')
         self.series = FrozenSeries(rng, [direction_std, speed_std], correlation_time,
-                                   history=length / speed * 1.2)
+                                   history=length / self.speed * 1.2)
         self._t = 0.0
+
+    def check_mean_velocity(self, velocity: Sequence[float]) -> np.ndarray:
+        """Return ``velocity`` (m/s) as an array if it can be the mean; else ValueError."""
+        mean = _vector3(velocity, 'flow.velocity')
+        if not float(np.linalg.norm(mean[:2])) > 0:
+            raise ValueError('flow.velocity must have a non-zero horizontal part for a '
+                             'meandering flow')
+        return mean
+
+    def set_mean_velocity(self, velocity: Sequence[float]) -> None:
+        """Change the mean flow (m/s, direction it blows to) from now on.
+
+        The perturbation series keeps its history and its inlet plane: after a change it is
+        carried along the new direction at the new speed (lags beyond the kept history use
+        the oldest sample).
+        """
+        self.mean_velocity = self.check_mean_velocity(velocity)
+        self.speed = float(np.linalg.norm(self.mean_velocity[:2]))
+        self.along = np.array([self.mean_velocity[0], self.mean_velocity[1], 0.0]) / self.speed
+        self.cross = np.array([-self.along[1], self.along[0], 0.0])
 
     def step(self, t: float, dt: float) -> None:
         """Advance the inlet perturbation to ``t + dt``."""

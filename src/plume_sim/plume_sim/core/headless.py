@@ -27,8 +27,11 @@ class HeadlessRunner:
         self.components: List[object] = []
         self._next_due: List[float] = []
 
-    def add(self, component) -> None:
+    def add(self, component, first: Optional[float] = None) -> None:
         """Add a component with ``period`` (s, > 0) and ``step(t, world)``.
+
+        It is first called at the world's current time, or on the first step at or after
+        ``first`` (s) if given: a ROS timer of period P created at t = 0 first fires at P.
 
         Raises
         ------
@@ -42,7 +45,7 @@ class HeadlessRunner:
         if not callable(getattr(component, 'step', None)):
             raise ValueError(f'component {component!r} has no step(t, world) method')
         self.components.append(component)
-        self._next_due.append(self.world.t)
+        self._next_due.append(self.world.t if first is None else float(first))
 
     def run(self, until_t: float, stop: Optional[Callable[[World], bool]] = None) -> float:
         """Step until the world time reaches ``until_t`` (s) or ``stop(world)`` is true.

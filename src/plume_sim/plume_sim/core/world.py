@@ -10,10 +10,11 @@ from __future__ import annotations
 
 import copy
 import math
-import zlib
 from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
+# the world's streams (flow, plume, salinity, acoustic, radio): child_rng(seed, label)
+from plume_common.seeding import stream as child_rng
 
 from plume_sim.core.channels import AcousticMedium, AcousticParams, RadioLinks, segment_blocked
 from plume_sim.core.flow import make_flow
@@ -22,12 +23,6 @@ from plume_sim.core.plume import FilamentPlume, FilamentPlumeParams
 from plume_sim.core.vehicles import DifferentialDrive, make_vehicle, PLATFORMS
 
 MARINE_PLATFORMS = ('medusa', 'unicycle')
-
-
-def child_rng(seed: int, label: str) -> np.random.Generator:
-    """Return the generator of stream ``label`` for world seed ``seed``."""
-    return np.random.default_rng(np.random.SeedSequence([int(seed) & 0xFFFFFFFF,
-                                                         zlib.crc32(label.encode())]))
 
 
 def _pose_from_start(robot: dict) -> Tuple[float, float, float, float]:
@@ -118,6 +113,8 @@ class World:
                                 float(radio.get('loss_probability', 0.0)),
                                 float(radio.get('max_range', float('inf'))))
         self.robot_configs: Dict[str, dict] = {}
+        self.silenced: set = set()          # robots silenced by a mission event (silence)
+        self.odour_sensor_heights: Dict[str, float] = {}     # m, per robot (add_vehicle)
         self.vehicle_defaults = {k: dict(v) for k, v in dict(cfg.get('vehicles', {})).items()}
         unknown = set(self.vehicle_defaults) - set(PLATFORMS)
         if unknown:
@@ -200,14 +197,28 @@ class World:
 
     def add_vehicle(self, name: str, platform: str, pose: Sequence[float] = (0, 0, 0, 0),
                     options: Optional[dict] = None, modem: Optional[bool] = None) -> None:
-        """Add a vehicle; marine platforms get an acoustic modem unless ``modem`` is False."""
+        """Add a vehicle; marine platforms get an acoustic modem unless ``modem`` is False.
+
+        Besides the platform's own options (:func:`plume_sim.core.vehicles.make_vehicle`),
+        every platform takes ``odour_sensor_height`` (m above the base frame origin, default
+        0): where :meth:`odour_concentration` evaluates the plume for this robot.
+        """
         if name in self.vehicles:
             raise ValueError(f'robot {name!r} already exists')
         if platform not in PLATFORMS:
             raise ValueError(f'robot {name}: unknown platform {platform!r}; known: '
                              f'{list(PLATFORMS)}')
         merged = {**self.vehicle_defaults.get(platform, {}), **dict(options or {})}
+        given = merged.pop('odour_sensor_height', 0.0)
+        try:
+            height = float(given)
+        except (TypeError, ValueError):
+            height = math.nan
+        if isinstance(given, bool) or not math.isfinite(height):
+            raise ValueError(f'robot {name} ({platform}): odour_sensor_height must be a finite '
+                             f'number of m, got {given!r}')
         self.vehicles[name] = make_vehicle(name, platform, pose, merged)
+        self.odour_sensor_heights[name] = height
         if modem if modem is not None else platform in MARINE_PLATFORMS:
             self.acoustic.add_modem(name)
 
@@ -235,13 +246,40 @@ class World:
             raise KeyError(f'unknown robot {name!r}; robots: {sorted(self.vehicles)}') from None
 
     def command_twist(self, name: str, v: float, omega: float, vz: float = 0.0) -> None:
-        """Command a twist (m/s, rad/s, vertical m/s) to robot ``name``."""
-        self._vehicle(name).command_twist(float(v), float(omega), float(vz))
+        """Command a twist (m/s, rad/s, vertical m/s) to robot ``name`` (ignored if silenced)."""
+        vehicle = self._vehicle(name)
+        if name not in self.silenced:
+            vehicle.command_twist(float(v), float(omega), float(vz))
 
     def command_reference(self, name: str, speed: float, heading: float,
                           depth: float = 0.0) -> None:
-        """Command speed (m/s), heading (rad, map) and depth (m, down) to robot ``name``."""
-        self._vehicle(name).command_reference(float(speed), float(heading), float(depth))
+        """Command speed (m/s), heading (rad, map), depth (m, down) to ``name`` (not silenced)."""
+        vehicle = self._vehicle(name)
+        if name not in self.silenced:
+            vehicle.command_reference(float(speed), float(heading), float(depth))
+
+    # -- mission events (plume_sim.core.events) ----------------------------------------
+    def silence(self, name: str) -> None:
+        """Silence robot ``name`` (a mission event): it stops and drops out of every channel.
+
+        The vehicle is commanded to rest (zero twist, or zero speed holding heading and
+        depth) and later commands are ignored; its modem and radio are muted; its IR board is
+        off (:meth:`line_of_sight` with it is False). Its body stays and still occludes.
+        """
+        vehicle = self._vehicle(name)
+        try:
+            vehicle.command_twist(0.0, 0.0, 0.0)
+        except ValueError:          # speed/heading vehicles (MEDUSA)
+            vehicle.command_reference(0.0, float(vehicle.yaw), max(-float(vehicle.z), 0.0))
+        self.silenced.add(name)
+        self.radio.mute(name)
+        self.acoustic.mute(name)
+
+    def set_mean_flow(self, velocity: Sequence[float]) -> None:
+        """Change the mean flow (m/s, direction it blows to) from now on (a mission event)."""
+        if not hasattr(self.flow_model, 'set_mean_velocity'):
+            raise ValueError(f'a {type(self.flow_model).__name__} cannot be changed by an event')
+        self.flow_model.set_mean_velocity(velocity)
 
     # -- queries -----------------------------------------------------------------------
     def _position3(self, name: str) -> np.ndarray:
@@ -279,6 +317,23 @@ class World:
             return self.salinity_field.ambient - self.salinity_field.salinity(pts)
         return np.zeros(pts.shape[0])
 
+    def odour_sensor_point(self, name: str) -> np.ndarray:
+        """Return the position (3,) m, map frame, of robot ``name``'s odour sensor.
+
+        The base frame origin raised by the vehicle's ``odour_sensor_height``: the one place
+        that decides where a robot smells (the sim odour driver and the headless runner both
+        sample :meth:`odour_concentration`, which evaluates here).
+        """
+        return self._vehicle(name).pose()[:3] + (0.0, 0.0, self.odour_sensor_heights[name])
+
+    def odour_concentration(self, names: Sequence[str]) -> np.ndarray:
+        """Return the true odour (N,) at the odour sensors of robots ``names``.
+
+        :meth:`concentration` ((7.17) with a filament plume) at :meth:`odour_sensor_point`.
+        """
+        points = np.array([self.odour_sensor_point(n) for n in names], float).reshape(-1, 3)
+        return self.concentration(points)
+
     def flow(self, points: np.ndarray) -> np.ndarray:
         """Wind/current velocity (N, 3) m/s at points (N, 3), direction it blows to."""
         return self.flow_model.velocity(np.asarray(points, float).reshape(-1, 3), self.t)
@@ -296,8 +351,13 @@ class World:
         return self.salinity_field.salinity(pts)
 
     def line_of_sight(self, a_name: str, b_name: str) -> bool:
-        """Return True unless a third robot's body blocks the IR path from a to b."""
+        """Return True unless a third robot's body blocks the IR path from a to b.
+
+        False as well when a or b is silenced (its IR board is off).
+        """
         va, vb = self._vehicle(a_name), self._vehicle(b_name)
+        if a_name in self.silenced or b_name in self.silenced:
+            return False
         # IR boards sit on top of the stack: use the top of each body as the end points.
         a = va.pose()[:3] + (0.0, 0.0, 0.9 * va.height)
         b = vb.pose()[:3] + (0.0, 0.0, 0.9 * vb.height)

@@ -22,7 +22,9 @@ import math
 from dataclasses import dataclass
 from typing import Tuple
 
-from range_follower.core.laws import sat, wrap_angle
+from plume_common.angles import wrap_angle
+
+from range_follower.core.laws import sat
 
 
 def trilaterate_inline(range_front: float, range_back: float, leader_separation: float,

@@ -1,4 +1,4 @@
-"""Practical layer filters of thesis 11.2: hybrid Kalman filters, outlier gate, max filter.
+"""Practical layer filters of thesis 11.2: hybrid Kalman filters and the outlier gate.
 
 - :class:`RangeKalmanFilter` turns the discrete acoustic ranges into a continuous estimate
   (11.39-11.41): a constant-velocity model predicted to any time, updated when a range
@@ -6,7 +6,9 @@
 - :class:`CircularKalmanFilter` is the same filter on a circular quantity, used for the
   piggybacked leader headings (11.2.3).
 - :class:`OutlierGate` is the sliding-window gate of (11.42)-(11.43).
-- :class:`SlidingMaxFilter` is the 4 s sliding-window maximum of the odour (24.1).
+
+The 4 s sliding max filter of the odour (24.1) is :class:`plume_common.filters.SlidingMaxFilter`,
+shared with the tracer.
 
 Time is always an argument (s); nothing reads a clock.
 """
@@ -15,14 +17,12 @@ from __future__ import annotations
 
 import enum
 import math
-from collections import deque
-from typing import Deque, Optional, Tuple
+from typing import Optional, Tuple
 
 import numpy as np
 from filterpy.common import Q_continuous_white_noise
 from filterpy.kalman import KalmanFilter
-
-from range_follower.core.laws import wrap_angle
+from plume_common.angles import wrap_angle
 
 
 class RangeKalmanFilter:
@@ -202,32 +202,3 @@ class OutlierGate:
             self.z_bar = (1.0 - self.k_r) * self.z_bar + self.k_r * measurement
             return GateDecision.RELAXED
         return GateDecision.DISCARDED
-
-
-class SlidingMaxFilter:
-    """Maximum of a signal over the last ``window`` seconds (24.1: 4 s on the odour).
-
-    Parameters
-    ----------
-    window : float
-        Window length (s), > 0.
-    """
-
-    def __init__(self, window: float) -> None:
-        if window <= 0.0:
-            raise ValueError('window: must be > 0 s')
-        self.window = window
-        self._samples: Deque[Tuple[float, float]] = deque()   # (t, value), values decreasing
-
-    def update(self, value: float, t: float) -> float:
-        """Add ``value`` sampled at ``t`` (s); return the window maximum."""
-        while self._samples and self._samples[-1][1] <= value:
-            self._samples.pop()
-        self._samples.append((float(t), float(value)))
-        return self.value(t)
-
-    def value(self, t: float) -> float:
-        """Return the maximum over (t - window, t], or NaN if the window is empty."""
-        while self._samples and self._samples[0][0] <= t - self.window:
-            self._samples.popleft()
-        return self._samples[0][1] if self._samples else math.nan

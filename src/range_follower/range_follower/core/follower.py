@@ -22,14 +22,17 @@ import math
 from dataclasses import dataclass
 from typing import Any, Dict, Mapping, Optional, Tuple, Union
 
-from range_follower.core import payload as payload_codec
+from plume_common import payload as payload_codec
+from plume_common.angles import wrap_angle
+from plume_common.filters import SlidingMaxFilter
+
 from range_follower.core.along_cross import AlongCrossTrackController, along_cross_errors
 from range_follower.core.filters import (CircularKalmanFilter, GateDecision, OutlierGate,
-                                         RangeKalmanFilter, SlidingMaxFilter)
+                                         RangeKalmanFilter)
 from range_follower.core.laws import (PISpeedController, common_mode_error,
                                       differential_mode_error,
                                       formation_heading_from_range_rates, heading_law,
-                                      interior_angles, wrap_angle)
+                                      interior_angles)
 from range_follower.core.scale import (crosswind_scale_bound, default_upflow_offset,
                                        desired_range)
 from range_follower.core.tdma import POLICIES, RangingScheduler
@@ -233,7 +236,7 @@ class FollowerCore:
         self.along_cross_law = AlongCrossTrackController(
             p.kp_speed, p.ki_speed, p.kp_heading, p.ki_heading, p.nominal_speed,
             p.speed_min, p.speed_max, p.heading_correction_limit)
-        self.odour_filter = SlidingMaxFilter(p.odour_window)
+        self.odour_filter = SlidingMaxFilter(window=p.odour_window)   # (24.1)
         self.crosswind_scale = 1.0
         self.vertical_scale = 1.0
         self.crosswind_scale_received = False
@@ -493,3 +496,14 @@ class FollowerCore:
             'crosswind_scale_bound_violated': (not self.params.scale_adjustment
                                                and self.crosswind_scale >= bound),
         }
+
+
+#: the follower node's parameters beyond FollowerParams: name -> (unit, description)
+NODE_PARAMETER_DOCS: Dict[str, tuple] = {
+    'robot_id': ('-', "this vehicle's id (source_id of the requests); '' = namespace"),
+    'control_period': ('s', 'period of the control loop, TDMA polling and status'),
+    'odour_source': ('-', "'salinity' (freshness S_max - S, 24.1), 'odour' or 'none'"),
+    'salinity_bound': ('ppt', 'S_max of (24.1)'),
+}
+NODE_DEFAULTS: Dict[str, Any] = {'robot_id': '', 'control_period': 0.1,
+                                 'odour_source': 'salinity', 'salinity_bound': 50.0}

@@ -16,12 +16,7 @@ from dataclasses import dataclass
 from typing import Optional, Sequence, Tuple
 
 import numpy as np
-
-
-def wrap_angle(angle: float) -> float:
-    """Wrap an angle to (-pi, pi] (rad)."""
-    wrapped = math.atan2(math.sin(angle), math.cos(angle))
-    return math.pi if wrapped == -math.pi else wrapped
+from plume_common.angles import wrap_angle
 
 
 def sat(value: float, limit: float = 1.0) -> float:

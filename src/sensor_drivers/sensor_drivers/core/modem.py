@@ -30,7 +30,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional
 
-from sensor_drivers.core.acoustic_payload import PayloadError, decode_reply
+from plume_common.payload import decode_reply, PayloadError
 
 BLOCK_BYTES = 4
 BUFFER_BYTES = 256
@@ -411,7 +411,7 @@ class SimModemCore:
 
 
 def decode_reply_fields(payload: bytes) -> Dict[str, Optional[float]]:
-    """Decode a reply payload with the shared codec (``core.acoustic_payload``).
+    """Decode a reply payload with the shared codec (``plume_common.payload``).
 
     Returns a dict with ``heading``, ``crosswind_scale``, ``vertical_scale`` (None when absent
     or undecodable); the raw payload is always published as well.

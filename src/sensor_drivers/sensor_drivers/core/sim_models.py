@@ -8,35 +8,27 @@ power bias that 17.2.1 compensates), a salinity probe (24.1) and a GPS + compass
 All angles are radians, distances metres, times seconds. Flow vectors are the velocity the
 flow blows TO (as ``World.flow``); directions returned are where the flow COMES FROM, in the
 robot frame (17.1), wrapped to (-pi, pi].
+
+These classes are the physics; the simulated devices that the sim driver nodes wrap and the
+headless runner samples are the rigs of :mod:`sensor_drivers.core.rigs`, which compose them.
+The truth they are fed (concentration at the sensor, flow, line of sight, poses) is the
+world's (``plume_sim.core.world.World``).
 """
 
 from __future__ import annotations
 
 import math
-import zlib
 from typing import Mapping, Optional, Sequence, Tuple
 
 import numpy as np
+from plume_common.angles import wrap_angle
+# the geodesy and the driver streams live in plume_common; the names stay importable from
+# here for the driver nodes (``driver_generator`` is plume_common.seeding.driver_stream)
+from plume_common.geodesy import (compass_from_enu_heading, EARTH_RADIUS,  # noqa: F401
+                                  enu_heading_from_compass, enu_to_geodetic, geodetic_to_enu)
+from plume_common.seeding import driver_stream as driver_generator  # noqa: F401
 
 LN10 = math.log(10.0)
-EARTH_RADIUS = 6378137.0  # m, WGS-84 equatorial radius (local tangent-plane conversion)
-
-
-def driver_generator(seed: int, robot_id: str, driver: str) -> np.random.Generator:
-    """The generator a sim driver node uses: one stream per (seed, robot, driver name).
-
-    Headless runners that want the very noise samples of the ROS graph build their models
-    with ``driver_generator(seed, 'k1', 'wind_driver')`` (node names in the README).
-    """
-    return np.random.default_rng([int(seed), zlib.crc32(f'{robot_id}/{driver}'.encode())])
-
-
-def wrap_angle(angle: float) -> float:
-    """Wrap an angle (rad) to (-pi, pi]."""
-    wrapped = math.remainder(float(angle), 2.0 * math.pi)
-    if wrapped <= -math.pi:
-        wrapped += 2.0 * math.pi
-    return wrapped
 
 
 def _require(condition: bool, field: str, message: str) -> None:
@@ -115,7 +107,7 @@ class OdourSensorModel:
     and tau_decay = 0.41 / ln 10 = 178 ms. The rise constant applies while the true
     concentration is above the output, the decay constant otherwise (as GADEN does for MOX).
     Deviation: the Webots plug-in of the thesis (7.2.2) does not model these dynamics; the
-    issue asks for them so the sim and hardware drivers behave alike.
+    sim driver models them so the sim and hardware drivers behave alike.
 
     Parameters
     ----------
@@ -376,37 +368,6 @@ def freshness(salinity: float, salinity_max: float = 50.0) -> float:
     return float(salinity_max) - float(salinity)
 
 
-def enu_to_geodetic(x: float, y: float, origin_lat_deg: float,
-                    origin_lon_deg: float) -> Tuple[float, float]:
-    """Convert local ENU metres to latitude/longitude (deg) on a local tangent plane.
-
-    Equirectangular approximation, adequate (< 1 cm) over the few hundred metres of a mission.
-    """
-    lat = origin_lat_deg + math.degrees(y / EARTH_RADIUS)
-    east_radius = EARTH_RADIUS * math.cos(math.radians(origin_lat_deg))
-    lon = origin_lon_deg + math.degrees(x / east_radius)
-    return lat, lon
-
-
-def geodetic_to_enu(lat_deg: float, lon_deg: float, origin_lat_deg: float,
-                    origin_lon_deg: float) -> Tuple[float, float]:
-    """Inverse of :func:`enu_to_geodetic`; return ``(x east, y north)`` in m."""
-    y = math.radians(lat_deg - origin_lat_deg) * EARTH_RADIUS
-    x = math.radians(lon_deg - origin_lon_deg) * EARTH_RADIUS * math.cos(
-        math.radians(origin_lat_deg))
-    return x, y
-
-
-def enu_heading_from_compass(compass_deg: float) -> float:
-    """Convert a compass heading (deg, clockwise from north) to ENU yaw (rad, CCW from east)."""
-    return wrap_angle(math.radians(90.0 - compass_deg))
-
-
-def compass_from_enu_heading(yaw: float) -> float:
-    """Convert an ENU yaw (rad, CCW from east) to a compass heading (deg in [0, 360))."""
-    return (90.0 - math.degrees(yaw)) % 360.0
-
-
 class GpsCompassModel:
     """GPS receiver and compass of a surface vehicle, simulated from truth (24.1).
 
@@ -448,23 +409,3 @@ class GpsCompassModel:
         heading = wrap_angle(float(pose[3]) + self.rng.normal(0.0, self.heading_sigma))
         lat, lon = enu_to_geodetic(x, y, self.origin_lat_deg, self.origin_lon_deg)
         return x, y, heading, lat, lon
-
-
-def segment_occluded(a: Sequence[float], b: Sequence[float],
-                     others: Sequence[Sequence[float]], radius: float) -> bool:
-    """True if a disc/sphere of ``radius`` (m) around any of ``others`` cuts segment a-b.
-
-    Models the IR line of sight blocked by a third robot (positions x, y[, z] in m); the end
-    points themselves are excluded by the caller.
-    """
-    start = np.asarray(a, dtype=float)[:3]
-    delta = np.asarray(b, dtype=float)[:3] - start
-    length2 = float(delta @ delta)
-    if length2 == 0.0:
-        return False
-    for other in others:
-        point = np.asarray(other, dtype=float)[:3]
-        s = float(np.clip((point - start) @ delta / length2, 0.0, 1.0))
-        if float(np.linalg.norm(start + s * delta - point)) < radius:
-            return True
-    return False

@@ -1,4 +1,9 @@
-"""Shared node plumbing: QoS profiles, stamps, /diagnostics helper, the serial driver base.
+"""Shared node plumbing of the drivers: /diagnostics helper, the serial driver base.
+
+The QoS profiles, stamp conversions, ``yaw_from_quaternion`` and ``run_node`` live in
+:mod:`plume_common`; they are re-exported here under their historical names
+(``stamp_to_sec`` = :func:`plume_common.stamps.seconds`, ``sec_to_stamp`` =
+:func:`plume_common.stamps.to_time_msg`) for the driver nodes that import them from here.
 
 ``diagnostic_updater`` is not available as a wheel, so :class:`Diagnostics` publishes
 ``diagnostic_msgs/DiagnosticArray`` on ``/diagnostics`` itself (reliable, depth 10).
@@ -18,50 +23,21 @@ import threading
 import time
 from typing import Any, Callable, Dict, List, Optional, Tuple
 
-import rclpy
-from builtin_interfaces.msg import Time as TimeMsg
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from rclpy.executors import ExternalShutdownException
+from plume_common.angles import yaw_from_quaternion  # noqa: F401 (re-exported)
+from plume_common.node_main import run_node  # noqa: F401 (re-exported)
+from plume_common.qos import (ACOUSTIC_QOS, LATCHED_QOS, RELIABLE_QOS,  # noqa: F401
+                              SENSOR_QOS, SNAPSHOT_QOS)
+from plume_common.stamps import seconds as stamp_to_sec  # noqa: F401 (re-exported)
+from plume_common.stamps import to_time_msg as sec_to_stamp  # noqa: F401 (re-exported)
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from sensor_drivers.core.i2c_bridge import ADDRESSES, I2CBoardStream, parse_i2c_url
+from sensor_drivers.core.parameters import serial_driver_parameters
 from sensor_drivers.core.transport import I2CTransport, ReconnectingLink, SerialTransport
-
-SENSOR_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
-                        reliability=ReliabilityPolicy.BEST_EFFORT,
-                        durability=DurabilityPolicy.VOLATILE)
-RELIABLE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
-                          reliability=ReliabilityPolicy.RELIABLE,
-                          durability=DurabilityPolicy.VOLATILE)
-LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                         reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
-SNAPSHOT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                          reliability=ReliabilityPolicy.RELIABLE,
-                          durability=DurabilityPolicy.VOLATILE)
-ACOUSTIC_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=50,
-                          reliability=ReliabilityPolicy.RELIABLE,
-                          durability=DurabilityPolicy.VOLATILE)
 
 OK, WARN, ERROR, STALE = (DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR,
                           DiagnosticStatus.STALE)
-
-
-def stamp_to_sec(stamp: TimeMsg) -> float:
-    """Convert a builtin_interfaces/Time to seconds."""
-    return stamp.sec + 1e-9 * stamp.nanosec
-
-
-def sec_to_stamp(t: float) -> TimeMsg:
-    """Convert seconds to a builtin_interfaces/Time."""
-    sec = math.floor(t)
-    return TimeMsg(sec=int(sec), nanosec=int(round((t - sec) * 1e9)) % 1000000000)
-
-
-def yaw_from_quaternion(q: Any) -> float:
-    """Yaw (rad) of a geometry_msgs/Quaternion (rotation about z)."""
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
 
 
 def robot_id_of(node: Node) -> str:
@@ -145,31 +121,22 @@ class SerialDriverNode(Node):
     ``i2c:///dev/i2c-N[?address=0xNN]`` for the boards with an I2C interface),
     ``baud_rate`` (int), ``reconnect_backoff_min`` / ``reconnect_backoff_max`` (s),
     ``diagnostic_period`` (s), ``poll_period`` (s, how often received bytes are processed),
-    ``stale_timeout`` (s, no valid record for this long -> WARN).
+    ``stale_timeout`` (s, no valid record for this long -> WARN); with them the device's own
+    parameters, all from ``sensor_drivers.core.parameters.serial_driver_parameters(sensor_key)``
+    (the default ``baud_rate`` is the device's), before :meth:`configure` runs.
     """
 
-    default_baud = 115200
     sensor_key = ''
     """Mission sensor name (wind, odour, ...): the launcher passes the mission's
     ``hardware: {<sensor>: {port, baud, calibration_file, i2c_bus}}`` as the shared parameters
     ``<sensor>_port``, ``<sensor>_baud``, ``<sensor>_calibration_file``, ``<sensor>_i2c_bus``;
     when set they take precedence over ``port``, ``baud_rate`` and ``calibration_file``."""
 
-    def __init__(self, node_name: str, default_port: str = '', **kwargs: Any) -> None:
+    def __init__(self, node_name: str, **kwargs: Any) -> None:
         super().__init__(node_name, **kwargs)
-        self.declare_parameter('robot_id', '')
-        self.declare_parameter('port', default_port)
-        self.declare_parameter('baud_rate', self.default_baud)
-        if self.sensor_key:
-            self.declare_parameter(f'{self.sensor_key}_port', '')
-            self.declare_parameter(f'{self.sensor_key}_baud', 0)
-            self.declare_parameter(f'{self.sensor_key}_calibration_file', '')
-            self.declare_parameter(f'{self.sensor_key}_i2c_bus', '')
-        self.declare_parameter('reconnect_backoff_min', 0.5)
-        self.declare_parameter('reconnect_backoff_max', 5.0)
-        self.declare_parameter('diagnostic_period', 1.0)
-        self.declare_parameter('poll_period', 0.01)
-        self.declare_parameter('stale_timeout', 2.0)
+        # transport, mission hardware and device parameters, from the ROS-free table
+        for name, default in serial_driver_parameters(self.sensor_key).items():
+            self.declare_parameter(name, default)
         self.robot_id = robot_id_of(self)
         self._parser = None
         self.configure()
@@ -234,7 +201,7 @@ class SerialDriverNode(Node):
 
     # ---- subclass interface --------------------------------------------------------------
     def configure(self) -> None:
-        """Declare device parameters, build ``self._parser`` and publishers (subclasses).
+        """Read the device parameters, build ``self._parser`` and publishers (subclasses).
 
         Runs before the reader thread starts; a malformed parameter raises ``ValueError``
         naming it.
@@ -331,26 +298,3 @@ class SerialDriverNode(Node):
         """Stop the reader thread, then destroy the node."""
         self.close()
         super().destroy_node()
-
-
-def run_node(node_class: Callable[[], Node], args: Optional[List[str]] = None) -> None:
-    """Standard Jazzy ``main``: init, spin one node until Ctrl-C or shutdown, clean up.
-
-    A take or publish racing the SIGINT shutdown raises ``RuntimeError`` once rclpy has
-    stopped; that is part of stopping and is swallowed, any other error propagates (a bad
-    parameter in the constructor exits non-zero with its message).
-    """
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = node_class()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except RuntimeError:
-        if rclpy.ok():
-            raise
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()

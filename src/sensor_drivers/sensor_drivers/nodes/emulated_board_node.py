@@ -3,9 +3,9 @@
 Creates a pseudo-terminal behind ``link_path`` and, every ``1/rate`` s of sim time, writes the
 frames the real board's serial bridge would send (PROTOCOLS.md section 2):
 
-- ``device: odour``: the (7.17) concentration at the robot (``/world/filaments``,
-  ``ground_truth/odom``) through the MiCS first-order response (5.3.2), as ODOR_VOC counts
-  ``baseline_counts + counts_per_unit * c``;
+- ``device: odour``: the world's (7.17) concentration at the robot's odour sensor
+  (``ground_truth/odour``, plume_msgs/OdourConcentration) through the MiCS first-order
+  response (5.3.2), as ODOR_VOC counts ``baseline_counts + counts_per_unit * c``;
 - ``device: wind``: the flow (``ground_truth/flow`` when the world publishes it, else
   ``/world/info`` ``mean_flow``) seen from the robot, as six raw
   NTC values of ``ThermistorRingModel``; with ``calibration_output`` set, the node first
@@ -26,14 +26,14 @@ from typing import Any, List, Optional
 
 import numpy as np
 from geometry_msgs.msg import Vector3Stamped
-from plume_msgs.msg import FilamentArray, WorldInfo
+from plume_msgs.msg import OdourConcentration, WorldInfo
 
+from sensor_drivers.core.parameters import EMULATED_BOARD_PARAMETERS, emulated_board_parameters
 from sensor_drivers.core.sim_models import OdourSensorModel, WindSensorModel, wrap_angle
 from sensor_drivers.core.wind_estimator import ThermistorRingModel, WindCalibrationRecorder
 from sensor_drivers.emulator import OdourBoardEmulator, PtyDevice, WindBoardEmulator
 from sensor_drivers.nodes.common import run_node, SENSOR_QOS, SNAPSHOT_QOS
 from sensor_drivers.nodes.sim_base import SimDriverNode
-from sensor_drivers.nodes.sim_odour_node import filament_concentration
 
 
 class EmulatedBoardNode(SimDriverNode):
@@ -45,20 +45,14 @@ class EmulatedBoardNode(SimDriverNode):
     (path, wind).
     """
 
-    default_rate = 20.0
+    default_rate = EMULATED_BOARD_PARAMETERS['rate']
 
     def __init__(self, node_name: str = 'emulated_board', device: str = 'odour',
                  **kwargs: Any) -> None:
         super().__init__(node_name, **kwargs)
-        self.declare_parameter('device', device)
-        self.declare_parameter('link_path', '/tmp/plume_emulated_board')
-        self.declare_parameter('counts_per_unit', 1000.0)
-        self.declare_parameter('baseline_counts', 0)
-        self.declare_parameter('rise_90', 0.13)
-        self.declare_parameter('decay_10', 0.41)
-        self.declare_parameter('sigma_axis', 0.1)
-        self.declare_parameter('sigma_direction', 0.0)
-        self.declare_parameter('calibration_output', '')
+        for name, default in emulated_board_parameters(device).items():
+            if not self.has_parameter(name):      # robot_id, seed, ...: SimDriverNode's
+                self.declare_parameter(name, default)
         self.device_kind = self.get_parameter('device').value
         if self.device_kind not in ('odour', 'wind'):
             raise ValueError(f"emulated_board: parameter device must be 'odour' or 'wind', "
@@ -76,14 +70,14 @@ class EmulatedBoardNode(SimDriverNode):
             output = self.get_parameter('calibration_output').value
             if output:
                 write_ring_calibration(self.ring, output)
-        self.create_subscription(FilamentArray, '/world/filaments', self._on_filaments,
+        self.create_subscription(OdourConcentration, 'ground_truth/odour', self._on_odour,
                                  SNAPSHOT_QOS)
         self.create_subscription(Vector3Stamped, 'ground_truth/flow', self._on_flow, SENSOR_QOS)
 
     def _on_flow(self, msg: Vector3Stamped) -> None:
         self.local_flow = (msg.vector.x, msg.vector.y, msg.vector.z)
 
-    def _on_filaments(self, msg: FilamentArray) -> None:
+    def _on_odour(self, msg: OdourConcentration) -> None:
         self.snapshot = msg
 
     def on_world_ready(self, info: WorldInfo) -> None:
@@ -103,8 +97,7 @@ class EmulatedBoardNode(SimDriverNode):
         """Write one frame to the pty."""
         t_ms = int(t * 1000.0)
         if self.device_kind == 'odour':
-            c_true = filament_concentration(self.snapshot, self.pose[:3]) if self.snapshot \
-                else 0.0
+            c_true = self.snapshot.concentration if self.snapshot is not None else 0.0
             self.device.write(self.board.frame(self.model.update(c_true, t), t_ms))
         else:
             f = self.world_info.mean_flow

@@ -17,6 +17,7 @@ import time
 
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
+from plume_common.angles import quaternion_from_yaw
 from plume_msgs.msg import SpeedHeadingReference, WheelEncoders
 
 from sensor_drivers.core.base import DifferentialDriveBase, MedusaBase
@@ -36,13 +37,7 @@ class SerialBaseNode(SerialDriverNode):
         super().__init__('base_driver', **kwargs)
 
     def configure(self) -> None:
-        """Declare the base parameters."""
-        self.declare_parameter('platform', 'khepera')
-        self.declare_parameter('axle_length', 0.0841)
-        self.declare_parameter('ticks_per_metre', 147816.0)
-        self.declare_parameter('max_wheel_speed', 0.3)
-        self.declare_parameter('command_period', 0.1)
-        self.declare_parameter('command_timeout', 0.5)
+        """Read the base parameters (declared from SERIAL_DEVICE_PARAMETERS)."""
         self.platform = self.get_parameter('platform').value
         if self.platform not in ('khepera', 'medusa'):
             raise ValueError(f"base_driver: parameter platform must be 'khepera' or 'medusa', "
@@ -100,8 +95,8 @@ class SerialBaseNode(SerialDriverNode):
                 odom.child_frame_id = f'{self.robot_id}/base_link'
                 odom.pose.pose.position.x, odom.pose.pose.position.y = item.x, item.y
                 odom.pose.pose.position.z = -item.depth
-                odom.pose.pose.orientation.z = math.sin(item.yaw / 2.0)
-                odom.pose.pose.orientation.w = math.cos(item.yaw / 2.0)
+                q = odom.pose.pose.orientation
+                q.x, q.y, q.z, q.w = quaternion_from_yaw(item.yaw)
                 odom.twist.twist.linear.x, odom.twist.twist.linear.y = item.u, item.v
                 odom.twist.twist.angular.z = item.r
                 self.odom_pub.publish(odom)

@@ -25,16 +25,11 @@ class SerialGpsCompassNode(SerialDriverNode):
 
     sensor_key = 'gps_compass'
 
-    default_baud = 9600
-
     def __init__(self, **kwargs: Any) -> None:
         super().__init__('gps_compass_driver', **kwargs)
 
     def configure(self) -> None:
-        """Declare the GPS/compass parameters."""
-        self.declare_parameter('heading_offset', 0.0)
-        self.declare_parameter('heading_sigma', 0.01)
-        self.declare_parameter('position_sigma', 0.02)
+        """Read the GPS/compass parameters (declared from SERIAL_DEVICE_PARAMETERS)."""
         self._parser = GpsCompassParser()
         self.fix_publisher = self.create_publisher(NavSatFix, 'gps/fix', SENSOR_QOS)
         self.compass_publisher = self.create_publisher(CompassHeading, 'compass', SENSOR_QOS)

@@ -31,20 +31,11 @@ class SerialModemNode(SerialDriverNode):
 
     sensor_key = 'modem'
 
-    default_baud = 9600
-
     def __init__(self, **kwargs: Any) -> None:
         super().__init__('modem_driver', **kwargs)
 
     def configure(self) -> None:
-        """Declare the modem parameters."""
-        self.declare_parameter('role', 'master')
-        self.declare_parameter('peer_id', '')
-        self.declare_parameter('sound_speed', 1500.0)
-        self.declare_parameter('reply_wait', 1.0)
-        self.declare_parameter('range_timeout', 6.0)
-        self.declare_parameter('auto_reply', True)
-        self.declare_parameter('send_mode_command', False)
+        """Read the modem parameters (declared from SERIAL_DEVICE_PARAMETERS)."""
         self.core = MicronModemCore(
             role=self.get_parameter('role').value,
             reply_wait=float(self.get_parameter('reply_wait').value),

@@ -35,15 +35,7 @@ class SerialOdourNode(SerialDriverNode):
         super().__init__('odour_driver', **kwargs)
 
     def configure(self) -> None:
-        """Declare the odour parameters."""
-        self.declare_parameter('protocol', 'binary')
-        self.declare_parameter('sensor_index', 0)
-        self.declare_parameter('baseline_window', 180.0)
-        self.declare_parameter('invert', False)
-        self.declare_parameter('pump_id', 1)
-        self.declare_parameter('pump_speed', 0)
-        self.declare_parameter('sample_interval_ms', 50)
-        self.declare_parameter('counts_per_unit', 1.0)
+        """Read the odour parameters (declared from SERIAL_DEVICE_PARAMETERS)."""
         self.counts_per_unit = float(self.get_parameter('counts_per_unit').value)
         if not self.counts_per_unit > 0:
             raise ValueError('odour_driver: parameter counts_per_unit must be > 0, got '

@@ -38,16 +38,7 @@ class SerialRangeBearingNode(SerialDriverNode):
         super().__init__('range_bearing_driver', **kwargs)
 
     def configure(self) -> None:
-        """Declare the IR parameters; load the calibration."""
-        self.declare_parameter('protocol', 'binary')
-        self.declare_parameter('calibration_file', '')
-        self.declare_parameter('board_id', -1)
-        self.declare_parameter('robot_ids', [''])
-        self.declare_parameter('team', [''])
-        self.declare_parameter('rate', 10.0)
-        self.declare_parameter('range_rel_sigma', 0.1)
-        self.declare_parameter('bearing_sigma', 0.15)
-        self.declare_parameter('sample_interval_ms', 100)
+        """Read the IR parameters (declared from the ROS-free table); load the calibration."""
         ids = [n for n in self.get_parameter('robot_ids').value]
         team = [n for n in self.get_parameter('team').value]
         # emitter id k is robot_ids[k]; without robot_ids, the mission's team order (the

@@ -17,16 +17,11 @@ class SerialSalinityNode(SerialDriverNode):
 
     sensor_key = 'salinity'
 
-    default_baud = 9600
-
     def __init__(self, **kwargs: Any) -> None:
         super().__init__('salinity_driver', **kwargs)
 
     def configure(self) -> None:
-        """Declare the probe parameters."""
-        self.declare_parameter('protocol', 'nmea')
-        self.declare_parameter('probe_depth', 0.0)
-        self.declare_parameter('sigma', 0.1)
+        """Read the probe parameters (declared from SERIAL_DEVICE_PARAMETERS)."""
         self._parser = DeviceParser('salinity', self.get_parameter('protocol').value)
         self.publisher = self.create_publisher(SalinityReading, 'salinity', SENSOR_QOS)
 

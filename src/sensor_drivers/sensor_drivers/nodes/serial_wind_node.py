@@ -38,11 +38,7 @@ class SerialWindNode(SerialDriverNode):
         super().__init__('wind_driver', **kwargs)
 
     def configure(self) -> None:
-        """Declare the wind parameters; load the calibration file."""
-        self.declare_parameter('protocol', 'binary')
-        self.declare_parameter('calibration_file', '')
-        self.declare_parameter('sample_interval_ms', 50)
-        self.declare_parameter('mounting_offset', 0.0)
+        """Read the wind parameters (declared from the ROS-free table); load the calibration."""
         self.protocol = self.get_parameter('protocol').value
         self.interval_ms = int(self.get_parameter('sample_interval_ms').value)
         stream_command(0, True, self.interval_ms)  # validates the interval

@@ -1,7 +1,16 @@
-"""Base of the simulated drivers: ground truth, world info, seeded generator, diagnostics."""
+"""Base of the simulated drivers: rig parameters, ground truth, seeded generator, diagnostics.
+
+A sim driver node is a thin adapter around its sensor rig (:mod:`sensor_drivers.core.rigs`):
+it declares the rig's parameters (one ROS parameter per field of the rig's parameters
+dataclass, with the field's default), builds the rig with the driver's own stream
+``driver_generator(seed, robot_id, node name)`` once ``/world/info`` arrived, and on every
+timer tick converts the latest truth messages into ``rig.sample(...)`` and the result into a
+message. No physics lives in the nodes.
+"""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any, Dict, Optional, Tuple
 
@@ -10,6 +19,8 @@ from nav_msgs.msg import Odometry
 from plume_msgs.msg import WorldInfo
 from rclpy.node import Node
 
+from sensor_drivers.core.parameters import SIM_NODE_PARAMETERS
+from sensor_drivers.core.rigs import make_rig, params_from_values, RIG_TYPES, ros_default
 from sensor_drivers.core.sim_models import driver_generator
 from sensor_drivers.nodes.common import (LATCHED_QOS, OK, RELIABLE_QOS, WARN, Diagnostics,
                                          RateMeter, robot_id_of, yaw_from_quaternion)
@@ -19,23 +30,38 @@ class SimDriverNode(Node):
     """Common part of every ``sim_*_node`` (not instantiated by itself).
 
     Parameters declared here: ``robot_id`` (str, default: namespace), ``seed`` (int, -1: the
-    ``/world/info`` seed; mixed with robot id and driver name), ``rate`` (Hz),
-    ``diagnostic_period`` (s).
+    ``/world/info`` seed; mixed with robot id and driver name), ``diagnostic_period`` (s), and
+    every field of the rig's parameters dataclass (``rate`` in Hz among them). A subclass sets
+    ``sensor`` (a key of ``RIG_TYPES``); one without a rig (the emulated boards) leaves it
+    empty and gets a ``rate`` parameter of default ``default_rate``.
     """
 
+    sensor = ''
     default_rate = 10.0
 
     def __init__(self, node_name: str, **kwargs: Any) -> None:
         super().__init__(node_name, **kwargs)
-        self.declare_parameter('robot_id', '')
-        self.declare_parameter('seed', -1)
-        self.declare_parameter('rate', self.default_rate)
-        self.declare_parameter('diagnostic_period', 1.0)
+        for name, default in SIM_NODE_PARAMETERS.items():   # robot_id, seed, diagnostic_period
+            self.declare_parameter(name, default)
         self.robot_id = robot_id_of(self)
-        self.sample_rate = float(self.get_parameter('rate').value)
-        if not self.sample_rate > 0.0:
-            raise ValueError(f'{node_name}: parameter rate must be > 0 Hz, got '
-                             f'{self.sample_rate}')
+        self.rig: Any = None
+        self.rig_params: Any = None
+        if self.sensor:
+            params_type, _ = RIG_TYPES[self.sensor]
+            names = [f.name for f in dataclasses.fields(params_type)]
+            for field in dataclasses.fields(params_type):
+                self.declare_parameter(field.name, ros_default(field.default))
+            self.rig_params = params_from_values(
+                self.sensor, {n: self.get_parameter(n).value for n in names})
+            # build the rig once with a throw-away generator: a malformed parameter fails at
+            # start-up naming ``<driver>.<parameter>``
+            self.sample_rate = 1.0 / make_rig(self.sensor, self.rig_params,
+                                              np.random.default_rng(0)).period
+        else:
+            self.declare_parameter('rate', self.default_rate)
+            self.sample_rate = float(self.get_parameter('rate').value)
+            if not self.sample_rate > 0.0:
+                raise ValueError(f'{node_name}.rate: must be > 0 Hz, got {self.sample_rate}')
         self.pose: Optional[np.ndarray] = None          # x, y, z, yaw
         self.world_info: Optional[WorldInfo] = None
         self.rng: Optional[np.random.Generator] = None
@@ -48,8 +74,7 @@ class SimDriverNode(Node):
         self.timer = self.create_timer(1.0 / self.sample_rate, self._on_timer)
 
     def _on_odom(self, msg: Odometry) -> None:
-        p = msg.pose.pose.position
-        self.pose = np.array([p.x, p.y, p.z, yaw_from_quaternion(msg.pose.pose.orientation)])
+        self.pose = pose_of(msg)
 
     def _on_info(self, msg: WorldInfo) -> None:
         self.world_info = msg
@@ -69,21 +94,10 @@ class SimDriverNode(Node):
         """True once ground truth and the world info have arrived."""
         return self.pose is not None and self.rng is not None
 
-    def make_model(self, rng: np.random.Generator) -> Any:
-        """Build the sensor model from the declared parameters (subclasses).
-
-        Called once with a throw-away generator at construction, so a malformed parameter
-        fails at start-up naming the field, and again with the driver's own generator.
-        """
-        return None
-
-    def validate(self) -> None:
-        """Build the model once to check the parameters (end of subclass ``__init__``)."""
-        self.make_model(np.random.default_rng(0))
-
     def on_world_ready(self, info: WorldInfo) -> None:
-        """Create the sensor model with this driver's generator."""
-        self.model = self.make_model(self.rng)
+        """Build the rig with this driver's generator (subclasses may add subscriptions)."""
+        if self.sensor:
+            self.rig = make_rig(self.sensor, self.rig_params, self.rng)
 
     def sample(self, t: float) -> None:
         """Publish one reading at time ``t`` (subclasses)."""
@@ -104,8 +118,14 @@ class SimDriverNode(Node):
                   'have_ground_truth': self.pose is not None,
                   'have_world_info': self.world_info is not None}
         if not self.ready():
-            return WARN, 'waiting for ground_truth/odom and /world/info', values
+            return WARN, 'waiting for ground truth and /world/info', values
         return OK, 'simulated', values
+
+
+def pose_of(msg: Odometry) -> np.ndarray:
+    """Return ``[x, y, z, yaw]`` (m, rad, map frame) of a ground-truth Odometry."""
+    p = msg.pose.pose.position
+    return np.array([p.x, p.y, p.z, yaw_from_quaternion(msg.pose.pose.orientation)])
 
 
 def finite_or_nan(value: float) -> float:

@@ -12,11 +12,13 @@ arms the transponder reply payload (the world sends it automatically).
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any, List, Optional
 from plume_msgs.msg import AcousticFrame, AcousticRange
 from rclpy.node import Node
 
-from sensor_drivers.core.modem import SimModemCore
+from sensor_drivers.core.parameters import SIM_MODEM_NODE_PARAMETERS
+from sensor_drivers.core.rigs import DRIVER_NODE_NAMES, make_modem, ModemRigParams, ros_default
 from sensor_drivers.nodes.common import (run_node, ACOUSTIC_QOS, OK, RELIABLE_QOS, Diagnostics,
                                          robot_id_of, sec_to_stamp, stamp_to_sec)
 from sensor_drivers.nodes.modem_common import range_message, rx_message
@@ -25,29 +27,22 @@ from sensor_drivers.nodes.modem_common import range_message, rx_message
 class SimModemNode(Node):
     """Simulated modem.
 
-    Parameters: ``robot_id``, ``role`` (master/slave, informative), ``sound_speed`` (m/s),
+    Parameters: ``robot_id``, ``diagnostic_period`` (s) and the fields of
+    ``ModemRigParams``: ``role`` (master/slave, informative), ``sound_speed`` (m/s),
     ``reply_latency`` (s), ``frame_duration`` (s), ``bit_rate`` (bit/s, 0 = no payload air
-    time; must match the world's acoustic settings), ``range_timeout`` (s),
-    ``diagnostic_period`` (s).
+    time; must match the world's acoustic settings), ``range_timeout`` (s).
     """
 
     def __init__(self, **kwargs: Any) -> None:
-        super().__init__('modem_driver', **kwargs)
-        self.declare_parameter('robot_id', '')
-        self.declare_parameter('role', 'master')
-        self.declare_parameter('sound_speed', 1500.0)
-        self.declare_parameter('reply_latency', 0.5)
-        self.declare_parameter('frame_duration', 0.05)
-        self.declare_parameter('bit_rate', 0.0)
-        self.declare_parameter('range_timeout', 6.0)
-        self.declare_parameter('diagnostic_period', 1.0)
+        super().__init__(DRIVER_NODE_NAMES['modem'], **kwargs)
+        for name, default in SIM_MODEM_NODE_PARAMETERS.items():  # robot_id, diagnostic_period
+            self.declare_parameter(name, default)
+        fields = dataclasses.fields(ModemRigParams)
+        for field in fields:
+            self.declare_parameter(field.name, ros_default(field.default))
         self.robot_id = robot_id_of(self)
-        role = self.get_parameter('role').value
-        if role not in ('master', 'slave'):
-            raise ValueError(f"modem_driver: parameter role must be 'master' or 'slave', "
-                             f'got {role!r}')
-        self.core = SimModemCore(self.robot_id, *(float(self.get_parameter(n).value) for n in (
-            'sound_speed', 'reply_latency', 'frame_duration', 'bit_rate', 'range_timeout')))
+        self.core = make_modem(self.robot_id,
+                               {f.name: self.get_parameter(f.name).value for f in fields})
         self.world_tx = self.create_publisher(AcousticFrame, '/world/acoustic_tx', ACOUSTIC_QOS)
         self.rx_pub = self.create_publisher(AcousticFrame, 'modem/rx', RELIABLE_QOS)
         self.range_pub = self.create_publisher(AcousticRange, 'modem/range', RELIABLE_QOS)

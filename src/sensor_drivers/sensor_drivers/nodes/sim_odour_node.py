@@ -1,117 +1,69 @@
-"""Simulated MiCS-5521 VOC board: plume concentration -> first-order sensor -> baseline.
+"""Simulated MiCS-5521 VOC board: the world's concentration -> first-order sensor -> baseline.
 
-Subscribes ``ground_truth/odom``, ``/world/info`` and ``/world/filaments``
-(plume_msgs/FilamentArray); the concentration at the sensor is (7.17) evaluated on the latest
-filament snapshot with ``plume_sim.core.plume.concentration_from_filaments``. Publishes
-``odour`` (plume_msgs/OdourReading, sensor-data QoS) at ``rate`` Hz with raw, baseline and
-subtracted values (5.3.2).
+A thin adapter around :class:`sensor_drivers.core.rigs.OdourRig` (5.3.2). Subscribes
+``ground_truth/odom``, ``/world/info`` and ``ground_truth/odour``
+(plume_msgs/OdourConcentration: the world's (7.17) concentration at this robot's odour sensor,
+``World.odour_concentration``; the world alone decides the sensor point, from the vehicle's
+``odour_sensor_height``). Publishes ``odour`` (plume_msgs/OdourReading, sensor-data QoS) at
+``rate`` Hz with raw, baseline and subtracted values.
+
+Staleness: the world publishes the truth after every world step, just before that step's
+``/clock``, so a reading at time t normally uses the concentration at t, and never one more
+than a world step (plus DDS delivery) old; the concentration is held between truths. The
+subscription keeps only the latest truth (reliable, depth 1), so a busy executor never works
+through a backlog of old ones.
 """
 
 from __future__ import annotations
 
-from typing import Any, List, Optional, Tuple
-import numpy as np
-from plume_msgs.msg import FilamentArray, OdourReading
+from typing import Any, List, Optional
+from builtin_interfaces.msg import Time as TimeMsg
+from plume_msgs.msg import OdourConcentration, OdourReading
 
-from sensor_drivers.core.sim_models import BaselineSubtractor, OdourSensorModel
+from sensor_drivers.core.rigs import DRIVER_NODE_NAMES, OdourSample
 from sensor_drivers.nodes.common import run_node, SENSOR_QOS, SNAPSHOT_QOS
 from sensor_drivers.nodes.sim_base import SimDriverNode
 
 
-def filament_arrays(msg: FilamentArray) -> Tuple[np.ndarray, np.ndarray]:
-    """Return ``(positions (M, 3), widths (M,))`` of a snapshot (m)."""
-    return (np.column_stack([msg.x, msg.y, msg.z]).astype(float),
-            np.asarray(msg.width, dtype=float))
-
-
-def filament_concentration(msg: FilamentArray, point: np.ndarray,
-                           arrays: Optional[Tuple[np.ndarray, np.ndarray]] = None,
-                           cutoff_widths: float = 3.0) -> float:
-    """Concentration (7.17) of a filament snapshot at ``point`` (m, map frame).
-
-    Filaments farther than ``cutoff_widths + 0.5`` widths are dropped before calling
-    ``plume_sim.core.plume.concentration_from_filaments`` (which itself cuts at
-    ``cutoff_widths``), so the value is the world's own, at a fraction of the cost.
-    """
-    if len(msg.x) == 0:
-        return 0.0
-    positions, widths = arrays if arrays is not None else filament_arrays(msg)
-    d2 = np.sum((positions - np.asarray(point, dtype=float)[None, :3]) ** 2, axis=1)
-    near = d2 < ((cutoff_widths + 0.5) * widths) ** 2
-    if not np.any(near):
-        return 0.0
-    try:
-        from plume_sim.core.plume import concentration_from_filaments
-    except ImportError:  # pragma: no cover - plume_sim is a sibling package
-        w = widths[near]
-        inside = d2[near] < (cutoff_widths * w) ** 2
-        return float(msg.concentration_scale * msg.molecules_per_filament *
-                     np.sum(np.where(inside, np.exp(-d2[near] / w ** 2) / w ** 3, 0.0)))
-    return float(concentration_from_filaments(
-        positions[near], widths[near], np.asarray(point, dtype=float)[None, :3],
-        msg.molecules_per_filament, msg.concentration_scale, cutoff_widths)[0])
+def odour_message(sample: OdourSample, robot_id: str, stamp: TimeMsg) -> OdourReading:
+    """Return the OdourReading of one rig sample."""
+    msg = OdourReading()
+    msg.header.stamp = stamp
+    msg.header.frame_id = f'{robot_id}/base_link'
+    msg.robot_id = robot_id
+    msg.technology = OdourReading.TECHNOLOGY_SIMULATED
+    msg.mpn = 'MiCS-5521 (simulated)'
+    msg.raw_units = 'concentration'
+    msg.raw, msg.raw_air = sample.raw, sample.raw_air
+    msg.value, msg.baseline_ready = sample.value, sample.ready
+    msg.pump_state = 255
+    return msg
 
 
 class SimOdourNode(SimDriverNode):
-    """Simulated odour sensor.
+    """Simulated odour sensor; parameters: the fields of ``OdourRigParams`` (rate 20 Hz)."""
 
-    Parameters: ``rise_90`` (s), ``decay_10`` (s), ``baseline`` (sensor units),
-    ``noise`` (sensor units), ``gain``, ``baseline_window`` (s), ``sensor_height`` (m above the
-    base frame origin), ``rate`` (Hz, default 20).
-    """
-
-    default_rate = 20.0
+    sensor = 'odour'
 
     def __init__(self, **kwargs: Any) -> None:
-        super().__init__('odour_driver', **kwargs)
-        self.declare_parameter('rise_90', 0.13)
-        self.declare_parameter('decay_10', 0.41)
-        self.declare_parameter('baseline', 0.0)
-        self.declare_parameter('noise', 0.0)
-        self.declare_parameter('gain', 1.0)
-        self.declare_parameter('baseline_window', 0.0)
-        self.declare_parameter('sensor_height', 0.0)
-        self.model = None
-        window = float(self.get_parameter('baseline_window').value)
-        if not window >= 0.0:
-            raise ValueError(f'odour_driver: parameter baseline_window must be >= 0 s, got '
-                             f'{window}')
-        self.baseline = BaselineSubtractor(window)
-        self.snapshot = None
-        self.arrays = None
+        super().__init__(DRIVER_NODE_NAMES['odour'], **kwargs)
+        self.truth: Optional[OdourConcentration] = None
         self.publisher = self.create_publisher(OdourReading, 'odour', SENSOR_QOS)
-        self.validate()
-        self.create_subscription(FilamentArray, '/world/filaments', self._on_filaments,
+        self.create_subscription(OdourConcentration, 'ground_truth/odour', self._on_truth,
                                  SNAPSHOT_QOS)
 
-    def make_model(self, rng: np.random.Generator) -> OdourSensorModel:
-        """The first-order sensor model from the declared parameters."""
-        value = {n: float(self.get_parameter(n).value)
-                 for n in ('rise_90', 'decay_10', 'baseline', 'noise', 'gain')}
-        return OdourSensorModel(rng, dt=1.0 / self.sample_rate, **value)
+    def _on_truth(self, msg: OdourConcentration) -> None:
+        self.truth = msg
 
-    def _on_filaments(self, msg: FilamentArray) -> None:
-        self.snapshot = msg
-        self.arrays = filament_arrays(msg)
+    def ready(self) -> bool:
+        """Also wait for the first odour truth."""
+        return super().ready() and self.truth is not None
 
     def sample(self, t: float) -> None:
         """Publish one odour reading."""
-        point = np.array(self.pose[:3], dtype=float)
-        point[2] += float(self.get_parameter('sensor_height').value)
-        c_true = filament_concentration(self.snapshot, point, self.arrays) \
-            if self.snapshot else 0.0
-        raw = self.model.update(c_true, t)
-        value, raw_air, ready = self.baseline.update(raw, t)
-        msg = OdourReading()
-        msg.header.stamp = self.get_clock().now().to_msg()
-        msg.header.frame_id = f'{self.robot_id}/base_link'
-        msg.robot_id = self.robot_id
-        msg.technology = OdourReading.TECHNOLOGY_SIMULATED
-        msg.mpn = 'MiCS-5521 (simulated)'
-        msg.raw_units = 'concentration'
-        msg.raw, msg.raw_air, msg.value, msg.baseline_ready = raw, raw_air, value, ready
-        msg.pump_state = 255
-        self.publisher.publish(msg)
+        sample = self.rig.sample(self.truth.concentration, t)
+        self.publisher.publish(odour_message(sample, self.robot_id,
+                                             self.get_clock().now().to_msg()))
         self.published()
 
 

@@ -1,9 +1,9 @@
 """Simulated salinity probe: the world's salinity at the probe + (25.1) half-normal noise.
 
-Subscribes ``ground_truth/odom`` (probe depth = -z), ``/world/info`` and
-``ground_truth/salinity`` (plume_msgs/SalinityReading, the noise-free salinity at the vehicle
-as published by the world). Publishes ``salinity`` (plume_msgs/SalinityReading, sensor data)
-at ``rate`` Hz.
+A thin adapter around :class:`sensor_drivers.core.rigs.SalinityRig`. Subscribes
+``ground_truth/odom`` (probe depth = -z), ``/world/info`` and ``ground_truth/salinity``
+(plume_msgs/SalinityReading, the noise-free salinity at the vehicle as published by the world).
+Publishes ``salinity`` (plume_msgs/SalinityReading, sensor data) at ``rate`` Hz.
 """
 
 from __future__ import annotations
@@ -11,36 +11,39 @@ from __future__ import annotations
 from typing import Any, List, Optional
 import math
 
-import numpy as np
+from builtin_interfaces.msg import Time as TimeMsg
 from plume_msgs.msg import SalinityReading
 
-from sensor_drivers.core.sim_models import SalinityProbeModel
+from sensor_drivers.core.rigs import DRIVER_NODE_NAMES, SalinitySample
 from sensor_drivers.nodes.common import run_node, RELIABLE_QOS, SENSOR_QOS
 from sensor_drivers.nodes.sim_base import SimDriverNode
 
 
+def salinity_message(sample: SalinitySample, robot_id: str, depth: float, temperature: float,
+                     stamp: TimeMsg) -> SalinityReading:
+    """Return the SalinityReading of one rig sample (depth m, positive down; degC or NaN)."""
+    msg = SalinityReading()
+    msg.header.stamp = stamp
+    msg.header.frame_id = f'{robot_id}/salinity_probe'
+    msg.robot_id = robot_id
+    msg.salinity, msg.salinity_variance = sample.salinity, sample.salinity_variance
+    msg.depth = depth
+    msg.temperature = temperature
+    msg.conductivity = math.nan
+    return msg
+
+
 class SimSalinityNode(SimDriverNode):
-    """Simulated probe (parameters ``sigma`` ppt, ``tau`` s, ``noise``, ``ambient`` ppt)."""
+    """Simulated probe; parameters: the fields of ``SalinityRigParams``."""
+
+    sensor = 'salinity'
 
     def __init__(self, **kwargs: Any) -> None:
-        super().__init__('salinity_driver', **kwargs)
-        self.declare_parameter('sigma', 0.1)
-        self.declare_parameter('tau', 0.0)
-        self.declare_parameter('noise', 'half_normal')
-        self.declare_parameter('ambient', 35.0)
-        self.truth = None
-        self.model = None
+        super().__init__(DRIVER_NODE_NAMES['salinity'], **kwargs)
+        self.truth: Optional[SalinityReading] = None
         self.publisher = self.create_publisher(SalinityReading, 'salinity', SENSOR_QOS)
-        self.validate()
         self.create_subscription(SalinityReading, 'ground_truth/salinity', self._on_truth,
                                  RELIABLE_QOS)
-
-    def make_model(self, rng: np.random.Generator) -> SalinityProbeModel:
-        """The probe model from the declared parameters."""
-        return SalinityProbeModel(
-            rng, float(self.get_parameter('sigma').value),
-            float(self.get_parameter('tau').value), str(self.get_parameter('noise').value),
-            float(self.get_parameter('ambient').value))
 
     def _on_truth(self, msg: SalinityReading) -> None:
         self.truth = msg
@@ -51,16 +54,11 @@ class SimSalinityNode(SimDriverNode):
 
     def sample(self, t: float) -> None:
         """Publish one probe reading."""
-        value, variance = self.model.sample(self.truth.salinity, t)
-        msg = SalinityReading()
-        msg.header.stamp = self.get_clock().now().to_msg()
-        msg.header.frame_id = f'{self.robot_id}/salinity_probe'
-        msg.robot_id = self.robot_id
-        msg.salinity, msg.salinity_variance = value, variance
-        msg.depth = max(-float(self.pose[2]), 0.0)
-        msg.temperature = self.truth.temperature if self.truth.temperature else math.nan
-        msg.conductivity = math.nan
-        self.publisher.publish(msg)
+        sample = self.rig.sample(self.truth.salinity, t)
+        temperature = self.truth.temperature if self.truth.temperature else math.nan
+        self.publisher.publish(salinity_message(sample, self.robot_id,
+                                                max(-float(self.pose[2]), 0.0), temperature,
+                                                self.get_clock().now().to_msg()))
         self.published()
 
 

@@ -18,6 +18,7 @@ from plume_msgs.msg import WheelEncoders, WindReading
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
+from sensor_drivers.core.parameters import WIND_CALIBRATION_PARAMETERS
 from sensor_drivers.core.wind_estimator import WindCalibrationRecorder
 from sensor_drivers.nodes.common import RELIABLE_QOS, SENSOR_QOS
 
@@ -32,15 +33,8 @@ class WindCalibrationNode(Node):
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__('wind_calibration', **kwargs)
-        self.declare_parameter('output_file', 'wind_calibration.txt')
-        self.declare_parameter('directions', 64)
-        self.declare_parameter('samples_per_direction', 20)
-        self.declare_parameter('settle_s', 1.0)
-        self.declare_parameter('turn_rate', 0.5)
-        self.declare_parameter('initial_direction', 3.141592653589793)
-        self.declare_parameter('normalise', 2)
-        self.declare_parameter('axle_length', 0.0841)
-        self.declare_parameter('control_period', 0.05)
+        for name, default in WIND_CALIBRATION_PARAMETERS.items():
+            self.declare_parameter(name, default)
         self.recorder = WindCalibrationRecorder(
             int(self.get_parameter('directions').value),
             int(self.get_parameter('samples_per_direction').value),

@@ -1,6 +1,6 @@
 """Bit-budgeted payloads piggybacked on acoustic ranging requests and replies.
 
-The Tritech Micron data modem sends data in blocks of four characters (facts file §2.2;
+The Tritech Micron data modem sends data in blocks of four characters (Tritech
 0630-SOM-00001), has no addressing, no error checking and no retransmission. Everything the
 follower and the leaders exchange therefore fits in **one 4-byte block** per frame:
 
@@ -25,8 +25,8 @@ Design choices (not in the thesis, which only says the heading is "compressed to
 - The address bits exist because the Micron has no unique addressing: the master's request is
   heard by every slave, so the payload itself must say who should answer.
 - A CRC-4/G-704 (polynomial x^4 + x + 1) replaces a sequence number: the modem has no
-  error checking (the Hardware-CPP helper adds a host-side CRC for the same reason), and with
-  one outstanding request per 2 s slot a reply cannot be confused with another request's.
+  error checking, and with one outstanding request per 2 s slot a reply cannot be confused
+  with another request's.
 - The odour is a half float rather than a fixed-range integer because its units depend on the
   sensor (simulated concentration, ppt freshness 24.1, ADC counts): 3 significant digits over
   6e-5 .. 65504 with no configuration to get wrong on either side. Negative values are clipped
@@ -41,6 +41,8 @@ import math
 import struct
 from dataclasses import dataclass
 from typing import Optional
+
+from plume_common.angles import wrap_angle
 
 BLOCK_BYTES = 4
 """Bytes in one Micron acoustic block; every payload here is exactly this long."""
@@ -131,12 +133,6 @@ def crc4(data: bytes) -> int:
             # 0x0C is the bit-reversed polynomial 0b0011 (x^4 + x + 1 without x^4)
             crc = (crc >> 1) ^ 0x0C if crc & 1 else crc >> 1
     return crc & 0x0F
-
-
-def wrap_angle(angle: float) -> float:
-    """Wrap an angle to (-pi, pi] (rad)."""
-    wrapped = math.atan2(math.sin(angle), math.cos(angle))
-    return math.pi if wrapped == -math.pi else wrapped
 
 
 def encode_heading(heading: float) -> int:
