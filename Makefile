@@ -28,21 +28,24 @@ bench: bootstrap
 	@$(RUN) python -m sensor_drivers.bench
 	@$(RUN) python -m plume_bringup.bench
 
+# Every experiment is a sweep over mission files (plume_bringup.experiments, one sweep runner;
+# resumable: a rerun runs only the runs missing from the per-run CSV).
 eval: bootstrap
-	@$(RUN) python -m plume_bringup.evaluate --standard $(EVAL_ARGS)
+	@$(RUN) nice python -m plume_bringup.experiments eval --jobs 2 $(EVAL_ARGS)
 
 eval-quick: bootstrap
-	@$(RUN) python -m plume_bringup.evaluate --quick $(EVAL_ARGS)
+	@$(RUN) nice python -m plume_bringup.experiments eval --quick --jobs 2 $(EVAL_ARGS)
 
 missions: bootstrap
 	@$(RUN) python -m plume_bringup.run_all_missions
 
 # Long Monte Carlo sweeps (not part of make test): the thesis tables and the follower results.
 results-tracer: bootstrap
-	@$(RUN) nice python -m formation_control.experiments all
+	@$(RUN) nice python -m plume_bringup.experiments table18_1 table20_1 scenarios --jobs 2 $(EVAL_ARGS)
 
 results-follower: bootstrap
-	@$(RUN) nice python -m range_follower.experiments --runs 5 --jobs 2
+	@$(RUN) nice python -m plume_bringup.experiments follower --runs 5 --jobs 2 $(EVAL_ARGS)
+	@$(RUN) nice python -m plume_bringup.experiments part_v --jobs 2 $(EVAL_ARGS)
 
 readme:
 	@.venv/bin/python tools/update_readme.py

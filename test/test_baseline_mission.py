@@ -51,7 +51,7 @@ def test_surge_cast_mission_finds_the_plume_and_surges(ros_env, tmp_path):
             if connection.topic == '/k1/tracer/status':
                 modes.append(msg.mode)
             elif connection.topic == '/k1/cmd_vel':
-                twists.append((msg.linear.x, msg.angular.z))
+                twists.append((msg.twist.linear.x, msg.twist.angular.z))
             else:
                 xs.append(msg.pose.pose.position.x)
     finding, tracing = 1, 2                       # TracerStatus.MODE_FINDING / MODE_TRACING

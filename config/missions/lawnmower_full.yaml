@@ -1,8 +1,8 @@
 # Range-based follower, full simulation (12.2, Fig 12.2): MEDUSA dynamics, alternating acoustic
 # ranging every 2 s through the world's acoustic medium (sigma 0.2 m, 0.5 s reply latency),
 # headings piggybacked on the replies; two surface leaders on a lawnmower in the lagoon.
-# As in the thesis (12.2) no multipath outliers and no packet loss; see results/follower.csv
-# (range_follower.experiments) for the loss and outlier sweeps.
+# As in the thesis (12.2) no multipath outliers and no packet loss; the loss and outlier sweeps
+# override them (results/follower.csv, python -m plume_bringup.experiments follower).
 mission:
   name: lawnmower_full
   description: "Follower behind two lawnmower leaders, MEDUSA dynamics and acoustic ranging (Fig 12.2)."

@@ -1,14 +1,14 @@
 # Range-based follower, simplified vehicles (12.1, Fig 12.1): unicycle kinematics (11.3-11.4).
 # Deviation: the thesis's simplified case (continuous noiseless ranges, heading from range
-# rates 11.37-11.38, K_p^s = 1, K_i^s = 0.1, K_p^h = 1) exists only in the headless runner
-# (range_follower.headless, scenario 'simplified'; results/follower.csv). In the ROS graph ranges
+# rates 11.37-11.38, K_p^s = 1, K_i^s = 0.1, K_p^h = 1) is not reproduced (see
+# src/range_follower/README.md). In both runners ranges
 # come through the simulated modem every 2 s, alternating (no noise, outliers or loss; 0.5 s
 # reply latency, which the modem drivers assume): with such ranges the range-rate heading and
 # the simplified gains diverge (measured: eps ~ 60 m), so this mission uses the piggybacked
 # heading and the full-simulation gains on the unicycle vehicles.
 mission:
   name: lawnmower_simple
-  description: "Follower behind two lawnmower leaders, unicycle kinematics, heading from range rates (Fig 12.1)."
+  description: "Follower behind two lawnmower leaders, the 12.1 unicycles on noiseless modem ranges with the piggybacked heading (Fig 12.1 vehicles; its continuous-range case is not reproduced)."
   seed: 1
   duration: 620.0
   world: {scenario: lagoon, time_step: 0.05, real_time_factor: 0.0, overrides: {range_noise_std: 0.0, outlier_probability: 0.0, acoustic_loss_probability: 0.0}}

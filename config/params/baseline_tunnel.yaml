@@ -1,5 +1,5 @@
-# Single-robot baseline plume tracer, wind-tunnel replica (18.2): the gains the evaluation
-# harness uses for its tunnel runs (formation_control.core.baselines.BaselineParams defaults).
+# Single-robot baseline plume tracer, wind-tunnel replica (18.2): the gains the method
+# comparison uses for its tunnel runs (formation_control.core.baselines.BaselineParams defaults).
 # Units: SI, radians; odour in sensor units (the OdourReading.value of the driver).
 # Keys are the declared parameters of formation_control/baseline_node (see its README table);
 # scoped to the node named baseline, so the robot's other nodes do not see them.

@@ -14,8 +14,8 @@
     variable_depth: false              # true: depth s_v D (26.2)
     odour_source: salinity
     control_period: 0.1                # s; set here because tracer_marine.yaml's /** sets 0.5
-    # S_max of (24.1), ppt: must be the tracers' value (tracer_marine.yaml, ambient 35 ppt), as
-    # in range_follower/part5.py. With 50 the AUV relayed c ~ 15 outside the plume, (24.8)
+    # S_max of (24.1), ppt: must be the tracers' value (tracer_marine.yaml, ambient 35 ppt).
+    # With 50 the AUV relayed c ~ 15 outside the plume, (24.8)
     # shrank s_cw to its minimum within a second and the leaders' turn towards each other
     # threw the follower's heading filter (11.2.3) off: ranges grew to > 100 m.
     salinity_bound: 35.0

@@ -1,6 +1,7 @@
 # Simplified simulation of thesis 12.1: unicycle, continuous ranges, heading from range rates
-# (11.37-11.38). Gains from 12.1. (Continuous ranges need a range source at the control rate;
-# the headless runner provides them: python -m range_follower.experiments.)
+# (11.37-11.38). Gains from 12.1. Continuous ranges need a range source at the control rate,
+# which neither runner has (ranges come only through the modem, every 2 s): no mission runs
+# these values as they are (lawnmower_simple.yaml overrides them; src/range_follower/README.md).
 /**/follower:
   ros__parameters:
     leader_ids: [leader_a, leader_b]

@@ -9,7 +9,7 @@
     marine_leader: true
     # S_max of (24.1), ppt. The thesis suggests 50 ppt without local data; with a known ambient
     # of 35 ppt (25.1) we use it: with 50, every vehicle reads ~15 outside the plume and (24.8)
-    # grows s_cw to the (24.16) bound before the plume is reached (range_follower part5).
+    # grows s_cw to the (24.16) bound before the plume is reached (measured: eps ~ 35 m).
     salinity_bound: 35.0
     max_filter_window: 4.0         # s (24.1)
     share_expiry: 3.0              # s

@@ -30,7 +30,6 @@ setup(
             # ENTRY_POINTS (keep one per line: 'name = module:main')
             'tracer_node = formation_control.tracer_node:main',
             'baseline_node = formation_control.baseline_node:main',
-            'tracer_experiments = formation_control.experiments:main',
         ],
     },
 )

@@ -26,7 +26,6 @@ setup(
             # ENTRY_POINTS (keep one per line: 'name = module:main')
             'follower_node = range_follower.follower_node:main',
             'leader_node = range_follower.leader_node:main',
-            'follower_experiments = range_follower.experiments:main',
         ],
     },
 )

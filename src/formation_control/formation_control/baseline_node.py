@@ -1,7 +1,7 @@
 """ROS 2 node of a single-robot baseline plume tracer (surge-cast, casting or upwind).
 
 Thin adapter around :class:`formation_control.core.baselines.BaselineCore` (all behaviour is
-there; the headless harness steps the same core). Per robot (under its namespace, relative
+there; the headless runner steps the same core). Per robot (under its namespace, relative
 names):
 
 Subscribes
@@ -9,9 +9,9 @@ Subscribes
     (OdourReading: ``value``, once the baseline is ready), ``wheel_encoders``
     (WheelEncoders: increments for dead reckoning); sensor streams, best effort.
 Publishes
-    ``cmd_vel`` (Twist, reliable) and ``tracer/status`` (TracerStatus, reliable, stamped with
-    the control time): the launcher's monitor and the world's lockstep pacing read it as they
-    read a tracer's. ``mode`` is the behaviour mapped by
+    ``cmd_vel`` (TwistStamped, reliable, stamped with the control time every tick: the
+    world's lockstep paces on it) and ``tracer/status`` (TracerStatus, reliable, same stamp):
+    the launcher's monitor reads it as it reads a tracer's. ``mode`` is the behaviour mapped by
     :data:`formation_control.core.baselines.STATUS_MODES` (wait -> parked, search and cast ->
     finding, surge / upwind / in plume -> tracing); the formation-only fields are NaN.
 
@@ -27,13 +27,14 @@ from __future__ import annotations
 import dataclasses
 from typing import List, Optional
 
-from geometry_msgs.msg import Twist
+from geometry_msgs.msg import TwistStamped
 from plume_msgs.msg import OdourReading, TracerStatus, WheelEncoders, WindReading
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.node import Node
 
 from formation_control.core.baselines import (baseline_from_parameters, BaselineParams,
                                               NODE_PARAMETERS, params_from_mapping)
+from formation_control.messages import status_to_msg
 from plume_common.node_main import run_node
 from plume_common.qos import RELIABLE_QOS, SENSOR_QOS
 
@@ -62,7 +63,7 @@ class BaselineNode(Node):
         self.create_subscription(WindReading, 'wind', self._on_wind, SENSOR_QOS)
         self.create_subscription(OdourReading, 'odour', self._on_odour, SENSOR_QOS)
         self.create_subscription(WheelEncoders, 'wheel_encoders', self._on_wheels, SENSOR_QOS)
-        self.cmd_pub = self.create_publisher(Twist, 'cmd_vel', RELIABLE_QOS)
+        self.cmd_pub = self.create_publisher(TwistStamped, 'cmd_vel', RELIABLE_QOS)
         self.status_pub = self.create_publisher(TracerStatus, 'tracer/status', RELIABLE_QOS)
         self.add_on_set_parameters_callback(self._on_parameters)
         self.timer = self.create_timer(period, self._on_timer)
@@ -107,23 +108,13 @@ class BaselineNode(Node):
         now = self.get_clock().now()
         out = self.core.step(now.nanoseconds * 1e-9)
         stamp = now.to_msg()
-        twist = Twist()
-        twist.linear.x = out.linear_velocity
-        twist.angular.z = out.angular_velocity
+        twist = TwistStamped()
+        twist.header.stamp = stamp
+        twist.header.frame_id = f'{self.robot_id}/base_link'
+        twist.twist.linear.x = out.linear_velocity
+        twist.twist.angular.z = out.angular_velocity
         self.cmd_pub.publish(twist)
-        status = TracerStatus()
-        status.header.stamp = stamp
-        status.header.frame_id = f'{self.robot_id}/base_link'
-        for key, value in out.status.items():
-            if key == 'robot_id':
-                status.robot_id = str(value)
-            elif key == 'mode':
-                status.mode = int(value)
-            elif key == 'source_declared':
-                status.source_declared = bool(value)
-            else:
-                setattr(status, key, float(value))
-        self.status_pub.publish(status)
+        self.status_pub.publish(status_to_msg(out.status, stamp, f'{self.robot_id}/base_link'))
 
 
 def main(args: Optional[List[str]] = None) -> None:

@@ -15,7 +15,7 @@ from typing import Any, Dict, Mapping, Optional, Tuple, Union
 import yaml
 
 from formation_control.core.formation import Formation
-from formation_control.core.tracer import TracerParams
+from formation_control.core.parameters import TracerParams
 
 #: Node-level parameters that are not core gains: name -> (default, unit/description).
 NODE_PARAMETERS: Dict[str, Tuple[Any, str]] = {

@@ -14,13 +14,13 @@ or a rig sample).
 from __future__ import annotations
 
 import math
-from typing import Any, Dict, Iterable, Mapping, Optional, Sequence, Tuple
+from typing import Any, Dict, Iterable, Mapping, Optional, Sequence, Tuple, Union
 
 from plume_common.geodesy import geodetic_to_enu
 from plume_common.payload import decode_request, encode_reply, PayloadError
 
 from formation_control.config import load_formation, NODE_PARAMETERS, params_from_mapping
-from formation_control.core import NeighbourMeasurement, TracerCore, TracerParams
+from formation_control.core import NeighbourMeasurement, Share, TracerCore, TracerParams
 
 #: AcousticFrame kinds (plume_msgs/AcousticFrame constants)
 KIND_RANGE_REQUEST = 0
@@ -141,9 +141,11 @@ class TracerController:
             self.core.add_follower_odour(request.max_filtered_odour, t)
         return None
 
-    def on_share(self, share: Mapping, t: float) -> None:
-        """A team mate's FormationShare fields (own shares are ignored)."""
-        if share.get('robot_id') != self.robot_id:
+    def on_share(self, share: Union[Share, Mapping[str, Any]], t: float) -> None:
+        """A team mate's :class:`Share` (or a mapping of its fields); own shares are ignored."""
+        if not isinstance(share, Share):
+            share = Share.from_mapping(share)
+        if share.robot_id != self.robot_id:
             self.core.add_share(share, t)
 
     def set_mode(self, mode: int) -> Tuple[bool, str]:
@@ -157,7 +159,8 @@ class TracerController:
         Returns
         -------
         dict
-            ``share`` and ``status`` (dicts of the FormationShare / TracerStatus fields);
+            ``share`` and ``status`` (the :class:`~formation_control.core.Share` and
+            :class:`~formation_control.core.Status` records of FormationShare / TracerStatus);
             ``twist`` (v m/s, omega rad/s, vz m/s) for wheeled robots, or for marine leaders
             ``reference`` (speed m/s, heading rad, depth m) and, once the heading is known,
             ``modem_tx`` (destination, kind, payload): the armed transponder reply carrying the
@@ -187,4 +190,4 @@ class TracerController:
     @property
     def declared(self) -> bool:
         """True once the source is declared (19.2)."""
-        return bool(self.output is not None and self.output.status.get('source_declared'))
+        return bool(self.output is not None and self.output.status.source_declared)

@@ -10,8 +10,10 @@ Subscribes
     position / flyer altitude), ``modem/rx`` (AcousticFrame; follower odour relayed in ranging
     requests, 24.1), ``/formation/share`` (FormationShare).
 Publishes
-    ``cmd_vel`` (Twist; Kheperas and the flyer) or ``reference`` (SpeedHeadingReference;
-    marine leaders), ``tracer/status`` (TracerStatus), ``/formation/share``.
+    ``cmd_vel`` (TwistStamped; Kheperas and the flyer) or ``reference``
+    (SpeedHeadingReference; marine leaders), ``tracer/status`` (TracerStatus),
+    ``/formation/share``. The command is stamped with the control time every tick: the
+    world's lockstep paces on it.
 Service
     ``tracer/set_mode`` (plume_msgs/srv/SetMode): switch finding / tracing / windless /
     stopped / parked online.
@@ -22,7 +24,7 @@ from __future__ import annotations
 import dataclasses
 from typing import List, Optional
 
-from geometry_msgs.msg import Twist
+from geometry_msgs.msg import TwistStamped
 from nav_msgs.msg import Odometry
 from plume_msgs.msg import (AcousticFrame, CompassHeading, FormationShare, OdourReading,
                             RangeBearingArray, SalinityReading, SpeedHeadingReference,
@@ -39,11 +41,14 @@ from sensor_msgs.msg import NavSatFix
 from formation_control.config import NODE_PARAMETERS, params_from_mapping
 from formation_control.controller import TracerController
 from formation_control.core import TracerParams
+from formation_control.messages import share_from_msg, share_to_msg, status_to_msg
 
 #: Parameters that size filters or select the structure: changing them needs a restart.
 STRUCTURAL = {'axle_length', 'max_filter_samples', 'max_filter_window', 'marine_leader',
               'initial_mode', 'robot_id', 'formation_file', 'finding_formation_file',
-              'control_period', 'odour_input', 'gps_origin_latitude', 'gps_origin_longitude'}
+              'control_period', 'odour_input', 'gps_origin_latitude', 'gps_origin_longitude',
+              # read once by the core at start-up
+              'current_direction', 'current_speed', 'upwind_scale', 'windless_heading'}
 
 
 class TracerNode(Node):
@@ -90,7 +95,7 @@ class TracerNode(Node):
             # (26.1), as the leaders of Part V do; the follower needs the heading to follow.
             self.modem_pub = self.create_publisher(AcousticFrame, 'modem/tx', RELIABLE_QOS)
         else:
-            self.cmd_pub = self.create_publisher(Twist, 'cmd_vel', RELIABLE_QOS)
+            self.cmd_pub = self.create_publisher(TwistStamped, 'cmd_vel', RELIABLE_QOS)
         self.status_pub = self.create_publisher(TracerStatus, 'tracer/status', RELIABLE_QOS)
         self.share_pub = self.create_publisher(FormationShare, '/formation/share', share_qos)
         self.create_service(SetMode, 'tracer/set_mode', self._on_set_mode)
@@ -141,17 +146,7 @@ class TracerNode(Node):
                                       throttle_duration_sec=5.0)
 
     def _on_share(self, msg: FormationShare) -> None:
-        self.controller.on_share({
-            'robot_id': msg.robot_id,
-            'max_filtered_odour': msg.max_filtered_odour,
-            'neighbour_ids': list(msg.neighbour_ids),
-            'neighbour_ranges': list(msg.neighbour_ranges),
-            'has_position': msg.has_position,
-            'position': (msg.position.x, msg.position.y, msg.position.z),
-            'heading': msg.heading,
-            'crosswind_scale': msg.crosswind_scale,
-            'relayed_odour': msg.relayed_odour,
-        }, self._now())
+        self.controller.on_share(share_from_msg(msg), self._now())
 
     def _on_set_mode(self, request: SetMode.Request, response: SetMode.Response
                      ) -> SetMode.Response:
@@ -196,43 +191,14 @@ class TracerNode(Node):
             arm.payload = list(payload)
             self.modem_pub.publish(arm)
         if 'twist' in command:
-            twist = Twist()
-            twist.linear.x, twist.angular.z, twist.linear.z = command['twist']
+            twist = TwistStamped()
+            twist.header.stamp = stamp
+            twist.header.frame_id = f'{self.robot_id}/base_link'
+            twist.twist.linear.x, twist.twist.angular.z, twist.twist.linear.z = command['twist']
             self.cmd_pub.publish(twist)
-        self.share_pub.publish(self._share_msg(command['share'], stamp))
-        self.status_pub.publish(self._status_msg(command['status'], stamp))
-
-    def _share_msg(self, share: dict, stamp) -> FormationShare:
-        msg = FormationShare()
-        msg.header.stamp = stamp
-        msg.header.frame_id = 'map' if share['has_position'] else ''
-        msg.robot_id = share['robot_id']
-        msg.max_filtered_odour = float(share['max_filtered_odour'])
-        msg.neighbour_ids = list(share['neighbour_ids'])
-        msg.neighbour_ranges = [float(r) for r in share['neighbour_ranges']]
-        msg.has_position = bool(share['has_position'])
-        msg.position.x, msg.position.y, msg.position.z = (float(v) for v in share['position'])
-        msg.heading = float(share['heading'])
-        msg.crosswind_scale = float(share['crosswind_scale'])
-        msg.relayed_odour = float(share['relayed_odour'])
-        return msg
-
-    def _status_msg(self, status: dict, stamp) -> TracerStatus:
-        msg = TracerStatus()
-        msg.header.stamp = stamp
-        msg.header.frame_id = f'{self.robot_id}/base_link'
-        for key, value in status.items():
-            if key == 'active_neighbours':
-                msg.active_neighbours = list(value)
-            elif key in ('robot_id',):
-                msg.robot_id = str(value)
-            elif key == 'mode':
-                msg.mode = int(value)
-            elif key == 'source_declared':
-                msg.source_declared = bool(value)
-            else:
-                setattr(msg, key, float(value))
-        return msg
+        self.share_pub.publish(share_to_msg(command['share'], stamp))
+        self.status_pub.publish(status_to_msg(command['status'], stamp,
+                                              f'{self.robot_id}/base_link'))
 
 
 def main(args: Optional[List[str]] = None) -> None:

@@ -12,7 +12,7 @@ WIND = 0.6          # rad, the wind comes from 0.6 rad to the left of the robot'
 
 @pytest.mark.ros
 def test_baseline_node_casts_then_turns_upwind_on_odour(rclpy_context):
-    from geometry_msgs.msg import Twist
+    from geometry_msgs.msg import TwistStamped
     from plume_bringup.testing import spin_until
     from plume_msgs.msg import OdourReading, TracerStatus, WheelEncoders, WindReading
     from rclpy.executors import SingleThreadedExecutor
@@ -33,8 +33,12 @@ def test_baseline_node_casts_then_turns_upwind_on_odour(rclpy_context):
         wind_pub = driver.create_publisher(WindReading, '/k1/wind', SENSOR_QOS)
         odour_pub = driver.create_publisher(OdourReading, '/k1/odour', SENSOR_QOS)
         wheel_pub = driver.create_publisher(WheelEncoders, '/k1/wheel_encoders', SENSOR_QOS)
-        twists, statuses = [], []
-        driver.create_subscription(Twist, '/k1/cmd_vel', twists.append, RELIABLE_QOS)
+        twists, statuses, commands = [], [], []
+
+        def on_command(msg):
+            commands.append(msg)
+            twists.append(msg.twist)
+        driver.create_subscription(TwistStamped, '/k1/cmd_vel', on_command, RELIABLE_QOS)
         driver.create_subscription(TracerStatus, '/k1/tracer/status', statuses.append,
                                    RELIABLE_QOS)
         assert spin_until(executor, lambda: all(p.get_subscription_count() >= 1 for p in
@@ -54,6 +58,10 @@ def test_baseline_node_casts_then_turns_upwind_on_odour(rclpy_context):
         assert statuses[-1].mode == TracerStatus.MODE_FINDING
         assert statuses[-1].robot_id == 'k1' and statuses[-1].header.stamp.sec > 0
         assert abs(twists[-1].angular.z) == pytest.approx(1.0)
+        # the command carries its tick's control time (the status's stamp): the world paces on it
+        ticks = {(s.header.stamp.sec, s.header.stamp.nanosec) for s in statuses}
+        assert commands[0].header.frame_id == 'k1/base_link'
+        assert {(c.header.stamp.sec, c.header.stamp.nanosec) for c in commands[:5]} <= ticks
 
         # odour above the threshold: surge upwind, turning left towards the wind at the limit
         feed['odour'] = 300.0

@@ -11,7 +11,7 @@ from formation_control.core.baselines import (baseline_from_parameters, Baseline
                                               NODE_PARAMETERS, params_from_mapping,
                                               STATUS_MODES, SurgeCastController,
                                               UpwindController)
-from formation_control.core.tracer import MODE_FINDING, MODE_PARKED, MODE_TRACING
+from formation_control.core.modes import MODE_FINDING, MODE_PARKED, MODE_TRACING
 
 ODOUR = 500.0       # well above the 50-unit threshold
 NONE = 0.0
@@ -202,7 +202,7 @@ def test_no_command_before_the_first_wind_reading():
     core.add_odour(ODOUR, 0.0)
     out = core.step(0.0)
     assert (out.linear_velocity, out.angular_velocity) == (0.0, 0.0)
-    assert math.isnan(out.status['wind_direction'])
+    assert math.isnan(out.status.wind_direction)
 
 
 def test_status_reports_modes_and_the_robot_frame_wind():
@@ -211,15 +211,15 @@ def test_status_reports_modes_and_the_robot_frame_wind():
     core.add_wind(0.2, 0.0)                               # upwind 0.7 rad in the odom frame
     out = core.step(0.0)
     assert out.behaviour == 'wait' and out.mode == MODE_PARKED
-    assert out.status['robot_id'] == 'k1'
-    assert out.status['wind_direction'] == pytest.approx(0.2)
+    assert out.status.robot_id == 'k1'
+    assert out.status.wind_direction == pytest.approx(0.2)
     core.add_odour(ODOUR, 0.1)
     out = core.step(0.1)
     assert out.behaviour == 'upwind' and out.mode == MODE_TRACING
-    assert out.status['max_filtered_odour'] == ODOUR
+    assert out.status.max_filtered_odour == ODOUR
     # heading error 0.2 rad -> omega 0.4 rad/s towards the wind
     assert out.angular_velocity == pytest.approx(0.4)
-    assert out.status['angular_velocity'] == out.angular_velocity
+    assert out.status.angular_velocity == out.angular_velocity
     assert STATUS_MODES['search'] == MODE_FINDING == STATUS_MODES['cast']
 
 
@@ -279,4 +279,4 @@ def test_runner_adapter_takes_samples_like_the_node():
     v, omega, vertical = command['twist']
     assert omega == pytest.approx(-0.6) and v == pytest.approx(0.1 * math.cos(0.3))
     assert vertical == 0.0
-    assert command['status']['mode'] == runner.mode == MODE_TRACING
+    assert command['status'].mode == runner.mode == MODE_TRACING

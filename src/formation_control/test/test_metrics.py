@@ -38,25 +38,3 @@ def test_evaluate_run_success_and_timeout():
     wide = evaluate_run(t, track, (3.5, 1.0), end_x=3.0, success_tolerance=0.25)
     assert wide['reached'] and not wide['success']  # epsilon 0.95 m
     assert math.isnan(time_to_source(t, track, 9.0))
-
-
-def test_table20_paired_differences_hand_computed():
-    from formation_control.experiments import paired_differences
-    rows = []
-    for seed, (e2, e3) in enumerate([(0.010, 0.008), (0.006, 0.007), (0.012, 0.006)]):
-        rows.append({'height_m': 0.1, 'mode': '2d', 'seed': seed, 'reached': True,
-                     'epsilon_m': e2})
-        rows.append({'height_m': 0.1, 'mode': '3d', 'seed': seed, 'reached': True,
-                     'epsilon_m': e3})
-    rows.append({'height_m': 0.1, 'mode': '3d', 'seed': 3, 'reached': True, 'epsilon_m': 0.0})
-    rows += [{'height_m': '0.1', 'mode': m, 'seed': '4', 'reached': 'False', 'epsilon_m': '0.5'}
-             for m in ('2d', '3d')]             # as read back from the CSV: not reached
-    (row,) = paired_differences(rows)     # seed 3 has no 2D partner, seed 4 did not arrive
-    diffs = [-0.002, 0.001, -0.006]
-    assert row['pairs'] == 3
-    assert row['diff_mean_m'] == pytest.approx(sum(diffs) / 3)
-    sd = (sum((d - sum(diffs) / 3) ** 2 for d in diffs) / 2) ** 0.5
-    half = 4.302652729911275 * sd / 3 ** 0.5     # t(0.975, 2)
-    assert row['diff_ci_low_m'] == pytest.approx(sum(diffs) / 3 - half)
-    assert row['diff_ci_high_m'] == pytest.approx(sum(diffs) / 3 + half)
-    assert row['share_3d_lower'] == pytest.approx(2 / 3)

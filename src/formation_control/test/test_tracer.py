@@ -5,11 +5,10 @@ import math
 import numpy as np
 import pytest
 
-from fc_minisim import MiniBench
 from formation_control.config import load_formation
 from formation_control.core import (MODE_FINDING, MODE_PARKED, MODE_SOURCE_DECLARED,
                                     MODE_STOPPED, MODE_TRACING, MODE_WINDLESS,
-                                    NeighbourMeasurement, TracerCore, TracerParams)
+                                    NeighbourMeasurement, Share, TracerCore, TracerParams)
 
 FAST = dict(linear_gain=0.2, max_linear_speed=0.3, angular_gain=1.0, max_angular_speed=1.5,
             centring_gain=200.0, crosswind_gain=2e-4, crosswind_scale_min=0.3,
@@ -24,37 +23,7 @@ def _params(**kw):
 
 
 def _share(rid, odour, **kw):
-    share = {'robot_id': rid, 'max_filtered_odour': odour, 'neighbour_ids': [],
-             'neighbour_ranges': [], 'has_position': False, 'relayed_odour': math.nan}
-    share.update(kw)
-    return share
-
-
-def test_laplacian_converges_to_biased_shape_from_random_starts():
-    formation = load_formation('rectangle5_tunnel')
-    params = _params(centring_weight=0.0, crosswind_scaling='fixed', park_until_odour=False)
-    for seed in (1, 2, 3):
-        rng = np.random.default_rng(seed)
-        starts = {r: (rng.uniform(0, 1.5), rng.uniform(-1.0, 1.0), rng.uniform(-0.5, 0.5))
-                  for r in formation.robot_ids}
-        bench = MiniBench(formation, params, starts, rng, wind_sigma=0.0)
-        bench.run(60.0)
-        centre = bench.centroid()
-        for rid in formation.robot_ids:
-            bias = formation.bias(rid)[:2]
-            expected = centre + bias - np.mean([formation.bias(r)[:2]
-                                                for r in formation.robot_ids], axis=0)
-            # upwind = +x, crosswind (left of upwind) = +y
-            assert np.linalg.norm(bench.pose[rid][:2] - expected) < 0.06, (seed, rid)
-
-
-def test_centring_moves_towards_more_odour_and_reaches_source(rng):
-    formation = load_formation('line3')
-    starts = {'k1': (0.0, -0.1, 0.0), 'k2': (0.0, -0.6, 0.0), 'k3': (0.0, -1.1, 0.0)}
-    bench = MiniBench(formation, _params(), starts, rng)
-    bench.run(80.0, stop=lambda b: b.centroid()[0] >= 9.8)
-    assert bench.centroid()[0] >= 9.8
-    assert abs(bench.centroid()[1]) < 0.1
+    return Share(robot_id=rid, max_filtered_odour=odour, **kw)
 
 
 def test_centring_urge_turns_towards_higher_side():
@@ -125,7 +94,7 @@ def test_stale_edges_drop_after_three_cycles_and_come_back():
     core.add_range(NeighbourMeasurement('k2', 0.5, 0.3, 0.0, 0.5))
     assert core.active_neighbours(0.61) == ['k2']  # three cycles (0.6 s) without k3, k5
     core.add_range(NeighbourMeasurement('k5', 0.5, 0.3, 0.0, 0.7))
-    assert sorted(core.step(0.8).status['active_neighbours']) == ['k2', 'k5']
+    assert sorted(core.step(0.8).status.active_neighbours) == ['k2', 'k5']
 
 
 def test_transient_edges_for_close_robots_only():
@@ -141,7 +110,7 @@ def test_pairwise_mean_range():
     formation = load_formation('line3')
     core = TracerCore(_params(), 'k2', formation)
     core.add_range(NeighbourMeasurement('k1', 0.4, math.pi / 2, 0.0, 0.0))
-    core.add_share(_share('k1', 0.0, neighbour_ids=['k2'], neighbour_ranges=[0.6]), 0.0)
+    core.add_share(_share('k1', 0.0, neighbour_ids=('k2',), neighbour_ranges=(0.6,)), 0.0)
     np.testing.assert_allclose(core.relative_position('k1', 0.0), [0.0, 0.5], atol=1e-12)
 
 
@@ -164,9 +133,9 @@ def test_robot_without_an_odour_sample_is_left_out_not_counted_as_zero():
     core.add_share(_share('k3', 2.0), 0.0)
     out = core.step(0.0)
     assert 'k2' not in core.odour_values(0.0)
-    assert math.isnan(out.share['max_filtered_odour'])   # team mates skip a NaN share
-    assert math.isnan(out.status['mean_centre'])         # k2 alone is the centre class
-    assert out.status['mean_left'] == 4.0
+    assert math.isnan(out.share.max_filtered_odour)   # team mates skip a NaN share
+    assert math.isnan(out.status.mean_centre)         # k2 alone is the centre class
+    assert out.status.mean_left == 4.0
     core.add_odour(3.0, 0.1)
     assert core.odour_values(0.1)['k2'] == 3.0
 
@@ -215,7 +184,7 @@ def test_source_declaration_after_window():
         if out.mode == MODE_SOURCE_DECLARED:
             break
         t += 0.1
-    assert out.mode == MODE_SOURCE_DECLARED and out.status['source_declared']
+    assert out.mode == MODE_SOURCE_DECLARED and out.status.source_declared
     assert out.linear_velocity == 0.0 and out.angular_velocity == 0.0
     # declared only once the mean over the 5 s window dropped below 0.3 c_b
     assert t_past + 2.5 < t < t_past + 5.5
@@ -246,26 +215,8 @@ def test_windless_tracing_turns_formation_heading_towards_odour():
     assert out.mode == MODE_WINDLESS
     # (19.4) delta_c = -0.5 + 1 / (1 + e^-3) = 0.4526 -> psi_f = 0.4526 rad, turn left
     assert core._psi_f == pytest.approx(-0.5 + 1.0 / (1.0 + math.exp(-3.0)))
-    assert out.status['heading_reference'] == pytest.approx(core._psi_f)
+    assert out.status.heading_reference == pytest.approx(core._psi_f)
     assert out.angular_velocity > 0.0 and out.linear_velocity > 0.0
-
-
-def test_silent_robot_is_dropped_and_others_reach_source(rng):
-    formation = load_formation('rectangle5_tunnel')
-    starts = {'k1': (0.0, 0.3, 0.0), 'k2': (0.5, 0.3, 0.0), 'k3': (0.25, -0.2, 0.0),
-              'k4': (0.5, -0.7, 0.0), 'k5': (0.0, -0.7, 0.0)}
-    bench = MiniBench(formation, _params(), starts, rng)
-    bench.run(15.0)
-    assert 'k5' in bench.last_outputs['k1'].status['active_neighbours']
-    bench.silent.add('k5')
-    for _ in range(3):  # three cycles of range_period = 0.1 s (= dt)
-        bench.step()
-    for rid in ('k1', 'k3', 'k4'):
-        assert 'k5' not in bench.last_outputs[rid].status['active_neighbours']
-    alive = ['k1', 'k2', 'k3', 'k4']
-    bench.run(80.0, stop=lambda b: b.centroid(alive)[0] >= 9.5)
-    assert bench.centroid(alive)[0] >= 9.5
-    assert abs(bench.centroid(alive)[1]) < 0.15
 
 
 def test_marine_leader_absolute_positions_and_heading_output():
@@ -282,12 +233,12 @@ def test_marine_leader_absolute_positions_and_heading_output():
     core.add_share({'robot_id': 'leader_b', 'max_filtered_odour': 15.1, 'has_position': True,
                     'position': (0.0, -5.0, 0.0), 'relayed_odour': 15.5}, 0.0)
     out = core.step(0.0)
-    assert out.status['active_neighbours'] == ['leader_b']
-    assert out.status['mean_centre'] == pytest.approx(15.5)  # relayed follower odour
+    assert out.status.active_neighbours == ('leader_b',)
+    assert out.status.mean_centre == pytest.approx(15.5)  # relayed follower odour
     # in formation, equal sides: u = R(pi) [1, 0] -> heading pi, speed 1 (k_v = 1, v_max = 1)
     assert abs(abs(out.heading) - math.pi) < 1e-6
     assert out.speed == pytest.approx(1.0)
-    assert math.isnan(out.status['wind_direction'])
+    assert math.isnan(out.status.wind_direction)
 
 
 def _scale_after_one_step(include_flyer):
@@ -340,5 +291,5 @@ def test_flyer_vertical_feedback_scale_and_limits():
                                                       0.1))
     core.add_pose(altitude=0.5)  # at the top limit: no further climb
     assert core.step(0.6).vertical_velocity == 0.0
-    assert out.status['mean_top'] == pytest.approx(300.0)
-    assert out.status['mean_bottom'] == pytest.approx(100.0)
+    assert out.status.mean_top == pytest.approx(300.0)
+    assert out.status.mean_bottom == pytest.approx(100.0)

@@ -14,7 +14,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[3]
 @pytest.mark.ros
 def test_tracer_node_end_to_end(ros_env, rclpy_context, tmp_path):
     import rclpy
-    from geometry_msgs.msg import Twist
+    from geometry_msgs.msg import TwistStamped
     from plume_bringup.testing import spin_until, start_process, stop_process
     from plume_msgs.msg import (FormationShare, OdourReading, RangeBearing,
                                 RangeBearingArray, TracerStatus, WindReading)
@@ -38,9 +38,13 @@ def test_tracer_node_end_to_end(ros_env, rclpy_context, tmp_path):
         range_pub = node.create_publisher(RangeBearingArray, '/k2/range_bearing',
                                           qos_profile_sensor_data)
         share_pub = node.create_publisher(FormationShare, '/formation/share', share_qos)
-        statuses, twists, shares = [], [], []
+        statuses, twists, shares, stamps = [], [], [], []
+
+        def on_command(msg):
+            stamps.append((msg.header.stamp.sec, msg.header.stamp.nanosec))
+            twists.append(msg.twist)
         node.create_subscription(TracerStatus, '/k2/tracer/status', statuses.append, reliable)
-        node.create_subscription(Twist, '/k2/cmd_vel', twists.append, reliable)
+        node.create_subscription(TwistStamped, '/k2/cmd_vel', on_command, reliable)
         node.create_subscription(FormationShare, '/formation/share',
                                  lambda m: shares.append(m) if m.robot_id == 'k2' else None,
                                  share_qos)
@@ -66,6 +70,9 @@ def test_tracer_node_end_to_end(ros_env, rclpy_context, tmp_path):
             (tmp_path / 'tracer.log').read_text()
         assert spin_until(executor, lambda: any(t.linear.x > 0.0 for t in twists), 10.0)
         assert spin_until(executor, lambda: statuses[-1].mean_left == 2000.0, 10.0)
+        # every command is stamped with its tick's control time (the status of that tick)
+        ticks = {(s.header.stamp.sec, s.header.stamp.nanosec) for s in statuses}
+        assert stamps[0] != (0, 0) and set(stamps[:5]) <= ticks
         last = statuses[-1]
         assert last.mode == TracerStatus.MODE_TRACING
         assert sorted(last.active_neighbours) == ['k1', 'k3']

@@ -1,5 +1,6 @@
 """Where a recording's rosbag2 segments are, and the recorder's parameters (ROS-free: the
-analysis, the runner and the mission loader use it)."""
+analysis, the runner and the mission loader use it).
+"""
 
 from __future__ import annotations
 

@@ -31,7 +31,7 @@ import numpy as np
 def bench_headless_mission(duration: float = 120.0) -> Dict[str, float]:
     """Run the rectangle-of-five tunnel mission headless; time it and the controller steps."""
     from formation_control.core import TracerCore
-    from formation_control.headless import run_mission
+    from plume_bringup.runner import run_mission
     samples = []
     original = TracerCore.step
 
@@ -45,14 +45,13 @@ def bench_headless_mission(duration: float = 120.0) -> Dict[str, float]:
     TracerCore.step = timed
     try:
         start = time.perf_counter()
-        result = run_mission({'scenario': 'wind_tunnel', 'params': 'tracer_tunnel',
-                              'formation': 'rectangle5_tunnel', 'start': {'recipe': 'right'},
-                              'duration': duration, 'stop_on_arrival': False}, 1)
+        result = run_mission('table18_1_rectangle5', 1, {'duration': duration,
+                                                         'end.reach_source_x': False})
         wall = time.perf_counter() - start
     finally:
         TracerCore.step = original
     steps = np.array(samples) * 1e6
-    return {'mission_headless_rtf': round(result['end_time'] / wall, 2),
+    return {'mission_headless_rtf': round(result['sim_time'] / wall, 2),
             'controller_step_us_mean': round(float(steps.mean()), 1),
             'controller_step_us_p95': round(float(np.percentile(steps, 95)), 1)}
 

@@ -3,7 +3,9 @@
 Given a mission file it starts, each as its own child process (own process group, killed with
 the launcher even if the launcher itself is killed: ``PR_SET_PDEATHSIG``):
 
-* the world (``plume_sim.world_node``) — simulation only, not with ``--robot``;
+* the world (``plume_sim.world_node``) — simulation only, not with ``--robot``; it reads only
+  the resolved world set-up ``<run_dir>/world.yaml`` (:mod:`plume_bringup.world_setup`, the
+  one the headless runner builds its world from);
 * the recorder (``plume_bringup.recorder``) — unless ``--no-record``;
 * one *robot host* per robot (``plume_bringup.robot_host``) running that robot's driver and
   controller nodes in one executor under the robot's namespace, with ``use_sim_time``, the
@@ -40,6 +42,7 @@ from plume_bringup.nodes_registry import drivers_of, nodes_for_robot
 from plume_bringup.param_schema import robot_parameter_names
 from plume_bringup.params import node_parameters
 from plume_bringup.starts import resolve_start
+from plume_bringup.world_setup import write_world_setup
 
 EXIT_OK = 0
 EXIT_CONFIG = 2
@@ -198,7 +201,8 @@ CONTROLLER_NODES = {'tracer': 'tracer', 'marine_leader': 'tracer', 'follower': '
 def parameter_sources(mission: Mission, robot: RobotSpec, seed: int,
                       device_dir: pathlib.Path) -> List:
     """Return the parameter documents a robot's nodes start with, in ``--params-file`` order:
-    the mission's files, then the generated per-robot document."""
+    the mission's files, then the generated per-robot document.
+    """
     return [*mission.params, robot_parameters(mission, robot, seed, device_dir)]
 
 
@@ -283,7 +287,7 @@ def start_children(mission: Mission, args, env: Dict[str, str], run_dir: pathlib
                    if controller_period(mission, r, seed) is not None]
         children.append(Child('world', [
             '-m', 'plume_sim.world_node', '--ros-args',
-            '-p', f'mission_file:={run_dir / "mission.yaml"}', '-p', f'seed:={seed}',
+            '-p', f'world_file:={run_dir / "world.yaml"}', '-p', f'seed:={seed}',
             '-p', f'control_periods:={json.dumps(periods or [""])}',
             '-p', f'time_step:={float(mission.world.get("time_step", 0.032))}',
             '-p', f'real_time_factor:={float(rtf)}',
@@ -384,9 +388,11 @@ def main(argv=None) -> int:
     duration = mission.duration if args.duration is None else args.duration
     env = build_environment(args)
     run_dir = make_run_dir(pathlib.Path(args.bag_dir), mission, seed)
-    # the mission as run (overrides applied): the world node, the analysis and a re-run read it
+    # the mission as run (overrides applied): the analysis and a re-run read it; the world node
+    # reads the world set-up (world block, robots with their start poses, seed, events)
     (run_dir / 'mission.yaml').write_text(yaml.safe_dump({'mission': resolved_raw(mission)},
                                                          sort_keys=False))
+    write_world_setup(run_dir / 'world.yaml', mission, seed)
     print(f'plume-launch: mission {mission.name} seed {seed} -> {run_dir} '
           f'(ROS_DOMAIN_ID={env["ROS_DOMAIN_ID"]}, '
           f'discovery {env["ROS_AUTOMATIC_DISCOVERY_RANGE"]})', flush=True)

@@ -54,7 +54,9 @@ import yaml
 
 from plume_bringup.end_rule import END_DEFAULTS, end_problem
 from plume_bringup.events import validate_events
+from formation_control.config import load_formation
 from plume_bringup.starts import start_settings
+from plume_sim.core.scenarios import build as build_scenario
 
 PLATFORMS = ('khepera3', 'khepera4', 'flyer', 'medusa', 'unicycle')
 ROLES = ('tracer', 'follower', 'leader', 'marine_leader', 'baseline', 'passive')
@@ -208,7 +210,8 @@ def read_mission_document(path) -> Dict[str, Any]:
 
 def parse_override(text: str) -> tuple:
     """Parse one ``--set key.path=value`` option: the value is read as YAML (``1.5``, ``true``,
-    ``[1, 2]``, ``{a: 1}``, plain text)."""
+    ``[1, 2]``, ``{a: 1}``, plain text).
+    """
     if '=' not in text:
         raise MissionError(f'--set {text}: expected key.path=value')
     key, value = text.split('=', 1)
@@ -361,6 +364,8 @@ def load_mission(path, config_dir: Optional[pathlib.Path] = None,
     if formation is not None:
         members = [r.name for r in robots if r.role in ('tracer', 'marine_leader', 'follower')]
         _check_formation(path, formation, members)
+        _check_formation_model(path, formation, members)
+    _check_world(path, world)
     if check_ports:
         for i, robot in enumerate(robots):
             for sensor, flavour in robot.drivers.items():
@@ -457,6 +462,36 @@ def _robot(path, index: int, raw: Any) -> RobotSpec:
     params = dict(raw.get('params', {}) or {})
     return RobotSpec(name=name, platform=raw['platform'], role=raw['role'], start=start,
                      drivers=drivers, hardware=hardware, params=params)
+
+
+def _check_world(path, world: Mapping) -> None:
+    """Build the scenario with the mission's overrides, so a bad name or value fails now."""
+    overrides = dict(world.get('overrides') or {})
+    if 'time_step' in world:
+        overrides['time_step'] = world['time_step']
+    try:
+        build_scenario(world['scenario'], **overrides)
+    except (ValueError, TypeError, KeyError) as error:
+        field = 'mission.world.scenario' if 'unknown scenario' in str(error) else \
+            'mission.world.overrides'
+        _fail(path, field, str(error))
+
+
+def _check_formation_model(path, formation: pathlib.Path, robot_names: List[str]) -> None:
+    """Load the formation as the tracer does and check its members are mission robots.
+
+    The tracer's loader checks the bias arrays against the formation's robots and the
+    graph's connectivity.
+    """
+    try:
+        shape = load_formation(formation)
+    except ValueError as error:
+        _fail(path, 'mission.formation', str(error))
+    missing = [r for r in shape.robot_ids if r not in robot_names and r != shape.follower_id]
+    if missing:
+        _fail(path, 'mission.formation', f'{formation.name}: formation robots {missing} are not '
+                                         f'tracer robots of the mission '
+                                         f'(have: {", ".join(robot_names)})')
 
 
 def _check_formation(path, formation: pathlib.Path, robot_names: List[str]) -> None:

@@ -140,52 +140,81 @@ _CONTROLLERS = {
 }
 
 
-def _others() -> Dict[str, Tuple[str, Dict[str, Any]]]:
-    """Nodes the launcher starts with its own parameters, or that are run by hand."""
+def _world() -> Dict[str, Any]:
     from plume_sim.node_parameters import WORLD_NODE_PARAMETERS
-    from sensor_drivers.core.parameters import WIND_CALIBRATION_PARAMETERS
+    return WORLD_NODE_PARAMETERS
 
+
+def _recorder() -> Dict[str, Any]:
     from plume_bringup.bagfiles import RECORDER_PARAMETERS
-    return {'plume_sim.world_node': ('world', WORLD_NODE_PARAMETERS),
-            'plume_bringup.recorder': ('recorder', RECORDER_PARAMETERS),
-            'sensor_drivers.nodes.wind_calibration_node': ('wind_calibration',
-                                                           WIND_CALIBRATION_PARAMETERS)}
+    return RECORDER_PARAMETERS
+
+
+def _wind_calibration() -> Dict[str, Any]:
+    from sensor_drivers.core.parameters import WIND_CALIBRATION_PARAMETERS
+    return WIND_CALIBRATION_PARAMETERS
+
+
+def _driver(kind: str, sensor: str):
+    def build() -> Dict[str, Any]:
+        from sensor_drivers.core import parameters
+        return {'sim': parameters.sim_driver_parameters,
+                'serial': parameters.serial_driver_parameters,
+                'emulated': parameters.emulated_board_parameters}[kind](sensor)
+    return build
+
+
+#: serial driver node names (``sensor_drivers.core.parameters.SERIAL_DRIVER_NODE_NAMES``,
+#: which are ``sensor_drivers.core.rigs.DRIVER_NODE_NAMES`` and the base) without importing
+#: the drivers: the test of this module checks them against the node classes
+_DRIVER_NODE_NAMES = {'wind': 'wind_driver', 'odour': 'odour_driver',
+                      'range_bearing': 'range_bearing_driver', 'salinity': 'salinity_driver',
+                      'modem': 'modem_driver', 'gps_compass': 'gps_compass_driver',
+                      'base': 'base_driver'}
 
 
 @functools.lru_cache(maxsize=None)
-def node_schemas() -> Dict[str, NodeSchema]:
-    """Return module -> :class:`NodeSchema` of every node a mission can start (and a few more).
+def node_specs() -> Dict[str, Tuple[str, Any]]:
+    """Return module -> (node name, schema builder) of every node a mission can start.
 
     Every controller and driver module of :mod:`plume_bringup.nodes_registry` has one; the
-    world, the recorder and the wind calibration command too.
+    world, the recorder and the wind calibration command too. Nothing is imported until a
+    schema is built (:func:`node_schema`).
     """
-    from sensor_drivers.core import parameters as drivers
-    from sensor_drivers.core.rigs import DRIVER_NODE_NAMES
-
     from plume_bringup.nodes_registry import CONTROLLERS, DRIVERS
-    found: Dict[str, Tuple[str, Dict[str, Any]]] = {}
+    specs: Dict[str, Tuple[str, Any]] = {}
     for module in CONTROLLERS.values():
         if module:
-            name, build = _CONTROLLERS[module]
-            found[module] = (name, build())
+            specs[module] = _CONTROLLERS[module]
     for sensor, flavours in DRIVERS.items():
         for flavour, spec in flavours.items():
             for module in ((spec,) if isinstance(spec, str) else spec):
-                if not module or module in found:
+                if not module or module in specs:
                     continue
                 if flavour == 'sim':
-                    found[module] = (DRIVER_NODE_NAMES[sensor],
-                                     drivers.sim_driver_parameters(sensor))
+                    specs[module] = (_DRIVER_NODE_NAMES[sensor], _driver('sim', sensor))
                 elif module == flavours.get('serial'):
-                    found[module] = (drivers.SERIAL_DRIVER_NODE_NAMES[sensor],
-                                     drivers.serial_driver_parameters(sensor))
+                    specs[module] = (_DRIVER_NODE_NAMES[sensor], _driver('serial', sensor))
                 else:                   # the emulated board in front of the serial driver
-                    found[module] = (f'emulated_{sensor}_board',
-                                     drivers.emulated_board_parameters(sensor))
-    found.update(_others())
-    return {module: NodeSchema(name, module, {**RCLPY_PARAMETERS,
-                                              **{k: _ros_default(v) for k, v in values.items()}})
-            for module, (name, values) in found.items()}
+                    specs[module] = (f'emulated_{sensor}_board', _driver('emulated', sensor))
+    specs.update({'plume_sim.world_node': ('world', _world),
+                  'plume_bringup.recorder': ('recorder', _recorder),
+                  'sensor_drivers.nodes.wind_calibration_node': ('wind_calibration',
+                                                                 _wind_calibration)})
+    return specs
+
+
+@functools.lru_cache(maxsize=None)
+def node_schema(module: str) -> NodeSchema:
+    """Return the :class:`NodeSchema` of a node module (a key of :func:`node_specs`)."""
+    name, build = node_specs()[module]
+    parameters = {k: _ros_default(v) for k, v in build().items()}
+    return NodeSchema(name, module, {**RCLPY_PARAMETERS, **parameters})
+
+
+def node_schemas() -> Dict[str, NodeSchema]:
+    """Return module -> :class:`NodeSchema` of every node of :func:`node_specs`."""
+    return {module: node_schema(module) for module in node_specs()}
 
 
 def robot_nodes(robot) -> List[NodeSchema]:
@@ -197,8 +226,7 @@ def robot_nodes(robot) -> List[NodeSchema]:
         If a driver flavour has no implementation.
     """
     from plume_bringup.nodes_registry import node_modules
-    schemas = node_schemas()
-    return [schemas[module] for module in node_modules(robot)]
+    return [node_schema(module) for module in node_modules(robot)]
 
 
 def robot_parameter_names(robot) -> set:
@@ -511,12 +539,12 @@ def section_targets(key: str, robots: Sequence[Any]) -> Tuple[List[NodeSchema], 
     if matched:
         return _unique(matched), ''
     token = str(key).rstrip('/').split('/')[-1] or '**'
-    known = list(node_schemas().values())
-    candidates = known if token == '**' else \
-        [s for s in known if key_matches(f'/**/{token}', '', s.name)]
+    specs = node_specs()
+    candidates = [node_schema(module) for module, (name, _) in specs.items()
+                  if token == '**' or key_matches(f'/**/{token}', '', name)]
     if candidates:
         return _unique(candidates), ''
-    names = sorted({s.name for s in known})
+    names = sorted({name for name, _ in specs.values()})
     return [], (f'no node is called {token!r}{did_you_mean(token, names)}; ROS would ignore '
                 f'the section (nodes: {", ".join(names)})')
 
@@ -606,6 +634,7 @@ def robot_parameter_problems(robot) -> Tuple[Dict[str, Any], List[Tuple[str, str
 
 
 __all__ = ['NodeSchema', 'RCLPY_PARAMETERS', 'check_values', 'coerced', 'dataclass_defaults',
-           'did_you_mean', 'node_schemas', 'parameter_file_problems', 'rcl_document',
-           'rcl_scalar', 'rcl_value_of', 'robot_nodes', 'robot_parameter_names',
-           'robot_parameter_problems', 'ros_type', 'section_targets', 'value_problem']
+           'did_you_mean', 'node_schema', 'node_schemas', 'node_specs',
+           'parameter_file_problems', 'rcl_document', 'rcl_scalar', 'rcl_value_of',
+           'robot_nodes', 'robot_parameter_names', 'robot_parameter_problems', 'ros_type',
+           'section_targets', 'value_problem']

@@ -1,12 +1,14 @@
 """``plume-run``: a mission file run headless (no DDS), on the graph's own parts.
 
 ``run_mission(mission, seed, overrides)`` runs the same mission file that ``plume-launch``
-starts in the ROS graph, in one process and faster: it builds the world from the mission's
-world block and robots, each robot's simulated sensor rigs (``sensor_drivers.core.rigs``, the
-objects the sim driver nodes wrap) from the parameter values its driver nodes would get, its
-controller core (tracer, marine leader, follower, lawnmower leader, baseline) from the values
-its controller node would get, the modems (``SimModemCore``) on the world's acoustic medium,
-the robot-to-robot radio, the mission's events and its end rule (:mod:`plume_bringup.end_rule`).
+starts in the ROS graph, in one process and faster: it builds the world from the world set-up
+the launcher writes for the world node (:func:`plume_bringup.world_setup.world_setup`: world
+block, robots and start poses, seed, events), each robot's simulated sensor rigs
+(``sensor_drivers.core.rigs``, the objects the sim driver nodes wrap) from the parameter
+values its driver nodes would get, its controller core (tracer, marine leader, follower,
+lawnmower leader, baseline) from the values its controller node would get, the modems
+(``SimModemCore``) on the world's acoustic medium, the robot-to-robot radio, the mission's
+events and its end rule (:mod:`plume_bringup.end_rule`).
 
 The data flow and the rates are the graph's: the world publishes ground truth (pose, flow,
 salinity) and wheel increments at its ``odometry_period`` / ``wheel_encoder_period``
@@ -43,21 +45,22 @@ from plume_bringup.mission import Mission, MissionError, load_mission, parse_ove
 from plume_bringup.nodes_registry import drivers_of
 from plume_bringup.starts import resolve_start
 from plume_bringup.sweep import summary_rows, write_rows
+from plume_bringup.world_setup import world_setup
 from plume_common.seeding import driver_stream, robot_seed
 from plume_sim.core.headless import HeadlessRunner
+from plume_sim.core.schedule import Schedule
+from plume_sim.core.setup import build_world
 from plume_sim.core.world import World
+from plume_sim.node_parameters import WORLD_NODE_PARAMETERS
 from range_follower.controllers import FollowerController, LeaderController
 from sensor_drivers.core.modem import decode_reply_fields, SimModemCore
 from sensor_drivers.core.rigs import DRIVER_NODE_NAMES, make_modem, make_rig
 
 #: the world node's publishing periods (its declared defaults), s
-WORLD_ODOMETRY_PERIOD = 0.1
-WORLD_WHEEL_PERIOD = 0.1
+WORLD_ODOMETRY_PERIOD = float(WORLD_NODE_PARAMETERS['odometry_period'])
+WORLD_WHEEL_PERIOD = float(WORLD_NODE_PARAMETERS['wheel_encoder_period'])
 MODEM_POLL_PERIOD = 0.5        #: s, the sim modem node's poll timer
 TRACER_ROLES = ('tracer', 'marine_leader')
-WHEELED = ('khepera3', 'khepera4', 'flyer')
-#: platforms the world gives a navigation solution (its NAVIGATION_PLATFORMS)
-NAVIGATION = ('medusa', 'unicycle', 'flyer')
 
 
 # ----------------------------------------------------------------------------- parameters
@@ -164,9 +167,8 @@ class HeadlessMission:
     def __init__(self, mission: Mission, seed: int) -> None:
         self.mission = mission
         self.seed = int(seed)
-        robots = [{'name': r.name, 'platform': r.platform, 'start': dict(r.start)}
-                  for r in mission.robots]
-        self.world = World.from_config(dict(mission.world), robots, self.seed)
+        # the world node's own set-up (world.yaml in a graph run), built the same way
+        self.world = build_world(world_setup(mission, self.seed))
         self.stacks = [RobotStack(mission, r, i, self.seed) for i, r in enumerate(mission.robots)]
         self.by_name = {s.name: s for s in self.stacks}
         self.inputs: Dict[str, Inputs] = {}
@@ -182,6 +184,9 @@ class HeadlessMission:
         self.runner = HeadlessRunner(self.world)
         self._wheel_last: Dict[str, float] = {}
         self.visible: Dict[tuple, bool] = {}
+        # the world node's schedules; t = 0 is published below, as the node does at start-up
+        self._odometry = Schedule(WORLD_ODOMETRY_PERIOD, start=WORLD_ODOMETRY_PERIOD)
+        self._wheels = Schedule(WORLD_WHEEL_PERIOD, start=WORLD_WHEEL_PERIOD)
         self._publish_truth(0.0, self.world)
         self._publish_odour(self.world)
         self.runner.add(_Periodic(self.world.dt, self._world_outputs))
@@ -219,7 +224,7 @@ class HeadlessMission:
             pose = self.inputs[name].pose
             stack = self.by_name[name]
             if stack.controller is not None and hasattr(stack.controller, 'on_navigation') \
-                    and stack.spec.platform in NAVIGATION and not stack.silent:
+                    and world.vehicles[name].has_navigation and not stack.silent:
                 stack.controller.on_navigation(pose[:3], float(pose[3]),
                                                float(world.body_velocity(name)[0]), t)
 
@@ -231,12 +236,12 @@ class HeadlessMission:
     def _world_outputs(self, t: float, world: World) -> None:
         self._deliver_shares(t)
         self._publish_odour(world)          # ground_truth/odour: every step
-        if t > 0 and _due(t, WORLD_ODOMETRY_PERIOD, world.dt):
+        if self._odometry.due(t):
             self._publish_truth(t, world)
             self._check_end(t)
-        if t > 0 and _due(t, WORLD_WHEEL_PERIOD, world.dt):
+        if self._wheels.due(t):
             for stack in self.stacks:
-                if stack.spec.platform in WHEELED:
+                if world.vehicles[stack.name].has_wheel_encoders:
                     left, right = world.wheel_increments(stack.name)
                     if stack.controller is not None and not stack.silent and \
                             hasattr(stack.controller, 'on_wheels'):
@@ -357,7 +362,9 @@ class HeadlessMission:
                                   'scenario': self.world.scenario, 'reason': self.reason,
                                   'sim_time': float(self.world.t),
                                   'robots': [s.name for s in self.stacks]}
-        tracers = [s.name for s in self.stacks if s.spec.role in (*TRACER_ROLES, 'baseline')]
+        # a robot silenced by an event is out of the centroid, as it is out of the end rule's
+        tracers = [s.name for s in self.stacks
+                   if s.spec.role in (*TRACER_ROLES, 'baseline') and not s.silent]
         tracks = self.tracks()
         if tracers:
             result.update(tracer_metrics(tracks, tracers, self.world.source_position,
@@ -379,12 +386,6 @@ class HeadlessMission:
         for t, name, *pose in self.track:
             out.setdefault(name, []).append((t, *pose))
         return {k: np.asarray(v, dtype=float) for k, v in out.items()}
-
-
-def _due(t: float, period: float, dt: float) -> bool:
-    """True on the first world step at or after each multiple of ``period`` (world Schedule)."""
-    k = math.floor((t + 1e-9) / period)
-    return t - k * period < dt - 1e-9
 
 
 def _call(controller, method: str, *args) -> None:

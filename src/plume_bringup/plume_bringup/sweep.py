@@ -182,11 +182,10 @@ class StatusRecorder:
             if stack.spec.role in ('tracer', 'marine_leader') and out is not None:
                 status = out.status
                 self.tracer.setdefault(stack.name, []).append((
-                    t, float(out.mode), float(status.get('crosswind_scale', math.nan)),
-                    float(status.get('vertical_scale', math.nan)),
+                    t, float(out.mode), float(status.crosswind_scale),
+                    float(status.vertical_scale),
                     float(out.linear_velocity), float(out.angular_velocity),
-                    float(status.get('wind_direction', math.nan)),
-                    float(status.get('max_filtered_odour', math.nan))))
+                    float(status.wind_direction), float(status.max_filtered_odour)))
             elif stack.spec.role == 'follower':
                 status = controller.core.status()
                 self.follower.setdefault(stack.name, []).append((
@@ -229,8 +228,12 @@ def save_tracks(path: pathlib.Path, run, recorder: StatusRecorder) -> pathlib.Pa
 
 
 def load_tracks(path: pathlib.Path) -> Dict[str, Any]:
-    """Read a tracks file back: ``tracks``, ``tracer``, ``follower``, ``ranges`` (per robot
-    arrays), ``source``, ``arena`` and ``meta`` (mission, seed, roles, world ...)."""
+    """Read a tracks file back.
+
+    Returns ``tracks``, ``tracer``, ``follower``, ``ranges`` (per robot arrays; columns
+    :data:`TRACER_STATUS_COLUMNS`, :data:`FOLLOWER_STATUS_COLUMNS`, :data:`RANGE_COLUMNS`),
+    ``source``, ``arena`` and ``meta`` (mission, seed, roles, world ...).
+    """
     out: Dict[str, Any] = {'tracks': {}, 'tracer': {}, 'follower': {}, 'ranges': {}}
     with np.load(pathlib.Path(path), allow_pickle=False) as data:
         for key in data.files:
@@ -340,8 +343,11 @@ def follower_row(run, stack, tracks: Mapping[str, np.ndarray], result: Mapping[s
 
 
 def turn_samples(path, leader_positions: np.ndarray, trail: float) -> np.ndarray:
-    """Return per sample whether the leaders are in a turn of ``path`` or left it less than
-    ``trail`` m ago (arc length of leader A's projection on the centre path)."""
+    """Return per sample whether the leaders are in a turn of ``path``.
+
+    A sample counts as in a turn until the leaders have left it by ``trail`` m (arc length of
+    leader A's projection on the centre path).
+    """
     segments = [(seg.s0, seg.s0 + seg.length) for seg in path.segments if seg.curvature != 0.0]
     s, out = 0.0, np.zeros(len(leader_positions), bool)
     for i, point in enumerate(np.asarray(leader_positions, float)):
@@ -437,7 +443,9 @@ def _columns(cells: Sequence[Cell], existing: Sequence[str]) -> List[str]:
         labels += [k for k in cell.labels if k not in labels]
     wanted = [*ID_COLUMNS, *labels, *METRIC_COLUMNS, *TAIL_COLUMNS]
     columns = list(existing) or []
-    columns += [c for c in wanted if c not in columns]
+    for column in wanted:
+        if column not in columns:
+            columns.append(column)
     return columns
 
 
@@ -581,6 +589,11 @@ def run_sweep(cells: Iterable[Cell], out_csv: pathlib.Path, workers: int = 2, ni
         ``total`` runs of the cells, ``skipped`` (already in the CSV), ``ran``, ``failed``.
     """
     cells = list(cells)
+    reserved = {*ID_COLUMNS, *METRIC_COLUMNS, *TAIL_COLUMNS}
+    for cell in cells:
+        clash = sorted(set(cell.labels) & reserved)
+        if clash:
+            raise ValueError(f'cell {cell.cell}: labels {", ".join(clash)} are run columns')
     ids = [c.cell for c in cells]
     duplicates = sorted({i for i in ids if ids.count(i) > 1})
     if duplicates:

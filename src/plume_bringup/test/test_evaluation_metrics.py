@@ -41,7 +41,7 @@ def test_alpha_on_a_hand_made_l_shaped_path():
     assert em.path_length(track) == pytest.approx(7.0)
     assert em.displacement(track) == pytest.approx(5.0)
     assert em.distance_overhead(track) == pytest.approx(0.4)
-    # the tracer's metric (used by the harness for the formation) agrees
+    # the tracer's metric (used by the runner's result) agrees
     from formation_control.metrics import distance_overhead
     assert distance_overhead(track) == pytest.approx(0.4)
     assert math.isnan(em.distance_overhead(np.array([[1.0, 1.0], [2.0, 1.0], [1.0, 1.0]])))

@@ -30,7 +30,9 @@ def config_dir(tmp_path):
     (tmp_path / 'params').mkdir()
     (tmp_path / 'missions').mkdir()
     (tmp_path / 'formations' / 'line3.yaml').write_text(yaml.safe_dump(
-        {'formation': {'robots': ['k1', 'k2', 'k3'], 'edges': [['k1', 'k2'], ['k2', 'k3']]}}))
+        {'formation': {'robots': ['k1', 'k2', 'k3'], 'upwind_bias': [0.0, 0.0, 0.0],
+                       'crosswind_bias': [0.5, 0.0, -0.5],
+                       'edges': [['k1', 'k2'], ['k2', 'k3']]}}))
     (tmp_path / 'params' / 'tracer.yaml').write_text(yaml.safe_dump(
         {'/**': {'ros__parameters': {'linear_gain': 1.0}}}))
     return tmp_path

@@ -82,6 +82,9 @@ def test_every_registry_module_has_a_schema():
     assert modules <= set(node_schemas())
     for schema in node_schemas().values():
         assert set(RCLPY_PARAMETERS) <= set(schema.parameters)
+    from plume_bringup.param_schema import _DRIVER_NODE_NAMES
+    from sensor_drivers.core.parameters import SERIAL_DRIVER_NODE_NAMES
+    assert _DRIVER_NODE_NAMES == SERIAL_DRIVER_NODE_NAMES
 
 
 @pytest.mark.parametrize('text, style, expected', [

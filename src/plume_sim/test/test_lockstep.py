@@ -93,3 +93,12 @@ def test_stale_and_non_finite_stamps_are_ignored():
 def test_bad_configuration_names_the_robot():
     with pytest.raises(ValueError, match='k2'):
         LockstepGate({'k2': 0.0})
+
+
+def test_control_periods_parameter_is_parsed_and_checked():
+    """'robot:seconds' entries; empty entries skipped; a malformed one is named."""
+    from plume_sim.core.lockstep import parse_control_periods
+    assert parse_control_periods(['k1:0.1', ' k2 : 0.25', '']) == {'k1': 0.1, 'k2': 0.25}
+    assert parse_control_periods(['']) == {}
+    with pytest.raises(ValueError, match="'k3'"):
+        parse_control_periods(['k3'])

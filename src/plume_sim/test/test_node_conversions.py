@@ -1,4 +1,4 @@
-"""Message builders and parameter parsing of the world node (no processes, no DDS)."""
+"""Message builders of the world node (plume_sim.conversions; no processes, no DDS)."""
 
 import math
 
@@ -7,11 +7,11 @@ import pytest
 
 pytest.importorskip('plume_msgs.msg', reason='needs the colcon install (tools/with_env.sh)')
 
+from plume_sim.conversions import (acoustic_frame_msg, filament_msg,  # noqa: E402
+                                   flow_msg, from_time_msg, line_of_sight_msg, marker_msg,
+                                   odometry_msg, odour_truth_msgs, salinity_msg, to_time_msg,
+                                   wheel_encoders_msg, world_info_msg)
 from plume_sim.core.world import World  # noqa: E402
-from plume_sim.world_node import (filament_msg, from_time_msg,  # noqa: E402
-                                  line_of_sight_msg, load_mission, marker_msg,
-                                  odometry_msg, odour_truth_msgs, parse_robot_spec,
-                                  salinity_msg, Schedule, to_time_msg, world_info_msg)
 
 
 def _world():
@@ -84,24 +84,18 @@ def test_line_of_sight_is_the_worlds_cylinder_occlusion():
     assert list(line_of_sight_msg(world, 'k4', to_time_msg(0.0)).visible) == [False, True, True]
 
 
-def test_schedule_fires_on_the_first_step_after_each_due_time():
-    """A 0.1 s schedule on 32 ms steps fires 10 times per second of sim time."""
-    schedule = Schedule(0.1)
-    fired = [k * 0.032 for k in range(1, 313) if schedule.due(k * 0.032)]
-    assert len(fired) == 100
-    assert Schedule(0.0).due(1.0) is False
-
-
-def test_robot_specs_and_missions_name_their_errors(tmp_path):
-    """Malformed robot specs and mission files raise ValueError naming the problem."""
-    assert parse_robot_spec('k1 khepera3 1 2 0 0.5')['start']['yaw'] == 0.5
-    with pytest.raises(ValueError, match='name platform x y z yaw'):
-        parse_robot_spec('k1 khepera3 1 2')
-    with pytest.raises(ValueError, match='non-numeric'):
-        parse_robot_spec('k1 khepera3 a 2 0 0')
-    with pytest.raises(ValueError, match='does not exist'):
-        load_mission(str(tmp_path / 'nope.yaml'))
-    bad = tmp_path / 'bad.yaml'
-    bad.write_text('mission:\n  robots: {k1: 1}\n')
-    with pytest.raises(ValueError, match='robots'):
-        load_mission(str(bad))
+def test_flow_wheels_and_acoustic_frames():
+    """Flow truth in map, wheel increments with their interval, delivered acoustic frames."""
+    stamp = to_time_msg(1.5)
+    flow = flow_msg(np.array([-1.0, 0.25, 0.0]), stamp)
+    assert flow.header.frame_id == 'map' and flow.vector.y == 0.25
+    wheels = wheel_encoders_msg('k1', (0.01, 0.02), 0.096, stamp)
+    assert wheels.header.frame_id == 'k1/base_link'
+    assert (wheels.left_increment, wheels.right_increment, wheels.interval) == (
+        0.01, 0.02, 0.096)
+    frame = acoustic_frame_msg({'receiver_id': 'm2', 'source_id': 'm1', 'destination_id': '',
+                                'kind': 1, 'payload': b'\x05', 'send_stamp': 1.0,
+                                'receive_stamp': 1.25})
+    assert frame.header.frame_id == 'm2' and bytes(frame.payload) == b'\x05'
+    assert from_time_msg(frame.header.stamp) == from_time_msg(frame.receive_stamp) == 1.25
+    assert from_time_msg(frame.send_stamp) == 1.0

@@ -187,3 +187,31 @@ def test_medusa_steady_state_and_delay_do_not_depend_on_the_step():
             t += dt
         speeds.append(boat.u)
     assert max(speeds) - min(speeds) < 0.01 * max(speeds)
+
+
+def test_capabilities_are_declared_by_the_vehicle_classes():
+    """Each platform's class says which commands it takes and which outputs the world gives."""
+    from plume_sim.core.vehicles import PLATFORM_CLASSES, PLATFORMS
+    assert set(PLATFORM_CLASSES) == set(PLATFORMS)
+    table = {platform: tuple(name for name in ('accepts_twist', 'accepts_reference',
+                                               'has_wheel_encoders', 'has_navigation',
+                                               'has_modem')
+                             if getattr(make_vehicle('r', platform, (0, 0, 0, 0)), name))
+             for platform in PLATFORMS}
+    assert table == {
+        'khepera3': ('accepts_twist', 'has_wheel_encoders'),
+        'khepera4': ('accepts_twist', 'has_wheel_encoders'),
+        'flyer': ('accepts_twist', 'has_wheel_encoders', 'has_navigation'),
+        'medusa': ('accepts_reference', 'has_navigation', 'has_modem'),
+        'unicycle': ('accepts_twist', 'accepts_reference', 'has_navigation', 'has_modem')}
+    # a capability means the command is taken; its absence means it is refused
+    for platform in PLATFORMS:
+        vehicle = make_vehicle('r', platform, (0, 0, 0, 0))
+        for capable, command in ((vehicle.accepts_twist, lambda: vehicle.command_twist(0, 0)),
+                                 (vehicle.accepts_reference,
+                                  lambda: vehicle.command_reference(0, 0))):
+            if capable:
+                command()
+            else:
+                with pytest.raises(ValueError):
+                    command()

@@ -11,29 +11,29 @@ pytestmark = pytest.mark.ros
 # The message package comes from the colcon install space: run through tools/with_env.sh.
 pytest.importorskip('plume_msgs.msg', reason='needs the colcon install (tools/with_env.sh)')
 
-MISSION = """
-mission:
-  name: node_test
-  seed: 3
-  duration: 60.0
-  world: {scenario: wind_tunnel, time_step: 0.032,
-          overrides: {acoustic: {outlier_probability: 0.0, loss_probability: 0.0}}}
-  robots:
-    - {name: k1, platform: khepera4, role: tracer, start: {x: 1.0, y: 1.9, z: 0.0, yaw: 0.0}}
-    - {name: k2, platform: khepera4, role: tracer, start: {x: 1.0, y: 1.4, z: 0.0, yaw: 0.0}}
-    - {name: m1, platform: medusa, role: leader, start: {x: 5.0, y: 1.0, z: 0.0, yaw: 0.0}}
-    - {name: m2, platform: medusa, role: leader, start: {x: 8.0, y: 1.0, z: 0.0, yaw: 0.0}}
+# a world set-up file (plume_sim.core.setup), as the launcher writes it
+WORLD_SETUP = """
+name: node_test
+seed: 3
+world: {scenario: wind_tunnel, time_step: 0.032,
+        overrides: {acoustic: {outlier_probability: 0.0, loss_probability: 0.0}}}
+robots:
+  - {name: k1, platform: khepera4, start: {x: 1.0, y: 1.9, z: 0.0, yaw: 0.0}}
+  - {name: k2, platform: khepera4, start: {x: 1.0, y: 1.4, z: 0.0, yaw: 0.0}}
+  - {name: m1, platform: medusa, start: {x: 5.0, y: 1.0, z: 0.0, yaw: 0.0}}
+  - {name: m2, platform: medusa, start: {x: 8.0, y: 1.0, z: 0.0, yaw: 0.0}}
+events: []
 """
 
 
 @pytest.fixture
 def world_process(ros_env, tmp_path):
-    """Start the world node (real-time factor 2) on a 4-robot mission."""
+    """Start the world node (real-time factor 2) on a 4-robot world set-up."""
     from plume_bringup.testing import start_process, stop_process
-    mission = tmp_path / 'mission.yaml'
-    mission.write_text(MISSION)
+    setup = tmp_path / 'world.yaml'
+    setup.write_text(WORLD_SETUP)
     proc = start_process(['-m', 'plume_sim.world_node', '--ros-args',
-                          '-p', f'mission_file:={mission}', '-p', 'real_time_factor:=2.0',
+                          '-p', f'world_file:={setup}', '-p', 'real_time_factor:=2.0',
                           '-p', 'command_timeout:=0.0'],
                          ros_env, str(tmp_path / 'world.log'))
     yield proc
@@ -44,7 +44,7 @@ def world_process(ros_env, tmp_path):
 def test_clock_odometry_rates_commands_and_info(world_process, rclpy_context, tmp_path):
     """/clock every 32 ms, odometry at 10 Hz of sim time, cmd_vel moves k1, info latched."""
     import rclpy
-    from geometry_msgs.msg import Twist, Vector3Stamped
+    from geometry_msgs.msg import TwistStamped, Vector3Stamped
     from nav_msgs.msg import Odometry
     from plume_bringup.testing import spin_until
     from plume_msgs.msg import (AcousticFrame, FilamentArray, LineOfSight, OdourConcentration,
@@ -77,7 +77,7 @@ def test_clock_odometry_rates_commands_and_info(world_process, rclpy_context, tm
     odours, sights = [], []
     node.create_subscription(OdourConcentration, 'k1/ground_truth/odour', odours.append, 500)
     node.create_subscription(LineOfSight, 'k1/ground_truth/line_of_sight', sights.append, 100)
-    cmd = node.create_publisher(Twist, 'k1/cmd_vel', 10)
+    cmd = node.create_publisher(TwistStamped, 'k1/cmd_vel', 10)
     tx = node.create_publisher(AcousticFrame, 'world/acoustic_tx', 50)
     try:
         assert spin_until(executor, lambda: len(clocks) > 5 and infos, 30.0), \
@@ -88,8 +88,8 @@ def test_clock_odometry_rates_commands_and_info(world_process, rclpy_context, tm
         assert info.time_step == pytest.approx(0.032)
         assert info.mean_flow.x == pytest.approx(-1.0)
         # command k1 forward, then collect ~4 s of sim time
-        twist = Twist()
-        twist.linear.x = 0.1
+        twist = TwistStamped()
+        twist.twist.linear.x = 0.1
         start_clock = clocks[-1]
         for _ in range(3):
             cmd.publish(twist)
@@ -171,10 +171,9 @@ def test_clock_odometry_rates_commands_and_info(world_process, rclpy_context, tm
 
 
 def test_lockstep_waits_for_the_commanding_robot(ros_env, rclpy_context, tmp_path):
-    """At real-time factor 0 the world runs at most sync_lead ahead of k1's controller."""
+    """At real-time factor 0 the world runs at most sync_lead ahead of k1's stamped commands."""
     import rclpy
-    from geometry_msgs.msg import Twist
-    from plume_msgs.msg import TracerStatus
+    from geometry_msgs.msg import TwistStamped
     from plume_bringup.testing import spin_until, start_process, stop_process
     from rclpy.executors import SingleThreadedExecutor
     from rosgraph_msgs.msg import Clock
@@ -188,16 +187,14 @@ def test_lockstep_waits_for_the_commanding_robot(ros_env, rclpy_context, tmp_pat
     executor.add_node(node)
     clocks = []
     commanding = [True]
-    cmd = node.create_publisher(Twist, 'k1/cmd_vel', 10)
-    status = node.create_publisher(TracerStatus, 'k1/tracer/status', 10)
+    cmd = node.create_publisher(TwistStamped, 'k1/cmd_vel', 10)
     next_cycle = [0.0]
     last_command = [0.0]
 
     def control_cycle(clock_msg):
-        cmd.publish(Twist())
-        report = TracerStatus(robot_id='k1')
-        report.header.stamp = clock_msg
-        status.publish(report)
+        command = TwistStamped()          # the command is the witness: its stamp paces
+        command.header.stamp = clock_msg
+        cmd.publish(command)
 
     lead = max(0.25, 1.5 * 0.128 + 2 * 0.032)     # the probe's period is 4 steps, 0.128 s
     in_step = [0]                                 # consecutive clocks within the lead
@@ -280,3 +277,66 @@ def test_marine_world_publishes_salinity_and_navigation(ros_env, rclpy_context, 
         executor.shutdown()
         node.destroy_node()
         stop_process(proc)
+
+
+def test_commands_are_the_only_witnesses_and_applied_first(rclpy_context):
+    """Each robot's command topics (by its vehicle's capabilities) are its lockstep witnesses;
+    a command is applied before its stamp is witnessed, and a rejected one still witnesses."""
+    import math as _math
+
+    import rclpy
+    from geometry_msgs.msg import TwistStamped
+    from plume_bringup.testing import spin_until
+    from plume_msgs.msg import SpeedHeadingReference
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.parameter import Parameter
+
+    from plume_sim.world_node import WorldNode
+    world = WorldNode(context=rclpy_context, parameter_overrides=[
+        Parameter('scenario', value='webots'),
+        Parameter('robots', value=['k1 khepera3 5 2 0 0', 'u1 unicycle 4 1 0 0']),
+        Parameter('real_time_factor', value=0.0),
+        Parameter('control_periods', value=['k1:0.1', 'u1:0.1']),
+        Parameter('sync_timeout', value=30.0)])
+    probe = rclpy.create_node('commander', context=rclpy_context)
+    executor = SingleThreadedExecutor(context=rclpy_context)
+    executor.add_node(world)
+    executor.add_node(probe)
+    try:
+        assert world._witness_topics == {'k1': ['k1/cmd_vel'],
+                                         'u1': ['u1/cmd_vel', 'u1/reference']}
+        topics = {name for name, _ in world.get_topic_names_and_types()
+                  if world.count_subscribers(name) and 'status' in name}
+        assert not topics                            # no status topic is a witness any more
+        seen_at_apply = []
+        command_twist = world.world.command_twist
+
+        def recording(name, *args):
+            seen_at_apply.append((name, world.lockstep.stamps.get(name), args))
+            command_twist(name, *args)
+        world.world.command_twist = recording
+        cmd = probe.create_publisher(TwistStamped, 'k1/cmd_vel', 10)
+        ref = probe.create_publisher(SpeedHeadingReference, 'u1/reference', 10)
+        assert spin_until(executor, lambda: world.count_subscribers('k1/cmd_vel') and
+                          world.count_subscribers('u1/reference'), 10.0)
+        # the gate holds the world at the first tick of both controllers (0.1 s)
+        assert spin_until(executor, lambda: world.world.t >= 0.1, 10.0)
+        assert sorted(world.lockstep.blocking(world.world.t)) == ['k1', 'u1']
+        assert world.world.t < 0.1 + 0.032 + 1e-9
+        command = TwistStamped()
+        command.header.stamp.nanosec = 100_000_000
+        command.twist.linear.x = 0.05
+        cmd.publish(command)
+        assert spin_until(executor, lambda: world.lockstep.stamps['k1'] == pytest.approx(0.1),
+                          10.0)
+        assert seen_at_apply == [('k1', None, (0.05, 0.0, 0.0))]   # applied, then witnessed
+        bad = SpeedHeadingReference(speed=_math.nan)             # rejected, still a witness
+        bad.header.stamp.nanosec = 100_000_000
+        ref.publish(bad)
+        assert spin_until(executor, lambda: world.lockstep.stamps['u1'] == pytest.approx(0.1),
+                          10.0)
+        assert world.lockstep.blocking(world.world.t) == []
+    finally:
+        executor.shutdown()
+        probe.destroy_node()
+        world.destroy_node()

@@ -11,36 +11,38 @@ pytest.importorskip('plume_msgs.msg', reason='needs the colcon install (tools/wi
 FLOW_AT = 2.0           # s, the scripted flow change
 SILENCE_AT = 3.0        # s, k2 silenced
 
-MISSION = f"""
-mission:
-  name: events_test
-  seed: 2
-  duration: 60.0
-  world: {{scenario: wind_tunnel, time_step: 0.032}}
-  robots:
-    - {{name: k1, platform: khepera4, role: tracer, start: {{x: 1.0, y: 1.9}}}}
-    - {{name: k2, platform: khepera4, role: tracer, start: {{x: 1.0, y: 1.0}}}}
-  events:
-    - {{t: 1.0, set_mode: stopped}}
-    - {{t: {FLOW_AT}, flow_direction: 1.5707963267948966, flow_speed: 0.5}}
-    - {{t: {SILENCE_AT}, silence: k2}}
+# a world set-up file (plume_sim.core.setup), as the launcher writes it from a mission
+WORLD_SETUP = f"""
+name: events_test
+seed: 2
+world: {{scenario: wind_tunnel, time_step: 0.032}}
+robots:
+  - {{name: k1, platform: khepera4, start: {{x: 1.0, y: 1.9, z: 0.0, yaw: 0.0}}}}
+  - {{name: k2, platform: khepera4, start: {{x: 1.0, y: 1.0, z: 0.0, yaw: 0.0}}}}
+events:
+  - {{t: 1.0, set_mode: stopped}}
+  - {{t: {FLOW_AT}, flow_direction: 1.5707963267948966, flow_speed: 0.5}}
+  - {{t: {SILENCE_AT}, silence: k2}}
 """
 
 
 def test_flow_change_and_silence_take_effect_at_their_time(ros_env, rclpy_context, tmp_path):
     import rclpy
-    from geometry_msgs.msg import Twist, Vector3Stamped
+    from geometry_msgs.msg import TwistStamped, Vector3Stamped
     from nav_msgs.msg import Odometry
     from plume_bringup.testing import spin_until, start_process, stop_process
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.qos import qos_profile_sensor_data
+    from rosgraph_msgs.msg import Clock
 
-    mission = tmp_path / 'mission.yaml'
-    mission.write_text(MISSION)
+    setup = tmp_path / 'world.yaml'
+    setup.write_text(WORLD_SETUP)
     log = tmp_path / 'world.log'
     proc = start_process(['-m', 'plume_sim.world_node', '--ros-args',
-                          '-p', f'mission_file:={mission}', '-p', 'real_time_factor:=2.0',
-                          '-p', 'command_timeout:=0.0'], ros_env, str(log))
+                          '-p', f'world_file:={setup}', '-p', 'real_time_factor:=2.0',
+                          '-p', 'command_timeout:=0.0',
+                          # hold t = 0 until the probe is up (its /clock subscription)
+                          '-p', 'start_clock_subscribers:=1'], ros_env, str(log))
     node = rclpy.create_node('probe', context=rclpy_context)
     executor = SingleThreadedExecutor(context=rclpy_context)
     executor.add_node(node)
@@ -54,9 +56,10 @@ def test_flow_change_and_silence_take_effect_at_their_time(ros_env, rclpy_contex
     node.create_subscription(Odometry, 'k2/ground_truth/odom',
                              lambda m: odoms.append((t_of(m.header.stamp),
                                                      m.pose.pose.position.x)), 100)
-    cmd = node.create_publisher(Twist, 'k2/cmd_vel', 10)
-    forward = Twist()
-    forward.linear.x = 0.2
+    cmd = node.create_publisher(TwistStamped, 'k2/cmd_vel', 10)
+    node.create_subscription(Clock, '/clock', lambda m: None, 10)     # created last
+    forward = TwistStamped()
+    forward.twist.linear.x = 0.2
 
     def driving(until):
         def done():

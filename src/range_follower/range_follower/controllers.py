@@ -108,9 +108,12 @@ class FollowerController:
         self.core.on_reply_payload(source, bytes(payload), t)
 
     def step(self, t: float) -> Dict[str, Any]:
-        """One control cycle at ``t`` (s): ``modem_tx`` (a ranging request, in its TDMA slot)
-        and ``reference`` (speed m/s, heading rad, depth m); ``error`` when the core cannot
-        command yet (e.g. the range-rate heading before the first navigation fix)."""
+        """Run one control cycle at ``t`` (s) and return what the node publishes.
+
+        ``modem_tx`` (a ranging request, in its TDMA slot) and ``reference`` (speed m/s,
+        heading rad, depth m); ``error`` when the core cannot command yet (e.g. the
+        range-rate heading before the first navigation fix).
+        """
         command: Dict[str, Any] = {}
         request = self.core.poll_request(t)
         if request is not None:
@@ -155,9 +158,12 @@ class LeaderController:
 
     def on_share(self, share: Mapping, t: float) -> None:
         """The partner's shared position, projected on the path (its coordination state)."""
-        if share.get('robot_id') != self.partner_id or not share.get('has_position'):
+        def field(name):                      # a share record or a mapping of its fields
+            return share.get(name) if isinstance(share, Mapping) else getattr(share, name, None)
+
+        if field('robot_id') != self.partner_id or not field('has_position'):
             return
-        self.partner.s = self.core.path.project(tuple(share['position'])[:2], self.partner.s)
+        self.partner.s = self.core.path.project(tuple(field('position'))[:2], self.partner.s)
         self.partner_seen = True
 
     def on_modem_rx(self, kind: int, source: str, payload: bytes, t: float) -> None:
@@ -172,8 +178,11 @@ class LeaderController:
             self.relayed_odour = request.max_filtered_odour
 
     def step(self, t: float) -> Dict[str, Any]:
-        """One control cycle: ``reference``, the armed reply ``modem_tx`` (heading, 11.2.3) and
-        the ``share`` of the own position; empty before the first navigation fix."""
+        """Run one control cycle and return what the node publishes.
+
+        ``reference``, the armed reply ``modem_tx`` (heading, 11.2.3) and the ``share`` of the
+        own position; empty before the first navigation fix.
+        """
         if self.pose is None:
             return {}
         partner = self.partner.coordination_state if self.partner_seen else None

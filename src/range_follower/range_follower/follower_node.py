@@ -77,6 +77,7 @@ class FollowerNode(Node):
         self.robot_id = self.controller.robot_id
         self.control_period = self.controller.period
         self.odour_source = self.controller.odour_source
+        self.salinity_bound = self.controller.salinity_bound
         self.reference_pub = self.create_publisher(SpeedHeadingReference, 'reference',
                                                    RELIABLE_QOS)
         self.tx_pub = self.create_publisher(AcousticFrame, 'modem/tx', RELIABLE_QOS)

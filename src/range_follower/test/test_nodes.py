@@ -183,7 +183,6 @@ def test_marine_follower_relays_freshness_on_the_tracers_scale(name, tmp_path):
     from formation_control.tracer_node import TracerNode
     from plume_bringup.launcher import robot_parameters
     from plume_bringup.mission import load_mission
-    from range_follower import part5
     from range_follower.follower_node import FollowerNode
 
     mission = load_mission(ROOT / 'config' / 'missions' / f'{name}.yaml', check_ports=False)
@@ -206,6 +205,3 @@ def test_marine_follower_relays_freshness_on_the_tracers_scale(name, tmp_path):
     tracer = node_of('marine_leader', TracerNode)
     assert follower.odour_source == 'salinity'
     assert follower.salinity_bound == tracer.core.params.salinity_bound
-    # ... and as in the headless Part V mission the follower is compared with
-    assert follower.salinity_bound == part5.DEFAULT_MISSION['salinity_bound']
-    assert follower.control_period == part5.DEFAULT_MISSION['follower_period']

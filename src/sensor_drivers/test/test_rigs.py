@@ -237,7 +237,7 @@ def test_rig_rejects_the_wrong_parameters_type():
 
 # ----------------------------------------------------------------------------- one odour path
 def _odom(world, name, stamp):
-    from plume_sim.world_node import odometry_msg
+    from plume_sim.conversions import odometry_msg
     return odometry_msg(world, name, stamp)
 
 
@@ -255,7 +255,7 @@ def test_sim_odour_node_publishes_the_odour_rig_of_the_worlds_truth(rclpy_contex
     from rosgraph_msgs.msg import Clock
 
     from plume_sim.core.world import World
-    from plume_sim.world_node import odour_truth_msgs, to_time_msg
+    from plume_sim.conversions import odour_truth_msgs, to_time_msg
     from sensor_drivers.nodes.common import LATCHED_QOS, RELIABLE_QOS, SENSOR_QOS, stamp_to_sec
     from sensor_drivers.nodes.sim_odour_node import SimOdourNode
 
@@ -351,7 +351,7 @@ def test_sim_range_bearing_node_measures_through_the_worlds_line_of_sight(rclpy_
     from rclpy.parameter import Parameter
 
     from plume_sim.core.world import World
-    from plume_sim.world_node import line_of_sight_msg, to_time_msg
+    from plume_sim.conversions import line_of_sight_msg, to_time_msg
     from sensor_drivers.nodes.sim_base import pose_of
     from sensor_drivers.nodes.sim_range_bearing_node import SimRangeBearingNode
     robots = [{'name': n, 'platform': 'khepera3', 'start': {'x': x, 'y': y}}

@@ -429,7 +429,7 @@ def test_serial_modem_slave_auto_reply(rclpy_context, tmp_path):
 def test_serial_base_khepera_commands_and_stop_on_stale_command(rclpy_context, tmp_path):
     import struct
 
-    from geometry_msgs.msg import Twist
+    from geometry_msgs.msg import TwistStamped
 
     from sensor_drivers.core.base import BASE_SPEED
     from sensor_drivers.nodes.serial_base_node import SerialBaseNode
@@ -437,7 +437,7 @@ def test_serial_base_khepera_commands_and_stop_on_stale_command(rclpy_context, t
     driver = SerialBaseNode(context=rclpy_context, parameter_overrides=_overrides(
         port=str(tmp_path / 'ttyBASE'), command_period=0.05, command_timeout=0.3))
     harness = _Harness(rclpy_context, driver)
-    cmd = harness.listener.create_publisher(Twist, 'cmd_vel', RELIABLE_QOS)
+    cmd = harness.listener.create_publisher(TwistStamped, 'cmd_vel', RELIABLE_QOS)
     decoder = FrameDecoder()
     speeds = []
 
@@ -447,8 +447,8 @@ def test_serial_base_khepera_commands_and_stop_on_stale_command(rclpy_context, t
             speeds.append(struct.unpack('<hh', frame.payload))
     try:
         assert harness.until(lambda: cmd.get_subscription_count() >= 1)
-        twist = Twist()
-        twist.linear.x, twist.angular.z = 0.1, 1.0
+        twist = TwistStamped()
+        twist.twist.linear.x, twist.twist.angular.z = 0.1, 1.0
         cmd.publish(twist)
         # v = 0.1 m/s, omega = 1 rad/s, l = 0.0841 m: wheels 0.0580 / 0.1420 m/s
         assert harness.until(lambda: collect() or (58, 142) in speeds)

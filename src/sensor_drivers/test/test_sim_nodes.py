@@ -224,7 +224,7 @@ def test_sim_modem_range_from_world_timestamps(rclpy_context):
 def test_wind_calibration_node_on_a_simulated_turntable(rclpy_context, tmp_path, rng):
     """The calibration command turns the robot (cmd_vel -> encoders), records, writes a file
     with which the estimator recovers the direction."""
-    from geometry_msgs.msg import Twist
+    from geometry_msgs.msg import TwistStamped
     from plume_msgs.msg import WheelEncoders
 
     from sensor_drivers.core.sim_models import wrap_angle
@@ -240,8 +240,9 @@ def test_wind_calibration_node_on_a_simulated_turntable(rclpy_context, tmp_path,
     wind_pub = world.node.create_publisher(WindReading, '/k1/wind', SENSOR_QOS)
     enc_pub = world.node.create_publisher(WheelEncoders, '/k1/wheel_encoders', SENSOR_QOS)
     state = {'omega': 0.0, 'heading': 0.0}
-    world.node.create_subscription(Twist, '/k1/cmd_vel',
-                                   lambda m: state.update(omega=m.angular.z), RELIABLE_QOS)
+    world.node.create_subscription(TwistStamped, '/k1/cmd_vel',
+                                   lambda m: state.update(omega=m.twist.angular.z),
+                                   RELIABLE_QOS)
     axle, dt = 0.0841, 0.05
 
     def turntable(t):

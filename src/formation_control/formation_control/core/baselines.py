@@ -69,7 +69,8 @@ from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-from formation_control.core.tracer import MODE_FINDING, MODE_PARKED, MODE_TRACING
+from formation_control.core.modes import MODE_FINDING, MODE_PARKED, MODE_TRACING
+from formation_control.core.records import Status
 from plume_common.angles import wrap_angle
 
 METHODS = ('surge_cast', 'casting', 'upwind')
@@ -467,7 +468,7 @@ class BaselineOutput:
     behaviour: str              #: the controller's own mode ('surge', 'cast', ...)
     linear_velocity: float      #: m/s, commanded v
     angular_velocity: float     #: rad/s, commanded omega
-    status: Dict[str, Any]      #: fields of plume_msgs/TracerStatus that apply
+    status: Status              #: plume_msgs/TracerStatus; NaN where it does not apply
 
 
 class BaselineCore:
@@ -526,23 +527,20 @@ class BaselineCore:
         mode = STATUS_MODES.get(behaviour, MODE_PARKED)
         upwind = self.controller.upwind_heading
         wind_robot = math.nan if upwind is None else wrap_angle(upwind - self.odometry.yaw)
-        status = {
-            'robot_id': self.robot_id,
-            'mode': mode,
-            'wind_direction': wind_robot,       # filtered, robot frame (17.1 convention)
-            'wind_direction_map': math.nan,     # odometry frame only: no map heading
-            'wind_speed': math.nan,             # the baselines use no wind speed
+        # the formation quantities (scales 17.6-17.7, 20.4-20.6; class means 17.1.1, 19.2)
+        # do not apply to one robot: left at their NaN default, as the heading reference
+        status = Status(
+            robot_id=self.robot_id,
+            mode=mode,
+            wind_direction=wind_robot,          # filtered, robot frame (17.1 convention)
+            wind_direction_map=math.nan,        # odometry frame only: no map heading
+            wind_speed=math.nan,                # the baselines use no wind speed
             # a sliding max filter of one sample: the latest reading
-            'max_filtered_odour': self.last_odour,
-            'linear_velocity': float(v),
-            'angular_velocity': float(omega),
-            'heading_reference': math.nan,
-            'source_declared': False,
-        }
-        # formation quantities (17.6-17.7, 20.4-20.6, 19.2): not applicable to one robot
-        status.update({name: math.nan for name in (
-            'upwind_scale', 'crosswind_scale', 'vertical_scale', 'mean_left', 'mean_centre',
-            'mean_right', 'mean_front', 'mean_back', 'mean_top', 'mean_bottom')})
+            max_filtered_odour=self.last_odour,
+            linear_velocity=float(v),
+            angular_velocity=float(omega),
+            source_declared=False,
+        )
         return BaselineOutput(mode, behaviour, float(v), float(omega), status)
 
 

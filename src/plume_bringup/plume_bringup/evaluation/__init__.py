@@ -1,7 +1,8 @@
-"""Monte Carlo evaluation: baselines, harness, statistics and reporting (issue 8).
+"""Monte Carlo evaluation: per-run and per-configuration statistics and the comparison report.
 
-ROS-free. ``baselines`` holds the single-robot reference controllers (surge-cast, casting,
-pure upwind), ``metrics`` the per-run and per-configuration statistics, ``harness`` the
-parallel, resumable runner, ``sweeps`` the standard and quick run sets and ``report`` the
-tables and plots written under ``results/``.
+ROS-free. ``metrics`` holds the per-run metrics (alpha, team alpha, eps, SPL, the follower's
+true errors; computed once per run by :func:`plume_bringup.sweep.run_row`) and the
+per-configuration statistics; ``report`` writes the method comparison's tables and plots under
+``results/``. The runs themselves are sweeps over mission files (:mod:`plume_bringup.sweep`,
+:mod:`plume_bringup.experiments`).
 """

@@ -1,7 +1,10 @@
 """Tables and plots of the evaluation: summary CSV, markdown results section, box plots.
 
-Inputs are the per-run rows of :mod:`plume_bringup.evaluation.harness` (read back from the
-CSV, so a report can be regenerated without rerunning anything). Conventions:
+Inputs are the per-run rows of the method comparison's sweep (:mod:`plume_bringup.sweep`,
+cells of :mod:`plume_bringup.experiments`; read back from the CSV, so a report can be
+regenerated without rerunning anything). Every row carries the labels ``experiment``
+(``compare``, ``offset``, ``table20``), ``method``, ``condition``, ``recipe`` and ``offset_m``.
+Conventions:
 
 - success rate over every finished run (errors excluded and counted), Wilson 95 % interval;
 - alpha, team alpha and epsilon over the runs that reached the final coordinate (the thesis
@@ -19,8 +22,10 @@ from typing import Dict, Iterable, List, Mapping, Sequence, Tuple
 import numpy as np
 
 from plume_bringup.evaluation import metrics as em
-from plume_bringup.evaluation.harness import read_rows, RunSpec, SUCCESS_TOLERANCE, \
-    TIGHT_TOLERANCE, TIMEOUT_FACTOR
+from plume_bringup.sweep import Cell, latest_rows, TIGHT_TOLERANCE
+
+SUCCESS_TOLERANCE = 0.25     #: m, the missions' end.success_radius (max eps of a success)
+TIMEOUT_FACTOR = 3.0         #: the timeout is 3 x the straight-line travel time
 
 SUMMARY_COLUMNS = ('method', 'condition', 'runs', 'success_rate', 'success_ci_low',
                    'success_ci_high', 'alpha_mean_pct', 'alpha_total_path_mean_pct',
@@ -65,19 +70,13 @@ def _flag(value) -> bool:
     return str(value).strip() in ('1', 'True', 'true')
 
 
-def latest_rows(path: pathlib.Path) -> Dict[str, Dict[str, str]]:
-    """Return run id -> last row of the per-run CSV (a good row wins over an error row)."""
-    out: Dict[str, Dict[str, str]] = {}
-    for row in read_rows(path):
-        previous = out.get(row['run_id'])
-        if previous is None or row.get('error') == '' or previous.get('error') != '':
-            out[row['run_id']] = row
-    return out
+def select(rows: Mapping[str, Mapping], cells: Iterable[Cell]) -> List[Mapping]:
+    """Return the rows of the given cells that exist (in cell and seed order)."""
+    return [rows[rid] for c in cells for rid in c.run_ids() if rid in rows]
 
 
-def select(rows: Mapping[str, Mapping], specs: Iterable[RunSpec]) -> List[Mapping]:
-    """Return the rows of the given specs that exist (in spec order)."""
-    return [rows[s.run_id] for s in specs if s.run_id in rows]
+def _part(cells: Iterable[Cell], experiment: str) -> List[Cell]:
+    return [c for c in cells if c.labels.get('experiment') == experiment]
 
 
 def summarise(rows: Sequence[Mapping]) -> Dict[str, float]:
@@ -88,10 +87,10 @@ def summarise(rows: Sequence[Mapping]) -> Dict[str, float]:
     low, high = em.wilson_interval(k, n)
     reached = [r for r in good if _flag(r['reached'])]
     succeeded = [r for r in good if _flag(r['success'])]
-    alpha = em.describe([_float(r['alpha']) * 100 for r in reached])
-    team = em.describe([_float(r['alpha_team']) * 100 for r in reached])
-    eps = em.describe([_float(r['epsilon']) for r in reached])
-    tts = em.describe([_float(r['time_to_source']) for r in succeeded])
+    alpha = em.describe([_float(r['alpha_pct']) for r in reached])
+    team = em.describe([_float(r['alpha_team_pct']) for r in reached])
+    eps = em.describe([_float(r['eps_m']) for r in reached])
+    tts = em.describe([_float(r['time_to_source_s']) for r in succeeded])
     spl = em.describe([_float(r['spl']) for r in good])
     tight = sum(_flag(r['success_tight']) for r in good)
     return {'runs': n, 'errors': len(rows) - n, 'successes': k,
@@ -116,18 +115,12 @@ def group(rows: Iterable[Mapping], keys: Sequence[str]) -> Dict[Tuple, List[Mapp
     return out
 
 
-def summary_table(sweeps: Mapping[str, List[RunSpec]], rows: Mapping[str, Mapping]
-                  ) -> List[Dict[str, object]]:
-    """Return the summary rows (method, condition, statistics) of every sweep."""
+def summary_table(rows: Sequence[Mapping]) -> List[Dict[str, object]]:
+    """Return the summary rows (method, condition, statistics), per experiment in order."""
     table = []
-    for name, specs in sweeps.items():
-        selected = select(rows, specs)
-        if name == 'offset':
-            labelled = [dict(r, condition=f"tunnel_offset_{_float(r['offset_m']):.2f}m")
-                        for r in selected]
-        else:
-            labelled = list(selected)
-        for (method, condition), cell in group(labelled, ('method', 'condition')).items():
+    for experiment in dict.fromkeys(r['experiment'] for r in rows):
+        part = [r for r in rows if r['experiment'] == experiment]
+        for (method, condition), cell in group(part, ('method', 'condition')).items():
             table.append({'method': method, 'condition': condition, **summarise(cell)})
     return table
 
@@ -156,13 +149,18 @@ def _plt():
     return plt
 
 
+#: panel key -> per-run column
+COLUMN = {'epsilon': 'eps_m', 'alpha': 'alpha_pct', 'alpha_team': 'alpha_team_pct',
+          'time_to_source': 'time_to_source_s', 'spl': 'spl'}
+
+
 def box_plots(path: pathlib.Path, rows: Sequence[Mapping], methods: Sequence[str],
               conditions: Sequence[str]) -> pathlib.Path:
     """Box plots of epsilon, alpha, team alpha, time and SPL per method and condition."""
     plt = _plt()
     panels = (('epsilon', 'final crosswind error eps (m)', 1.0, True),
-              ('alpha', 'centroid overhead alpha (%)', 100.0, True),
-              ('alpha_team', 'team overhead sum d_i / Delta - 1 (%)', 100.0, True),
+              ('alpha', 'centroid overhead alpha (%)', 1.0, True),
+              ('alpha_team', 'team overhead sum d_i / Delta - 1 (%)', 1.0, True),
               ('time_to_source', 'time to source (s), successes', 1.0, False),
               ('spl', 'SPL (failures 0)', 1.0, False))
     fig, axes = plt.subplots(len(panels), len(conditions), squeeze=False,
@@ -178,7 +176,7 @@ def box_plots(path: pathlib.Path, rows: Sequence[Mapping], methods: Sequence[str
                     cell = [r for r in cell if _flag(r['success'])]
                 elif reached_only:
                     cell = [r for r in cell if _flag(r['reached'])]
-                vals = [_float(r[key]) * scale for r in cell]
+                vals = [_float(r[COLUMN[key]]) * scale for r in cell]
                 data.append([v for v in vals if math.isfinite(v)] or [float('nan')])
                 names.append(FORMATION_LABEL.get(m, m).replace(' (1 robot)', '\n(1 robot)'))
             ax.boxplot(data, showfliers=True)
@@ -242,7 +240,7 @@ def table20_plot(path: pathlib.Path, rows: Sequence[Mapping]) -> pathlib.Path:
             ('formation_line3_flyer', '3d', 'tab:orange'))):
         data = []
         for h in heights:
-            vals = [_float(r['epsilon']) * 1000 for r in rows if r['method'] == method
+            vals = [_float(r['eps_m']) * 1000 for r in rows if r['method'] == method
                     and r['condition'] == f'webots3d_h{h:.2f}' and _flag(r.get('reached'))]
             data.append([v for v in vals if math.isfinite(v)] or [float('nan')])
         ax.boxplot(data, positions=[h + offset for h in heights], widths=0.018,
@@ -275,21 +273,26 @@ def _mean_sd(mean: float, sd: float, digits: int = 3, unit: str = '') -> str:
     return f'{mean:.{digits}g}{sd_text}{unit}'
 
 
-def markdown(sweeps: Mapping[str, List[RunSpec]], rows: Mapping[str, Mapping],
+def markdown(cells: Sequence[Cell], rows: Mapping[str, Mapping],
              table: Sequence[Mapping], command: str, plots: Mapping[str, str],
              wall_note: str = '') -> str:
-    """Return the results section (markdown) the README carries."""
+    """Return the results section (markdown) of the method comparison."""
     lines = ['## Results (generated by `' + command + '`)', '']
-    wanted = {s.run_id for specs in sweeps.values() for s in specs}   # shared runs once
+    wanted = {rid for c in cells for rid in c.run_ids()}
     n_rows = len(wanted & set(rows))
-    n_specs = len(wanted)
+    failed = sum(1 for rid in wanted & set(rows) if rows[rid].get('error'))
+    missions = sorted({c.mission for c in cells})
     lines += [
-        f'Runs in this report: {n_rows} of the {n_specs} the sweep defines'
-        + (f' ({wall_note})' if wall_note else '') + '. Every method runs on the same seeds, '
-        'start recipes and sensor-noise streams in the headless simulator (plume_sim World + '
-        'HeadlessRunner, no DDS). A run ends when the centroid reaches the final coordinate '
-        f'(0.1 m downwind of the source) or at {TIMEOUT_FACTOR:g}x the straight-line travel '
-        'time at 0.1 m/s. Success: final coordinate reached with |y_c - y_s| <= '
+        f'Runs in this report: {n_rows} of the {len(wanted)} the sweep defines'
+        + (f', {failed} failed' if failed else '')
+        + (f' ({wall_note})' if wall_note else '') + '. Every run is a committed mission file '
+        f'({", ".join(f"`{m}`" for m in missions)}) with per-cell overrides, run by the '
+        'headless runner (`plume-run`, the ROS graph\'s world, sensor rigs and end rule, no '
+        'DDS); every method gets the same seeds and start recipes. A run ends when the '
+        'centroid reaches the final coordinate (0.1 m downwind of the source) or at the '
+        f'mission duration, {TIMEOUT_FACTOR:g}x the straight-line travel time at the nominal '
+        'speed (0.1 m/s in the tunnel, 0.07 m/s in Webots). Success: final coordinate '
+        'reached with |y_c - y_s| <= '
         f'{SUCCESS_TOLERANCE} m (Wilson 95 % interval); "tight" uses {TIGHT_TOLERANCE} m. '
         'alpha, team alpha (sum of all robots\' paths / centroid displacement - 1) and eps are '
         'over the runs that reached the final coordinate, time over successes, SPL over all '
@@ -311,7 +314,8 @@ def markdown(sweeps: Mapping[str, List[RunSpec]], rows: Mapping[str, Mapping],
                 f" | {_mean_sd(r['time_mean_s'], r['time_sd_s'], 4)} | "
                 f"{_fmt(r['spl_mean'], 3)} |")
         lines += ['', f"![box plots]({plots.get('compare', '')})", '']
-    lines += table18_markdown(sweeps.get('compare', []), rows)
+    compare_cells = _part(cells, 'compare')
+    lines += table18_markdown(compare_cells, rows)
     lines += table20_markdown(table)
     offset_rows = [r for r in table if r['condition'].startswith('tunnel_offset_')]
     if offset_rows:
@@ -329,56 +333,59 @@ def markdown(sweeps: Mapping[str, List[RunSpec]], rows: Mapping[str, Mapping],
                              if hit else '')
             lines.append(f'| {FORMATION_LABEL.get(m, m)} | ' + ' | '.join(cells) + ' |')
         lines += ['', f"![offset sweep]({plots.get('offset', '')})", '']
-    lines += paired_markdown(sweeps.get('compare', []), rows)
-    lines += speed_markdown(sweeps.get('compare', []), rows)
+    lines += paired_markdown(compare_cells, rows)
+    lines += speed_markdown(compare_cells, rows)
     lines += ['### Protocol notes and deviations', ''] + [f'- {d}' for d in DEVIATIONS] + ['']
     return '\n'.join(lines) + '\n'
 
 
-#: Deviations from the thesis and from the facts' protocol, printed under the results.
+#: Deviations from the thesis and from the comparison protocol, printed under the results.
 DEVIATIONS = (
     'Simulated, not real: the thesis Table 18.1 is 12 real wind-tunnel runs with '
     'SwisTrack tracks (low-pass filtered); ours are ground-truth tracks of the plume_sim '
-    'replica sampled at 2 Hz, so our alpha has no tracking noise and is expected lower.',
-    'Start recipes are formation_control.headless.start_poses: E1/E2 a crosswind line '
+    'replica sampled at 10 Hz (the world\'s odometry period), so our alpha has no tracking '
+    'noise and is expected lower.',
+    'The sensors are the missions\' simulated drivers (config/params/drivers_sim.yaml and, in '
+    'the tunnel, drivers_tunnel.yaml: IR boards at 5 Hz, a directional wind error of 0.11 rad '
+    'instead of the axis noise of 7.14), exactly as in the ROS graph.',
+    'Start recipes are plume_bringup.starts (mission field start:): E1/E2 a crosswind line '
     '0.5 m right/left of the plume axis (spacing 0.25 m), E3 scattered in a 0.8 m x 2 m box; '
     'the thesis gives no numbers. The comparison cycles E1, E2, E3 with the seed.',
-    'One end rule for every method: the final coordinate 0.1 m downwind of the source or the '
-    'timeout (3 x straight-line travel time at the tracer\'s nominal speed, 0.1 m/s in the '
-    'tunnel, 0.07 m/s in Webots). The issue\'s "within the success radius" end is the same '
-    'test here: success is eps <= 0.25 m at the final coordinate (<= 0.27 m from the source). '
-    'Time is counted from the plume release (t = 0): about 13 s of plume travel before the '
-    'first odour reaches the start line is included for every method.',
-    'Single-robot baselines are ours, clean-room from the facts\' descriptions: surge-cast '
-    'with an expanding crosswind zig-zag (0.5 m first leg, +50 % per leg, capped at 1.5 m) '
-    'instead of MAPIR\'s random exploration; casting at 45 deg to the wind; detection '
-    'threshold 50 sensor units (the tracer\'s finding threshold), loss after 1 s without '
-    'a detection; speed 0.1 m/s (the tracer\'s tunnel linear_gain).',
+    'One end rule for every method (plume_bringup.end_rule): the final coordinate 0.1 m '
+    'downwind of the source, or the mission duration, set per cell to 3 x the straight-line '
+    'travel time at the nominal speed (0.1 m/s in the tunnel, 0.07 m/s in Webots; '
+    'plume_bringup.experiments.comparison_duration). Success is eps <= 0.25 m at the final '
+    'coordinate (<= 0.27 m from the source). Time is counted from the plume release (t = 0): '
+    'about 13 s of plume travel before the first odour reaches the start line is included for '
+    'every method.',
+    'Single-robot baselines are ours (formation_control.core.baselines, the baseline node\'s '
+    'core): surge-cast with an expanding crosswind zig-zag (0.5 m first leg, +50 % per leg, '
+    'capped at 1.5 m) instead of MAPIR\'s random exploration; casting at 45 deg to the wind; '
+    'detection threshold 50 sensor units (the tracer\'s finding threshold), loss after 1 s '
+    'without a detection; speed 0.1 m/s (the tracer\'s tunnel linear_gain). They run the '
+    'mission tunnel_surge_cast with robots.k1.params.baseline.method set per method.',
     'Team alpha is sum_i d_i / Delta_centroid - 1, so an N-robot formation moving straight '
-    'scores (N - 1) x 100 %: it prices the extra robots, as the facts ask.',
-    'Table 20.1 runs exactly the tracer\'s Webots 3D missions '
-    '(formation_control.experiments.WEBOTS_3D_MISSION: tracer_webots_3d parameters, line3 vs '
-    'line3_flyer, start line 10 m downwind and 0.5 m off-centre, odour sampled every 32 ms), '
-    'so its runs equal results/tracer_table20_1_runs.csv seed for seed; the paired 3D-minus-2D '
-    'analysis is in the formation_control README. Our floor (~8 mm) is above the thesis\'s '
-    '(2.5-6.6 mm): per seed the 2D and 3D errors correlate at 0.89-0.97, i.e. the error is set '
-    'by the plume realisation (filament random walk), not by the formation.',
+    'scores (N - 1) x 100 %: it prices the extra robots.',
+    'Table 20.1 runs the missions table20_1_2d and table20_1_3d (tracer_webots_3d parameters, '
+    'line3 vs line3_flyer, start line 10 m downwind and 0.5 m off-centre, odour and wind '
+    'sampled every 32 ms), the same missions and seeds as results/tracer_table20_1_runs.csv; '
+    'only the duration differs (here the comparison timeout; the runs arrive after ~150 s).',
     'Start-offset sweep: the tracer assumes a robot starts in the plume (18.1) and waits '
     'parked until the first odour; from 1.0 m the whole line (0.5 m wide) starts outside the '
-    'detectable plume, so the formations never start (0 %). Plume finding (19.1) is the mode '
+    'detectable plume, so the formations never start. Plume finding (19.1) is the mode '
     'for that case; it is not in this sweep because its crosswind direction is given, which '
     'would flatter it.',
 )
 
 
-def speed_markdown(specs: Sequence[RunSpec], rows: Mapping[str, Mapping]) -> List[str]:
-    """Headless real-time factor (sim time / wall time per run, niced, shared CPU)."""
-    selected = [r for r in select(rows, specs) if not r.get('error')
+def speed_markdown(cells: Sequence[Cell], rows: Mapping[str, Mapping]) -> List[str]:
+    """Headless real-time factor (sim time / CPU time per run, niced, shared CPU)."""
+    selected = [r for r in select(rows, cells) if not r.get('error')
                 and r['condition'] == 'tunnel']
     out = []
     for method in dict.fromkeys(r['method'] for r in selected):
-        rtf = [_float(r['end_time']) / _float(r['wall_s']) for r in selected
-               if r['method'] == method and _float(r['wall_s']) > 0]
+        rtf = [_float(r['sim_time']) / _float(r['cpu_s']) for r in selected
+               if r['method'] == method and _float(r['cpu_s']) > 0]
         if rtf:
             out.append(f'{FORMATION_LABEL.get(method, method)} {np.median(rtf):.0f}x')
     if not out:
@@ -387,11 +394,11 @@ def speed_markdown(specs: Sequence[RunSpec], rows: Mapping[str, Mapping]) -> Lis
             'niced worker of two on a shared 2-core machine): ' + ', '.join(out) + '.', '']
 
 
-def paired_markdown(specs: Sequence[RunSpec], rows: Mapping[str, Mapping],
+def paired_markdown(cells: Sequence[Cell], rows: Mapping[str, Mapping],
                     reference: str = 'formation_rectangle5') -> List[str]:
     """Paired Wilcoxon signed-rank tests of eps, reference formation vs every other method."""
     from scipy.stats import wilcoxon
-    selected = [r for r in select(rows, specs) if not r.get('error')]
+    selected = [r for r in select(rows, cells) if not r.get('error')]
     if not selected:
         return []
     out = ['### Paired comparison (same seeds): final crosswind error, '
@@ -399,12 +406,12 @@ def paired_markdown(specs: Sequence[RunSpec], rows: Mapping[str, Mapping],
            '| condition | method | pairs | median eps difference m (method - reference) | '
            'Wilcoxon p |', '|---|---|---|---|---|']
     for condition in dict.fromkeys(r['condition'] for r in selected):
-        ref = {r['seed']: _float(r['epsilon']) for r in selected
+        ref = {r['seed']: _float(r['eps_m']) for r in selected
                if r['method'] == reference and r['condition'] == condition}
         for method in dict.fromkeys(r['method'] for r in selected):
             if method == reference:
                 continue
-            pairs = [(_float(r['epsilon']), ref[r['seed']]) for r in selected
+            pairs = [(_float(r['eps_m']), ref[r['seed']]) for r in selected
                      if r['method'] == method and r['condition'] == condition
                      and r['seed'] in ref]
             pairs = [(a, b) for a, b in pairs if math.isfinite(a) and math.isfinite(b)]
@@ -418,9 +425,9 @@ def paired_markdown(specs: Sequence[RunSpec], rows: Mapping[str, Mapping],
     return out
 
 
-def table18_markdown(specs: Sequence[RunSpec], rows: Mapping[str, Mapping]) -> List[str]:
+def table18_markdown(cells: Sequence[Cell], rows: Mapping[str, Mapping]) -> List[str]:
     """Table 18.1 (tunnel, per formation and start recipe) beside the thesis's values."""
-    selected = [r for r in select(rows, specs) if r['condition'] == 'tunnel'
+    selected = [r for r in select(rows, cells) if r['condition'] == 'tunnel'
                 and r['method'] in THESIS_TABLE18]
     if not selected:
         return []
@@ -473,35 +480,37 @@ def table20_markdown(table: Sequence[Mapping]) -> List[str]:
     return lines
 
 
-def write_report(sweeps: Mapping[str, List[RunSpec]], runs_csv: pathlib.Path,
-                 out_dir: pathlib.Path, prefix: str, command: str,
-                 wall_note: str = '') -> Dict[str, pathlib.Path]:
+def write_report(cells: Sequence[Cell], runs_csv: pathlib.Path, out_dir: pathlib.Path,
+                 prefix: str, command: str, wall_note: str = '') -> Dict[str, pathlib.Path]:
     """Write ``<prefix>_summary.csv``, ``<prefix>_summary.md`` and ``plots/<prefix>_*.png``."""
     rows = latest_rows(runs_csv)
-    table = summary_table(sweeps, rows)
+    selected = select(rows, cells)
+    table = summary_table(selected)
+    out_dir = pathlib.Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     plots_dir = out_dir / 'plots'
     plots_dir.mkdir(parents=True, exist_ok=True)
     written = {'summary_csv': out_dir / f'{prefix}_summary.csv'}
     write_summary_csv(written['summary_csv'], table)
     plot_links: Dict[str, str] = {}
-    compare_rows = select(rows, sweeps.get('compare', []))
+    compare = _part(cells, 'compare')
+    compare_rows = select(rows, compare)
     if compare_rows:
-        methods = list(dict.fromkeys(s.method for s in sweeps['compare']))
-        conditions = list(dict.fromkeys(s.condition for s in sweeps['compare']))
+        methods = list(dict.fromkeys(c.labels['method'] for c in compare))
+        conditions = list(dict.fromkeys(c.labels['condition'] for c in compare))
         written['compare_plot'] = box_plots(plots_dir / f'{prefix}_compare.png', compare_rows,
                                             methods, conditions)
         plot_links['compare'] = f'results/plots/{prefix}_compare.png'
     if any(r['condition'].startswith('tunnel_offset_') for r in table):
-        methods = list(dict.fromkeys(s.method for s in sweeps['offset']))
+        methods = list(dict.fromkeys(c.labels['method'] for c in _part(cells, 'offset')))
         written['offset_plot'] = offset_plot(plots_dir / f'{prefix}_offset.png', table, methods)
         plot_links['offset'] = f'results/plots/{prefix}_offset.png'
-    table20_rows = select(rows, sweeps.get('table20', []))
+    table20_rows = select(rows, _part(cells, 'table20'))
     if table20_rows:
         written['table20_plot'] = table20_plot(plots_dir / f'{prefix}_table20.png',
                                                table20_rows)
         plot_links['table20'] = f'results/plots/{prefix}_table20.png'
-    text = markdown(sweeps, rows, table, command, plot_links, wall_note)
+    text = markdown(cells, rows, table, command, plot_links, wall_note)
     if 'table20' in plot_links:
         text += f"\n![Table 20.1]({plot_links['table20']})\n"
     written['summary_md'] = out_dir / f'{prefix}_summary.md'
@@ -515,5 +524,5 @@ def load_table(path: pathlib.Path) -> List[Dict[str, str]]:
         return list(csv.DictReader(f))
 
 
-__all__ = ['SUMMARY_COLUMNS', 'write_report', 'summary_table', 'summarise', 'latest_rows',
+__all__ = ['SUMMARY_COLUMNS', 'write_report', 'summary_table', 'summarise', 'select',
            'load_table', 'markdown']

@@ -2,14 +2,16 @@
 
 No DDS: one process, deterministic given the world seed and the components' own seeds. A
 component is any object with a ``period`` (s) and a ``step(t, world)`` method; the runner calls
-each at its own rate (on the first world step at or after each due time), then advances the
-world by one step. This is what Monte Carlo evaluation drives.
+each at its own rate (on the first world step at or after each due time: a
+:class:`~plume_sim.core.schedule.Schedule`, the world node's own), then advances the world by
+one step. This is what Monte Carlo evaluation drives.
 """
 
 from __future__ import annotations
 
 from typing import Callable, List, Optional
 
+from plume_sim.core.schedule import Schedule
 from plume_sim.core.world import World
 
 
@@ -25,7 +27,7 @@ class HeadlessRunner:
     def __init__(self, world: World) -> None:
         self.world = world
         self.components: List[object] = []
-        self._next_due: List[float] = []
+        self._schedules: List[Schedule] = []
 
     def add(self, component, first: Optional[float] = None) -> None:
         """Add a component with ``period`` (s, > 0) and ``step(t, world)``.
@@ -45,7 +47,7 @@ class HeadlessRunner:
         if not callable(getattr(component, 'step', None)):
             raise ValueError(f'component {component!r} has no step(t, world) method')
         self.components.append(component)
-        self._next_due.append(self.world.t if first is None else float(first))
+        self._schedules.append(Schedule(period, self.world.t if first is None else first))
 
     def run(self, until_t: float, stop: Optional[Callable[[World], bool]] = None) -> float:
         """Step until the world time reaches ``until_t`` (s) or ``stop(world)`` is true.
@@ -61,12 +63,8 @@ class HeadlessRunner:
             if stop is not None and stop(world):
                 break
             t = world.t
-            for i, component in enumerate(self.components):
-                if t >= self._next_due[i] - eps:
+            for component, schedule in zip(self.components, self._schedules):
+                if schedule.due(t):        # on the component's own grid (no drift, no bursts)
                     component.step(t, world)
-                    period = component.period
-                    # next due time on the component's own grid (no drift, no bursts)
-                    while self._next_due[i] <= t + eps:
-                        self._next_due[i] += period
             world.step()
         return world.t

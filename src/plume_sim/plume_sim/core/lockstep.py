@@ -2,7 +2,9 @@
 
 At real-time factor 0 the world runs as fast as its controllers allow. A controller on a
 sim-time timer of period ``P`` ticks on the first world step at or after each multiple of
-``P`` and stamps its output (status or reference) with that step's time. The world may step
+``P`` and stamps its command (``cmd_vel`` or ``reference``) with that step's time; the world
+node applies a command and witnesses its stamp in the same callback, so a witness never
+precedes its command. The world may step
 from ``t`` to ``t + dt`` only when every controller has published the output of its last tick
 at or before ``t``: then every command computed at ``t`` acts from the step after ``t``, as in
 the headless runner, whatever the machine's speed.
@@ -19,9 +21,32 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from typing import Deque, Dict, List, Mapping, Optional
+from typing import Deque, Dict, List, Mapping, Optional, Sequence
 
 EPS = 1e-9
+
+
+def parse_control_periods(entries: Sequence[str]) -> Dict[str, float]:
+    """Parse the world node's ``control_periods`` parameter: ``['robot:seconds', ...]``.
+
+    Empty entries are skipped (ROS cannot type an empty list, the launcher passes ``['']``).
+
+    Raises
+    ------
+    ValueError
+        naming the malformed entry.
+    """
+    periods: Dict[str, float] = {}
+    for entry in entries:
+        if not entry.strip():
+            continue
+        robot, _, value = entry.partition(':')
+        try:
+            periods[robot.strip()] = float(value)
+        except ValueError:
+            raise ValueError(f"control_periods: entry {entry!r} must be 'robot:seconds'") \
+                from None
+    return periods
 
 
 def next_tick(last_stamp: Optional[float], period: float) -> float:

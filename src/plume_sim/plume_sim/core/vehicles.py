@@ -3,6 +3,10 @@
 Every vehicle keeps a pose ``(x, y, z, yaw)`` in the map frame (m, rad), takes its command
 through ``command_twist`` or ``command_reference`` and is advanced by ``step(t, dt, flow)``,
 where ``flow(points, t)`` is the wind/current field (used by marine vehicles for drift).
+Each vehicle class declares its capabilities as class attributes (:class:`Vehicle`:
+``accepts_twist``, ``accepts_reference``, ``has_wheel_encoders``, ``has_navigation``,
+``has_modem``); the world, the world node and the headless runner read them instead of lists
+of platform names.
 """
 
 from __future__ import annotations
@@ -33,7 +37,26 @@ class Vehicle:
         m, body radius (IR occlusion).
     height : float
         m, body height (IR occlusion).
+
+    Attributes
+    ----------
+    accepts_twist, accepts_reference : bool
+        class capabilities: takes ``command_twist`` (``cmd_vel``) / ``command_reference``
+        (``reference``).
+    has_wheel_encoders : bool
+        the world reports its wheel increments (``wheel_encoders``).
+    has_navigation : bool
+        it has a navigation solution (``navigation/odom``: GPS/compass or AUV navigation; the
+        flyer's traversing-system position).
+    has_modem : bool
+        it carries an acoustic modem by default (``World.add_vehicle``).
     """
+
+    accepts_twist = False
+    accepts_reference = False
+    has_wheel_encoders = False
+    has_navigation = False
+    has_modem = False
 
     def __init__(self, name: str, platform: str, pose: Sequence[float], radius: float,
                  height: float) -> None:
@@ -129,6 +152,9 @@ class DifferentialDrive(Vehicle):
         quantise wheel increments to whole encoder pulses.
     """
 
+    accepts_twist = True
+    has_wheel_encoders = True
+
     def __init__(self, name: str, platform: str, pose: Sequence[float],
                  geometry: DifferentialDriveGeometry, quantise_encoders: bool = True) -> None:
         super().__init__(name, platform, pose, geometry.radius, geometry.height)
@@ -207,6 +233,8 @@ class FlyingProxy(DifferentialDrive):
         m/s, vertical speed limit (not given in the thesis; 0.1 m/s default).
     """
 
+    has_navigation = True              # the traversing system's position (its height)
+
     def __init__(self, name: str, platform: str, pose: Sequence[float],
                  z_limits: Tuple[float, float] = (0.23, 0.53),
                  max_vertical_speed: float = 0.1, quantise_encoders: bool = True) -> None:
@@ -254,6 +282,11 @@ class Unicycle(Vehicle):
     drift_with_current : bool
         add the local current to the velocity (off by default: 11.4 has no current).
     """
+
+    accepts_twist = True
+    accepts_reference = True
+    has_navigation = True
+    has_modem = True
 
     def __init__(self, name: str, platform: str, pose: Sequence[float],
                  max_speed: float = 1.5, max_turn_rate: float = math.inf,
@@ -409,6 +442,10 @@ class Medusa(Vehicle):
         model and controller parameters.
     """
 
+    accepts_reference = True
+    has_navigation = True
+    has_modem = True
+
     def __init__(self, name: str, platform: str, pose: Sequence[float],
                  params: Optional[MedusaParams] = None) -> None:
         super().__init__(name, platform, pose, radius=0.52, height=0.5)
@@ -543,6 +580,10 @@ class Medusa(Vehicle):
 
 
 PLATFORMS = ('khepera3', 'khepera4', 'flyer', 'medusa', 'unicycle')
+#: platform -> vehicle class; the capabilities (``accepts_twist``, ``has_navigation`` ...) are
+#: class attributes, so they can be read before a vehicle exists
+PLATFORM_CLASSES = {'khepera3': DifferentialDrive, 'khepera4': DifferentialDrive,
+                    'flyer': FlyingProxy, 'medusa': Medusa, 'unicycle': Unicycle}
 
 
 def make_vehicle(name: str, platform: str, pose: Sequence[float], options: Optional[dict] = None):

@@ -22,8 +22,6 @@ from plume_sim.core.freshwater import make_salinity_field
 from plume_sim.core.plume import FilamentPlume, FilamentPlumeParams
 from plume_sim.core.vehicles import DifferentialDrive, make_vehicle, PLATFORMS
 
-MARINE_PLATFORMS = ('medusa', 'unicycle')
-
 
 def _pose_from_start(robot: dict) -> Tuple[float, float, float, float]:
     start = robot.get('start', {})
@@ -197,7 +195,8 @@ class World:
 
     def add_vehicle(self, name: str, platform: str, pose: Sequence[float] = (0, 0, 0, 0),
                     options: Optional[dict] = None, modem: Optional[bool] = None) -> None:
-        """Add a vehicle; marine platforms get an acoustic modem unless ``modem`` is False.
+        """Add a vehicle; one whose class ``has_modem`` (the marine platforms) gets an acoustic
+        modem unless ``modem`` is False (``modem`` True gives any vehicle one).
 
         Besides the platform's own options (:func:`plume_sim.core.vehicles.make_vehicle`),
         every platform takes ``odour_sensor_height`` (m above the base frame origin, default
@@ -217,9 +216,10 @@ class World:
         if isinstance(given, bool) or not math.isfinite(height):
             raise ValueError(f'robot {name} ({platform}): odour_sensor_height must be a finite '
                              f'number of m, got {given!r}')
-        self.vehicles[name] = make_vehicle(name, platform, pose, merged)
+        vehicle = make_vehicle(name, platform, pose, merged)
+        self.vehicles[name] = vehicle
         self.odour_sensor_heights[name] = height
-        if modem if modem is not None else platform in MARINE_PLATFORMS:
+        if modem if modem is not None else vehicle.has_modem:
             self.acoustic.add_modem(name)
 
     # -- stepping ----------------------------------------------------------------------

@@ -1,8 +1,8 @@
 """Robot base driver over serial (hardware only; in simulation the world is the base).
 
-``platform: khepera``: subscribes ``cmd_vel`` (geometry_msgs/Twist), writes BASE_SPEED frames
-(wheel speeds, (17.12-17.13) commands turned into left/right), reads BASE_ENCODERS frames and
-publishes ``wheel_encoders`` (plume_msgs/WheelEncoders, the odometry input of (17.1)).
+``platform: khepera``: subscribes ``cmd_vel`` (geometry_msgs/TwistStamped), writes BASE_SPEED
+frames (wheel speeds, (17.12-17.13) commands turned into left/right), reads BASE_ENCODERS frames
+and publishes ``wheel_encoders`` (plume_msgs/WheelEncoders, the odometry input of (17.1)).
 ``platform: medusa``: subscribes ``reference`` (plume_msgs/SpeedHeadingReference), writes
 ``$REF`` lines to the vehicle's inner loops, reads ``$NAV`` lines and publishes
 ``navigation/odom`` (nav_msgs/Odometry, map frame). A command older than ``command_timeout``
@@ -15,7 +15,7 @@ from typing import Any, List, Optional
 import math
 import time
 
-from geometry_msgs.msg import Twist
+from geometry_msgs.msg import TwistStamped
 from nav_msgs.msg import Odometry
 from plume_common.angles import quaternion_from_yaw
 from plume_msgs.msg import SpeedHeadingReference, WheelEncoders
@@ -51,7 +51,7 @@ class SerialBaseNode(SerialDriverNode):
                     'axle_length', 'ticks_per_metre', 'max_wheel_speed')))
             self.encoder_pub = self.create_publisher(WheelEncoders, 'wheel_encoders',
                                                      SENSOR_QOS)
-            self.create_subscription(Twist, 'cmd_vel', self._on_twist, RELIABLE_QOS)
+            self.create_subscription(TwistStamped, 'cmd_vel', self._on_twist, RELIABLE_QOS)
         else:
             self.base = MedusaBase()
             self.odom_pub = self.create_publisher(Odometry, 'navigation/odom', RELIABLE_QOS)
@@ -60,8 +60,9 @@ class SerialBaseNode(SerialDriverNode):
         self._parser = self.base
         self.create_timer(float(self.get_parameter('command_period').value), self._command)
 
-    def _on_twist(self, msg: Twist) -> None:
-        self.command, self.command_time = (msg.linear.x, msg.angular.z), time.monotonic()
+    def _on_twist(self, msg: TwistStamped) -> None:
+        twist = msg.twist
+        self.command, self.command_time = (twist.linear.x, twist.angular.z), time.monotonic()
 
     def _on_reference(self, msg: SpeedHeadingReference) -> None:
         self.command = (msg.speed, msg.heading, msg.depth)

@@ -3,8 +3,8 @@
 Run it next to ``serial_wind_node`` (which publishes the raw thermistors in
 ``WindReading.thermistor_raw``) with the robot in a uniform flow, looking downwind
 (``initial_direction`` = pi, as the toolbox procedure). Subscribes ``wind`` and
-``wheel_encoders`` (heading change (17.1): (delta_r - delta_l) / l), publishes ``cmd_vel``;
-when all headings are recorded writes ``output_file`` (format in
+``wheel_encoders`` (heading change (17.1): (delta_r - delta_l) / l), publishes ``cmd_vel``
+(TwistStamped); when all headings are recorded writes ``output_file`` (format in
 ``sensor_drivers.core.wind_estimator``), stops the robot and exits (``main`` spins until
 ``finished``).
 """
@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from typing import Any, List, Optional
 import rclpy
-from geometry_msgs.msg import Twist
+from geometry_msgs.msg import TwistStamped
 from plume_msgs.msg import WheelEncoders, WindReading
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
@@ -46,7 +46,7 @@ class WindCalibrationNode(Node):
         self.heading_change = 0.0
         self.raw = None
         self.finished = False
-        self.cmd = self.create_publisher(Twist, 'cmd_vel', RELIABLE_QOS)
+        self.cmd = self.create_publisher(TwistStamped, 'cmd_vel', RELIABLE_QOS)
         self.create_subscription(WindReading, 'wind', self._on_wind, SENSOR_QOS)
         self.create_subscription(WheelEncoders, 'wheel_encoders', self._on_encoders,
                                  SENSOR_QOS)
@@ -63,17 +63,20 @@ class WindCalibrationNode(Node):
     def _step(self) -> None:
         if self.finished:
             return
-        t = self.get_clock().now().nanoseconds * 1e-9
-        omega = self.recorder.step(t, self.heading_change, self.raw)
+        now = self.get_clock().now()
+        omega = self.recorder.step(now.nanoseconds * 1e-9, self.heading_change, self.raw)
         self.raw = None
-        twist = Twist()
-        twist.angular.z = float(omega)
+        twist = TwistStamped()
+        twist.header.stamp = now.to_msg()
+        twist.twist.angular.z = float(omega)
         self.cmd.publish(twist)
         if self.recorder.done:
             path = self.get_parameter('output_file').value
             self.recorder.result().save(path)
             self.get_logger().info(f'wind calibration written to {path}')
-            self.cmd.publish(Twist())
+            stop = TwistStamped()
+            stop.header.stamp = now.to_msg()
+            self.cmd.publish(stop)
             self.finished = True
 
 
