@@ -21,8 +21,9 @@ SEED = 1
 BROKEN_RIG = {
     # the right-hand robot's odour board reads double: the centring of (17.9) is biased
     'tracer': {'robots.k3.params.odour_driver.gain': 2.0},
-    # the robot's odour board reads half: surges end early, casts run long
-    'baseline': {'robots.k1.params.odour_driver.gain': 0.5},
+    # the robot's odour board is noisy (sigma 100 units, twice the detection threshold):
+    # false detections keep it surging straight upwind
+    'baseline': {'robots.k1.params.odour_driver.noise': 100.0},
     # the follower's modem converts time to range with a 3 % wrong sound speed
     'follower': {'robots.auv.params.modem_driver.sound_speed': 1550.0},
     # one leader's salinity probe noise is ten times the other's

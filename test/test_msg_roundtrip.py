@@ -1,4 +1,4 @@
-"""Every custom message crosses a process boundary intact (issue 2, item 5)."""
+"""Every custom message crosses a process boundary intact."""
 
 import subprocess
 import sys

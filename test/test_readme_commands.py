@@ -20,9 +20,9 @@ DOCUMENTS = sorted([ROOT / 'README.md', ROOT / 'results' / 'README.md',
                     *(ROOT / 'docs').glob('*.md')])
 README_MAX_LINES = 200
 PROJECT_PACKAGES = sorted(p.name for p in (ROOT / 'src').iterdir() if (p / 'package.xml').exists())
-#: console scripts that parse their options with argparse (``--help`` prints and exits);
-#: ``plume-record`` is a ROS node that takes ``--ros-args`` only
-HELP_SCRIPTS = ('plume-launch', 'plume-run', 'plume-analyze')
+#: console scripts whose ``--help`` prints their options and exits (``plume-record`` takes
+#: ``-h`` and its ROS parameters after ``--ros-args``)
+HELP_SCRIPTS = ('plume-launch', 'plume-run', 'plume-analyze', 'plume-record')
 INVOCATION = re.compile(
     r'(?<![\w-])(' + '|'.join(map(re.escape, HELP_SCRIPTS)) +
     r'|python -m (?:' + '|'.join(PROJECT_PACKAGES) + r')\.[\w.]+)(?![\w-])(.*)')
@@ -182,6 +182,24 @@ def test_documents_stay_inside_the_repository():
     outside = [f'{_rel(p)}:{i}' for p in DOCUMENTS
                for i, line in enumerate(p.read_text().splitlines(), 1)
                if re.search(r'\.\./shared|shared/facts|shared/design', line)]
+    assert not outside, outside
+
+
+OUTSIDE_REFERENCE = re.compile(r'\.\./shared/|shared/(?:facts|design|seed)\b|\bfacts? files?\b'
+                               r'|\bfacts \u00a7', re.I)
+
+
+def test_sources_stay_inside_the_repository():
+    """No code, test, tool or configuration file cites a file outside the repository; outside
+    facts are written up in ``docs/sources.md`` with their public sources."""
+    suffixes = {'.py', '.md', '.yaml', '.yml', '.sh', '.txt', '.in', '.cfg', '.xml', '.example'}
+    files = [ROOT / 'Makefile', ROOT / 'requirements.in', ROOT / 'conftest.py']
+    for tree in ('src', 'tools', 'test', 'config'):
+        files += [p for p in (ROOT / tree).rglob('*')
+                  if p.is_file() and p.suffix in suffixes and '__pycache__' not in p.parts]
+    outside = [f'{_rel(p)}:{i}' for p in files if p.exists() and p != pathlib.Path(__file__)
+               for i, line in enumerate(p.read_text(errors='replace').splitlines(), 1)
+               if OUTSIDE_REFERENCE.search(line)]
     assert not outside, outside
 
 

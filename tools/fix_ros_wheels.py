@@ -1,4 +1,4 @@
-"""Apply, inside a venv, the fixes measured in shared/facts/ros2-jazzy-from-pypi.md.
+"""Apply, inside a venv, the wheel fix of docs/install.md#the-ros-2-jazzy-wheels-and-their-fixes.
 
 The Jazzy wheels were built in a manylinux image: their exported CMake targets name
 ``/opt/python/cp311-cp311/include/python3.11`` and that image's numpy include directory,

@@ -11,7 +11,7 @@
 /**/modem_driver:
   ros__parameters:
     port: /dev/ttyUSB2
-    baud_rate: 9600            # Micron data mode (facts 4.1)
+    baud_rate: 9600            # Micron data mode (docs/sources.md#micron-modem)
     role: slave                # master on the follower
     auto_reply: true
 /**/base_driver:

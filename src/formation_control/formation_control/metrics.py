@@ -1,8 +1,8 @@
 """Plume-tracing metrics of 18.2.2: distance overhead alpha, final crosswind error epsilon.
 
 Plain functions over arrays (centroid positions and times, source position), shared by the
-headless evaluation and the lead's bag analysis. Frame: the upwind axis is +x and crosswind
-is y (docs/CONTRACTS.md); other axes can be given explicitly.
+headless evaluation and the bag analysis (``plume-analyze``). Frame: the upwind axis is +x
+and crosswind is y (docs/CONTRACTS.md); other axes can be given explicitly.
 """
 
 from __future__ import annotations

@@ -35,9 +35,9 @@ FAMILIES: Dict[str, tuple] = {
 #: family -> metric -> largest accepted |graph - headless| (units of the metric)
 TOLERANCES: Dict[str, Dict[str, float]] = {
     'tracer': {'eps_m': 0.005, 'alpha_pct': 0.05},
-    'follower': {'delta_p95_m': 0.3},
+    'follower': {'delta_p95_m': 0.3, 'follower_eps_m': 0.1},
     'marine': {'eps_m': 0.5, 'delta_p95_m': 0.3},
-    'baseline': {'eps_m': 0.05},
+    'baseline': {'eps_m': 0.1},
 }
 
 

@@ -22,12 +22,16 @@ import math
 import pathlib
 import sys
 from collections import defaultdict
+from types import SimpleNamespace
 from typing import Dict, List, Optional
 
 import numpy as np
 from plume_common.angles import yaw_from_quaternion
 
 from plume_bringup.bagfiles import segment_paths
+from plume_bringup.mission import MissionError, load_mission
+from plume_bringup.robot_config import make_controller, robot_parameter_sources
+from plume_bringup.sweep import follower_truth
 
 STOP_DISTANCE = 0.1       # m, the final coordinate is this far downwind of the source (18.2.2)
 SUCCESS_TOLERANCE = 0.25  # m, maximum final crosswind error of a successful run
@@ -78,7 +82,8 @@ def read_run(bag: pathlib.Path) -> Dict:
             elif topic.endswith('/follower/status'):
                 data['follower'][robot].append((
                     t, msg.common_mode_error, msg.differential_mode_error, msg.range_a,
-                    msg.range_b, msg.commanded_speed, msg.commanded_heading))
+                    msg.range_b, msg.commanded_speed, msg.commanded_heading,
+                    msg.desired_range))
             elif topic.endswith('/odour'):
                 data['odour'][robot].append((t, msg.raw, msg.value))
             elif topic.endswith('/wind'):
@@ -165,8 +170,11 @@ def analyse(bag: pathlib.Path, out: Optional[pathlib.Path] = None, plots: bool =
                                      float(end.get('duration', math.inf))))
         result['source_declared'] = bool(any(data['tracer'][r][:, 6].max() > 0
                                              for r in tracers))
-    for robot, status in data['follower'].items():
-        result.setdefault('followers', {})[robot] = follower_statistics(status)
+    if data['follower']:
+        stacks = recorded_stacks(run_dir, int(result.get('seed', 0)))
+        for robot, status in data['follower'].items():
+            result.setdefault('followers', {})[robot] = follower_result(
+                stacks, robot, data['odom'], status)
     (out / 'analysis.json').write_text(json.dumps(result, indent=2, default=_jsonable))
     if plots:
         from plume_bringup import plots as plotting
@@ -177,7 +185,6 @@ def analyse(bag: pathlib.Path, out: Optional[pathlib.Path] = None, plots: bool =
 def _formation_edges(run_dir: pathlib.Path) -> List[tuple]:
     """Return the formation graph's edges (robot name pairs) of the recorded mission."""
     import yaml
-    from plume_bringup.mission import MissionError, load_mission
     try:
         mission = load_mission(run_dir / 'mission.yaml', check_ports=False)
     except MissionError:
@@ -205,6 +212,37 @@ def _mission_end(run_dir: pathlib.Path) -> Dict:
     end = dict(mission.get('end', {}) or {})
     end['duration'] = mission.get('duration', math.inf)
     return end
+
+
+def follower_result(stacks: Dict, follower: str, tracks: Dict[str, np.ndarray],
+                    status: np.ndarray) -> Dict:
+    """Return a follower's statistics: its true errors, plus its own estimates as ``est_*``.
+
+    The true errors (:func:`plume_bringup.sweep.follower_truth`, ground truth of the follower
+    and its leaders) are the result; the ``est_*`` values are what the follower believed
+    (its status: the common and differential mode errors it computed from its ranges).
+    ``status`` rows: (t, epsilon, delta, range_a, range_b, speed, heading, desired range).
+    """
+    out: Dict = {}
+    if follower in stacks and all(r in tracks for r in
+                                  stacks[follower].controller.core.params.leader_ids[:2]):
+        out.update(follower_truth(stacks, follower, tracks, status[:, [0, 7]]))
+    out.update({f'est_{k}': v for k, v in follower_statistics(status).items()})
+    return out
+
+
+def recorded_stacks(run_dir: pathlib.Path, seed: int) -> Dict:
+    """Return the recorded mission's robots with their controllers, configured as they ran.
+
+    Built from the run's mission copy and its parameter files (no ROS), so the bag analysis
+    knows a follower's leaders, formation and desired range as the node did.
+    """
+    try:
+        mission = load_mission(run_dir / 'mission.yaml', check_ports=False)
+    except MissionError:
+        return {}
+    return {r.name: SimpleNamespace(name=r.name, spec=r, controller=make_controller(
+        mission, r, robot_parameter_sources(mission, r, seed))) for r in mission.robots}
 
 
 def follower_statistics(status: np.ndarray, settle: float = 100.0) -> Dict:

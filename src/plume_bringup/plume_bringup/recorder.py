@@ -7,8 +7,8 @@ each a complete rosbag2 bag (metadata.yaml + one ``.mcap``) closed every
 ``segment_duration`` seconds of steady (wall) time. So:
 
 * SIGINT/SIGTERM (rclpy turns them into KeyboardInterrupt/ExternalShutdownException) closes the
-  open segment: nothing is lost (shared/facts/bag-recording.md §2: never let the exception pass
-  through ``with Writer``; we use ``open()`` … ``finally: close()``).
+  open segment: nothing is lost (an exception through ``with Writer`` would abort the bag,
+  docs/sources.md#bag-recording; we use ``open()`` … ``finally: close()``).
 * SIGKILL loses at most the open segment; :func:`salvage_segment` recovers its complete
   chunks afterwards with ``mcap``'s stream reader.
 
@@ -236,8 +236,39 @@ class Recorder(Node):
         self._close_segment()
 
 
+def usage() -> str:
+    """Return the ``plume-record --help`` text: how to run it and its ROS parameters."""
+    lines = ['usage: plume-record [-h] [--ros-args -p NAME:=VALUE ...]', '',
+             'Record every topic of the ROS graph into rosbag2 MCAP segments until SIGINT or',
+             'SIGTERM (docs/parameters.md#recorder).', '',
+             'options:', '  -h, --help  show this help message and exit', '',
+             'ROS parameters (--ros-args -p NAME:=VALUE):']
+    lines += [f'  {name} (default {default!r})' for name, default in RECORDER_PARAMETERS.items()]
+    return '\n'.join(lines) + '\n'
+
+
+def _user_arguments(argv) -> list:
+    """Return the arguments of ``argv`` (program name first) outside ``--ros-args`` sections."""
+    user, in_ros = [], False
+    for word in list(argv)[1:]:
+        if word == '--ros-args':
+            in_ros = True
+        elif in_ros and word == '--':
+            in_ros = False
+        elif not in_ros:
+            user.append(word)
+    return user
+
+
 def main(args=None) -> int:
-    """Run the recorder until SIGINT/SIGTERM, then close the open segment."""
+    """Run the recorder until SIGINT/SIGTERM, then close the open segment.
+
+    ``-h`` / ``--help`` (outside ``--ros-args``) prints :func:`usage` and returns 0 without
+    starting ROS.
+    """
+    if {'-h', '--help'} & set(_user_arguments(sys.argv if args is None else args)):
+        sys.stdout.write(usage())
+        return 0
     rclpy.init(args=args)
     node = None
     try:

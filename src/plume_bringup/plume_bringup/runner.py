@@ -34,13 +34,11 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence
 
 import numpy as np
 
-from formation_control.controller import TracerController
-from formation_control.core.baselines import BaselineRunner
-from plume_bringup import params as param_files
-from plume_bringup.analyze import follower_statistics, tracer_metrics
+from plume_bringup.analyze import follower_result, tracer_metrics
 from plume_bringup.end_rule import EndRule
 from plume_bringup.events import apply_event, EventSchedule
-from plume_bringup.launcher import parameter_sources
+from plume_bringup.robot_config import (make_controller, node_values, robot_parameter_sources,
+                                        TRACER_ROLES)
 from plume_bringup.mission import Mission, MissionError, load_mission, parse_override, RobotSpec
 from plume_bringup.nodes_registry import drivers_of
 from plume_bringup.starts import resolve_start
@@ -52,7 +50,6 @@ from plume_sim.core.schedule import Schedule
 from plume_sim.core.setup import build_world
 from plume_sim.core.world import World
 from plume_sim.node_parameters import WORLD_NODE_PARAMETERS
-from range_follower.controllers import FollowerController, LeaderController
 from sensor_drivers.core.modem import decode_reply_fields, SimModemCore
 from sensor_drivers.core.rigs import DRIVER_NODE_NAMES, make_modem, make_rig
 
@@ -60,24 +57,9 @@ from sensor_drivers.core.rigs import DRIVER_NODE_NAMES, make_modem, make_rig
 WORLD_ODOMETRY_PERIOD = float(WORLD_NODE_PARAMETERS['odometry_period'])
 WORLD_WHEEL_PERIOD = float(WORLD_NODE_PARAMETERS['wheel_encoder_period'])
 MODEM_POLL_PERIOD = 0.5        #: s, the sim modem node's poll timer
-TRACER_ROLES = ('tracer', 'marine_leader')
 
 
 # ----------------------------------------------------------------------------- parameters
-def robot_parameter_sources(mission: Mission, robot: RobotSpec, seed: int) -> List[Any]:
-    """Return the parameter documents a robot's nodes are started with, in order."""
-    return parameter_sources(mission, robot, seed, pathlib.Path('devices'))
-
-
-def node_values(sources: Sequence[Any], robot: RobotSpec, node: str) -> Dict[str, Any]:
-    """Return the values the parameter files give node ``node`` of ``robot``."""
-    return param_files.node_parameters(sources, f'/{robot.name}', node)
-
-
-def _known(values: Mapping[str, Any], names) -> Dict[str, Any]:
-    return {k: v for k, v in values.items() if k in names}
-
-
 # ----------------------------------------------------------------------------- robots
 @dataclasses.dataclass
 class Inputs:
@@ -127,26 +109,6 @@ class RobotStack:
             except ValueError as error:
                 raise MissionError(f'{mission.path}: robot {robot.name}: {error}') from None
         self.controller = make_controller(mission, robot, self.sources)
-
-
-# ----------------------------------------------------------------------------- controllers
-def make_controller(mission: Mission, robot: RobotSpec, sources: Sequence[Any]):
-    """Return the controller of ``robot``'s role, built as its node builds it (None: passive).
-
-    The controllers are the nodes' own ROS-free halves (``formation_control.controller``,
-    ``range_follower.controllers``, ``formation_control.core.baselines``).
-    """
-    if robot.role in TRACER_ROLES:
-        return TracerController(node_values(sources, robot, 'tracer'), robot.name,
-                                where=f'/{robot.name}/tracer')
-    if robot.role == 'follower':
-        return FollowerController(node_values(sources, robot, 'follower'), robot.name)
-    if robot.role == 'leader':
-        return LeaderController(node_values(sources, robot, 'leader'), robot.name)
-    if robot.role == 'baseline':
-        return BaselineRunner.from_parameters(node_values(sources, robot, 'baseline'),
-                                              robot.name)
-    return None
 
 
 # ----------------------------------------------------------------------------- the run
@@ -376,8 +338,8 @@ class HeadlessMission:
         for stack in self.stacks:
             log = getattr(stack.controller, 'status_log', None)
             if stack.spec.role == 'follower' and log:
-                result.setdefault('followers', {})[stack.name] = follower_statistics(
-                    np.asarray(log, dtype=float))
+                result.setdefault('followers', {})[stack.name] = follower_result(
+                    self.by_name, stack.name, tracks, np.asarray(log, dtype=float))
         return result
 
     def tracks(self) -> Dict[str, np.ndarray]:

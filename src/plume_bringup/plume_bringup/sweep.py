@@ -293,17 +293,30 @@ def run_row(result: Mapping[str, Any], run=None,
     return row
 
 
-def follower_row(run, stack, tracks: Mapping[str, np.ndarray], result: Mapping[str, Any],
-                 desired: Optional[np.ndarray] = None) -> Dict[str, Any]:
-    """Return the ``follower_*`` columns of one follower of a run (true errors, counters).
+def follower_truth(stacks: Mapping[str, Any], follower: str, tracks: Mapping[str, np.ndarray],
+                   desired: Optional[np.ndarray] = None) -> Dict[str, float]:
+    """Return a follower's statistics from its TRUE errors (12.x, 13.1, 25.3).
 
-    ``desired``: (K, 2) rows (t s, desired range m) of the follower's status, or None for its
-    fixed ``desired_range``.
+    The one computation, for a headless run, a sweep row and a recorded bag: ground-truth
+    tracks of the follower and its two leaders, its parameters (``leader_ids``, formation,
+    desired range) and, behind lawnmower leaders, their path for the turns.
+
+    Parameters
+    ----------
+    stacks : mapping
+        Robot name -> object with ``controller`` and ``spec.role`` (a runner stack, or the
+        same built from a recorded mission).
+    follower : str
+        The follower's name.
+    tracks : mapping
+        Robot name -> (N, 5) rows ``(t, x, y, z, yaw)``.
+    desired : numpy.ndarray, optional
+        (K, 2) rows (t s, desired range m) of the follower's status, or None for its fixed
+        ``desired_range``.
     """
-    core = stack.controller.core
-    params = core.params
+    params = stacks[follower].controller.core.params
     leader_a, leader_b = params.leader_ids[0], params.leader_ids[1]
-    track = np.asarray(tracks[stack.name], float)
+    track = np.asarray(tracks[follower], float)
     times = track[:, 0]
     pos = {n: em.resample(times, tracks[n]) for n in (leader_a, leader_b)}
     if desired is None or not np.isfinite(desired[:, 1]).any():
@@ -314,17 +327,26 @@ def follower_row(run, stack, tracks: Mapping[str, np.ndarray], result: Mapping[s
     errors = em.follower_errors(times, pos[leader_a], pos[leader_b], track[:, 1:4], desired,
                                 params.formation, params.desired_along, params.desired_cross,
                                 params.side)
-    by_name = {s.name: s for s in run.stacks}
-    leader = by_name.get(leader_a)
-    path = getattr(getattr(leader, 'controller', None), 'core', None)
-    path = getattr(path, 'path', None)
+    leader = stacks.get(leader_a)
+    path = getattr(getattr(getattr(leader, 'controller', None), 'core', None), 'path', None)
     if leader is not None and leader.spec.role == 'leader' and path is not None:
         in_turn = turn_samples(path, pos[leader_a], params.upflow_offset + TURN_MARGIN)
         settle = FOLLOWER_SETTLE['lawnmower']
     else:
         in_turn, settle = None, FOLLOWER_SETTLE['tracer_leaders']
-    stats = em.follower_metrics(times, errors, in_turn, settle, FORMATION_EPS_TOLERANCE,
-                                FORMATION_DELTA_TOLERANCE)
+    return em.follower_metrics(times, errors, in_turn, settle, FORMATION_EPS_TOLERANCE,
+                               FORMATION_DELTA_TOLERANCE)
+
+
+def follower_row(run, stack, tracks: Mapping[str, np.ndarray], result: Mapping[str, Any],
+                 desired: Optional[np.ndarray] = None) -> Dict[str, Any]:
+    """Return the ``follower_*`` columns of one follower of a run (true errors, counters).
+
+    ``desired``: (K, 2) rows (t s, desired range m) of the follower's status, or None for its
+    fixed ``desired_range``.
+    """
+    core = stack.controller.core
+    stats = follower_truth({s.name: s for s in run.stacks}, stack.name, tracks, desired)
     status = core.status()
     requests = int(core.scheduler.sequence)
     row: Dict[str, Any] = {'follower': stack.name}
@@ -337,8 +359,8 @@ def follower_row(run, stack, tracks: Mapping[str, np.ndarray], result: Mapping[s
                 'follower_outliers_rejected': int(status['outliers_rejected'])})
     estimated = (result.get('followers') or {}).get(stack.name) or {}
     for key in ('eps_mean_m', 'eps_sd_m', 'delta_abs_p95_m'):
-        if key in estimated:
-            row[f'follower_est_{key}'] = estimated[key]
+        if f'est_{key}' in estimated:
+            row[f'follower_est_{key}'] = estimated[f'est_{key}']
     return row
 
 

@@ -2,6 +2,7 @@
 
 import csv
 import math
+import re
 
 import numpy as np
 import pytest
@@ -169,6 +170,15 @@ def test_summary_csv_has_exactly_the_columns(tmp_path):
     text = written['summary_md'].read_text()
     assert '0.54 %' in text and 'Table 18.1' in text and '`tunnel_surge_cast`' in text
     assert written['compare_plot'].stat().st_size > 0
+    _assert_images_resolve(written['summary_md'])
+
+
+def _assert_images_resolve(summary_md):
+    """Every image of the written summary is linked relative to the summary's own folder."""
+    links = re.findall(r'!\[[^\]]*\]\(([^)]+)\)', summary_md.read_text())
+    assert links, 'no image linked'
+    missing = [link for link in links if not (summary_md.parent / link).is_file()]
+    assert not missing, f'image links that do not resolve from {summary_md.parent}: {missing}'
 
 
 def test_offset_report_with_all_successes_and_all_failures(tmp_path):
@@ -177,6 +187,7 @@ def test_offset_report_with_all_successes_and_all_failures(tmp_path):
     _write_runs(out, [_fake(c, s) for c in cells for s in c.seeds])
     written = report.write_report(cells, out, tmp_path, 'eval_test', 'make eval')
     assert written['offset_plot'].stat().st_size > 0
+    _assert_images_resolve(written['summary_md'])
     table = {(r['method'], r['condition']): r
              for r in report.load_table(written['summary_csv'])}
     assert float(table[('upwind', 'tunnel_offset_1.00m')]['success_rate']) == 1.0

@@ -122,3 +122,25 @@ def test_recorder_rejects_bad_parameter(ros_env, tmp_path):
         env=ros_env, capture_output=True, text=True, timeout=60)
     assert result.returncode != 0
     assert 'segment_duration' in result.stderr
+
+
+@pytest.mark.parametrize('flag', ['--help', '-h'])
+def test_help_prints_usage_without_recording(flag, ros_env, tmp_path):
+    """``--help``/``-h`` prints the usage and the parameters, exits 0 and records nothing."""
+    from plume_bringup.bagfiles import RECORDER_PARAMETERS
+    result = subprocess.run([sys.executable, '-m', 'plume_bringup.recorder', flag],
+                            env=ros_env, cwd=tmp_path, capture_output=True, text=True,
+                            timeout=60)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.startswith('usage: plume-record')
+    assert all(name in result.stdout for name in RECORDER_PARAMETERS)
+    assert '[recorder] recorded' not in result.stderr       # no node was made
+    assert list(tmp_path.iterdir()) == []                    # no bag folder (default bags/...)
+
+
+def test_help_inside_ros_arguments_is_not_a_help_request():
+    """Only words outside ``--ros-args`` ... ``--`` are the recorder's own arguments."""
+    from plume_bringup.recorder import _user_arguments
+    assert _user_arguments(['plume-record', '--ros-args', '-p', 'bag_path:=--help']) == []
+    assert _user_arguments(['plume-record', '--ros-args', '-r', 'a:=b', '--', '-h']) == ['-h']
+    assert _user_arguments(['plume-record', '--help', '--ros-args', '-p', 'x:=1']) == ['--help']

@@ -51,11 +51,17 @@ def test_rigs_and_controllers_are_configured_from_the_parameter_files():
     assert k1.seed == 1 + 1000 and k2.seed == 1 + 2000                     # the launcher's
 
 
-def test_follower_mission_reports_the_follower_statistics():
-    result = runner.run_mission('lawnmower_full', seed=1, overrides={'duration': 130.0})
-    stats = result['followers']['auv']
+def test_follower_statistics_are_true_errors_next_to_the_followers_estimates():
+    result = runner.run_mission('lawnmower_full', seed=1, overrides={'duration': 200.0})
+    biased = runner.run_mission('lawnmower_full', seed=1, overrides={
+        'duration': 200.0, 'robots.auv.params.modem_driver.sound_speed': 1550.0})
+    stats, wrong = result['followers']['auv'], biased['followers']['auv']
     assert result['reason'].startswith('timeout')
-    assert stats['samples'] > 100 and stats['delta_abs_p95_m'] < 20.0
+    assert stats['est_samples'] > 100 and abs(stats['eps_mean_m']) < 0.2
+    # a modem converting with a 3 % high sound speed: the follower believes it holds d
+    # (its own estimate barely moves) while it truly sits about 3 % of 13 m too close
+    assert abs(wrong['est_eps_mean_m'] - stats['est_eps_mean_m']) < 0.1
+    assert wrong['eps_mean_m'] - stats['eps_mean_m'] == pytest.approx(-0.4, abs=0.15)
 
 
 def test_events_apply_headless():

@@ -90,7 +90,8 @@ def test_medusa_open_loop_surge_matches_force_balance():
         tau_u = 2 * p.thrust_coefficient * (45.0 * percent) ** 2
         assert boat.u == pytest.approx(math.sqrt(tau_u / p.x_uu), rel=1e-4)
         assert abs(boat.v) < 1e-9 and abs(boat.r) < 1e-9
-    # 100 % on both: the open-loop top speed of the facts file, about 1.62 m/s
+    # 100 % on both: the open-loop top speed sqrt(72 / 27.5), about 1.62 m/s
+    # (docs/sources.md#medusa-model)
     assert boat.u == pytest.approx(1.618, abs=0.005)
 
 

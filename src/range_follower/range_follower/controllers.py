@@ -69,7 +69,8 @@ class FollowerController:
         self.own_heading: Optional[float] = None
         self.own_speed: Optional[float] = None
         self.last_range_t: Dict[str, float] = {}
-        #: (t, epsilon, delta, range_a, range_b, speed, heading) per control cycle
+        #: (t, epsilon, delta, range_a, range_b, speed, heading, desired range) per cycle,
+        #: the FollowerStatus fields the analysis reads
         self.status_log: List[tuple] = []
 
     def on_navigation(self, position: Sequence[float], yaw: float, surge: float,
@@ -129,7 +130,7 @@ class FollowerController:
         self.status_log.append((t, status['common_mode_error'],
                                 status['differential_mode_error'], status['range_a'],
                                 status['range_b'], status['commanded_speed'],
-                                status['commanded_heading']))
+                                status['commanded_heading'], status['desired_range']))
         return command
 
 

@@ -6,7 +6,7 @@ with turns of radius r = 20 m" (12.1), move "at a distance d from each other" wi
 velocity vector of each leading vehicle ... always perpendicular to the line segment that
 joins them" (11.1), and in the trials run coordinated path following ([29], 12.3).
 
-Interpretation (written down because the issue says "about 300 m legs"): 600 s at 0.5 m/s is
+Interpretation ("approximately 300 m" could also be taken per leg): 600 s at 0.5 m/s is
 300 m in total, so the default path is three legs of 60 m joined by two semicircular turns of
 radius 20 m (3 x 60 + 2 x 20 pi = 305.7 m), the "three-legged lawn mowing manoeuvre" of 12.3.
 ``leg_length`` changes it.

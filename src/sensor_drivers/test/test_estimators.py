@@ -79,7 +79,7 @@ def test_calibration_file_errors_name_the_field(tmp_path, mutate, message):
 
 
 def test_ir_board_known_block():
-    """Hand computation of facts 3.2 on the $RAB vector of facts 6.2 with defaults."""
+    """Hand computation of the toolbox model (docs/sources.md#ir-board) on the $RAB vector."""
     rssi = (812, 4410, 9120, 3980, 601, 120, 40, 77)
     model = IrBoardModel()
     rng_, bearing, rho = model.estimate(rssi)

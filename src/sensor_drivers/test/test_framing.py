@@ -15,7 +15,7 @@ from sensor_drivers.core.records import (ODOR_VOC, WIND_RAW, OdourVoc, RabRaw, S
                                          Status, WindDir, WindRaw, decode_record, record_frame,
                                          pump_state_byte)
 
-# facts file hardware-interfaces.md section 6.1 worked vector
+# worked vector of PROTOCOLS.md section 2 (a WIND_DIR payload without t_ms)
 GOLDEN_BODY = bytes.fromhex('01 12 05 08 0c 00 55 21 00 c0 fc ff')
 GOLDEN_WIRE = bytes.fromhex('06 01 12 05 08 0c 03 55 21 06 c0 fc ff e1 77 00')
 
@@ -195,7 +195,7 @@ def test_record_round_trips_and_validation():
     assert pump_state_byte(2048) == 128
 
 
-# facts section 6.2 computed vectors
+# computed vectors of PROTOCOLS.md section 3
 @pytest.mark.parametrize('line, name, fields', [
     ('$WIND,12,187.50,-3.2500*19', 'WIND', ['12', '187.50', '-3.2500']),
     ('$NTC,12,31012,30877,30550,30901,31200,31044*76', 'NTC',

@@ -1,4 +1,6 @@
-"""Per-run and per-configuration statistics of the evaluation (18.2.2 and the facts' protocol).
+"""Per-run and per-configuration statistics of the evaluation (18.2.2).
+
+The comparison protocol and its public sources: docs/sources.md#evaluation-protocol.
 
 Per run, from ground-truth tracks sampled at a fixed rate (:func:`team_metrics`,
 :func:`follower_errors`, :func:`follower_metrics`: the one computation every sweep row uses):

@@ -390,7 +390,7 @@ def speed_markdown(cells: Sequence[Cell], rows: Mapping[str, Mapping]) -> List[s
             out.append(f'{FORMATION_LABEL.get(method, method)} {np.median(rtf):.0f}x')
     if not out:
         return []
-    return ['Headless real-time factor per run (median sim time / wall time, tunnel, one '
+    return ['Headless speed per run (median sim time / CPU time of the run, tunnel, one '
             'niced worker of two on a shared 2-core machine): ' + ', '.join(out) + '.', '']
 
 
@@ -492,7 +492,7 @@ def write_report(cells: Sequence[Cell], runs_csv: pathlib.Path, out_dir: pathlib
     plots_dir.mkdir(parents=True, exist_ok=True)
     written = {'summary_csv': out_dir / f'{prefix}_summary.csv'}
     write_summary_csv(written['summary_csv'], table)
-    plot_links: Dict[str, str] = {}
+    plot_links: Dict[str, str] = {}      # relative to the summary (written into out_dir)
     compare = _part(cells, 'compare')
     compare_rows = select(rows, compare)
     if compare_rows:
@@ -500,16 +500,16 @@ def write_report(cells: Sequence[Cell], runs_csv: pathlib.Path, out_dir: pathlib
         conditions = list(dict.fromkeys(c.labels['condition'] for c in compare))
         written['compare_plot'] = box_plots(plots_dir / f'{prefix}_compare.png', compare_rows,
                                             methods, conditions)
-        plot_links['compare'] = f'results/plots/{prefix}_compare.png'
+        plot_links['compare'] = f'plots/{prefix}_compare.png'
     if any(r['condition'].startswith('tunnel_offset_') for r in table):
         methods = list(dict.fromkeys(c.labels['method'] for c in _part(cells, 'offset')))
         written['offset_plot'] = offset_plot(plots_dir / f'{prefix}_offset.png', table, methods)
-        plot_links['offset'] = f'results/plots/{prefix}_offset.png'
+        plot_links['offset'] = f'plots/{prefix}_offset.png'
     table20_rows = select(rows, _part(cells, 'table20'))
     if table20_rows:
         written['table20_plot'] = table20_plot(plots_dir / f'{prefix}_table20.png',
                                                table20_rows)
-        plot_links['table20'] = f'results/plots/{prefix}_table20.png'
+        plot_links['table20'] = f'plots/{prefix}_table20.png'
     text = markdown(cells, rows, table, command, plot_links, wall_note)
     if 'table20' in plot_links:
         text += f"\n![Table 20.1]({plot_links['table20']})\n"

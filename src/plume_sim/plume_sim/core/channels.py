@@ -1,6 +1,6 @@
 """Communication and sensing channels: IR line of sight, the acoustic medium, radio links.
 
-Acoustic timing model (Tritech Micron style; thesis 11.2 and the marine facts file):
+Acoustic timing model (Tritech Micron style; thesis 11.2 and docs/sources.md#acoustic-channel):
 
 * A frame sent at ``t_send`` (first bit leaves) by ``src`` reaches a receiver at distance
   ``r`` with its first bit at ``t_send + r / c + jitter (+ multipath delay)`` and its last bit

@@ -340,7 +340,7 @@ class Unicycle(Vehicle):
 
 @dataclass
 class MedusaParams:
-    """MEDUSA (mred) model parameters, from the DSOR farol simulator (marine facts file).
+    """MEDUSA (mred) model parameters, from DSOR's farol simulator (docs/sources.md#medusa-model).
 
     Attributes
     ----------

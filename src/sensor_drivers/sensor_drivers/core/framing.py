@@ -1,13 +1,15 @@
 """Byte framing for the serial bridges: COBS + CRC-16 binary frames and checksummed NMEA lines.
 
-Binary frame (facts file hardware-interfaces.md section 6.1, adopted as our protocol)::
+Binary frame (our protocol, PROTOCOLS.md section 2; COBS and CRC-16/CCITT-FALSE as in
+docs/sources.md#serial-framing)::
 
     on the wire:  COBS( body || crc16_le(body) ) 0x00
     body:         ver:u8 (=1) | type:u8 | seq:u8 | len:u8 | payload[len]
     crc16:        CRC-16/CCITT-FALSE over body (poly 0x1021, init 0xFFFF), little-endian
 
-Line protocol (section 6.2): ``$NAME,f1,...,fn*hh`` + CR LF where ``hh`` (mandatory) is the XOR of
-every byte between ``$`` and ``*`` as two upper-case hex digits.
+Line protocol (PROTOCOLS.md section 3, the NMEA 0183 checksum made mandatory):
+``$NAME,f1,...,fn*hh`` + CR LF where ``hh`` (mandatory) is the XOR of every byte between
+``$`` and ``*`` as two upper-case hex digits.
 
 Both stream decoders never raise on input: every rejected frame or line increments exactly one
 error counter, and every accepted one increments ``frames_ok`` / ``lines_ok``.

@@ -1,8 +1,9 @@
 """DISAL boards on I2C presented as the byte stream of the serial bridge (PROTOCOLS.md §2).
 
 The drivers decode one stream format. On a Khepera whose host talks I2C directly
-(``/dev/i2c-3``), :class:`I2CBoardStream` polls the board's registers (facts file sections
-1.2, 2.1, 3.1; multi-byte fields little-endian, the facts' stated assumption for the ARM host)
+(``/dev/i2c-3``), :class:`I2CBoardStream` polls the board's registers (Khepera III Toolbox
+register maps, docs/sources.md#wind-board, #odour-board, #ir-board; multi-byte fields
+little-endian, our assumption for the ARM host, docs/sources.md#i2c-access)
 and returns the same COBS+CRC16 frames a serial bridge would send, so the node, the parser and
 the diagnostics do not change. Host command frames written to it (CMD_PUMP) become register
 writes.
@@ -14,7 +15,8 @@ writes.
 - IR board (0x56): stream register 0x88, blocks of 18 bytes ``u8 status, u8 sender_id,
   8 x i16 RSSI``, at most 4 blocks per read, ``n = min(max(last_status, 1), 4)`` as the
   toolbox's ``i2c_stream``; status 255 = overrun (counted, stream reset by writing
-  ``0x88, 1``), 0 or 254 = empty (the code and the wiki disagree, facts 1.3; both accepted).
+  ``0x88, 1``), 0 or 254 = empty (the toolbox code and its wiki disagree,
+  docs/sources.md#i2c-access; both accepted).
 """
 
 from __future__ import annotations

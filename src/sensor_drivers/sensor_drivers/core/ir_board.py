@@ -1,6 +1,6 @@
 """IR relative range-and-bearing board: eight sector strengths -> range and bearing.
 
-The public host model of the Khepera toolbox (facts file section 3.2), implemented as is:
+The public host model of the Khepera III Toolbox (docs/sources.md#ir-board), implemented as is:
 
 1. reject the block if any RSSI is 0 or |RSSI| > 17000 (corrupt I2C data);
 2. pick the sector s maximising ``r[s-1] + r[s] + r[s+1]`` (indices mod 8);

@@ -1,11 +1,11 @@
 r"""Tritech Micron data modem: serial protocol core and the simulated modem core.
 
-What is public (facts files): 40 bit/s, data in 4-character acoustic blocks (NUL-padded after
-a 2 s idle timeout), a 256-byte internal buffer, no addressing (a slave only talks to the
-master, the master broadcasts), no error checking, an RNG ranging function (+-0.2 m), and, from
-the ENSTA Bretagne MOOS driver, ranging by writing ``rng\\n`` with the reply ``Range=<x>m`` or
-``RangeTMO``. Everything else below is OUR protocol choice, documented in PROTOCOLS.md and to be
-confirmed on hardware:
+What is public (the Tritech manual and the ENSTA Bretagne driver, docs/sources.md#micron-modem):
+40 bit/s, data in 4-character acoustic blocks (NUL-padded after a 2 s idle timeout), a 256-byte
+internal buffer, no addressing (a slave only talks to the master, the master broadcasts), no
+error checking, an RNG ranging function (+-0.2 m), and, from the ENSTA Bretagne MOOS driver,
+ranging by writing ``rng\\n`` with the reply ``Range=<x>m`` or ``RangeTMO``. Everything else
+below is OUR protocol choice, documented in PROTOCOLS.md and to be confirmed on hardware:
 
 - data mode at 9600 baud; the host only ever writes whole 4-byte blocks, so the modem never
   pads (no 2 s wait);

@@ -1,4 +1,4 @@
-"""Board records carried in the binary frames (facts section 6.1) and in the NMEA lines (6.2).
+"""Board records carried in the binary frames and the NMEA lines (PROTOCOLS.md sections 2, 3).
 
 Every binary record payload starts with ``t_ms:u32`` (board time, ms, wraps) and is
 little-endian. Decoders raise :class:`RecordError` (a :class:`FramingError` of kind 'payload')
@@ -22,7 +22,7 @@ type  name          payload after t_ms
 0x02  CMD_PUMP      (host -> board) pump_id:u16, speed:u16
 ====  ============  ======================================================================
 
-0x11, 0x13, 0x14, 0x21 and 0x31 of section 6.1 are reserved for the same layouts; the host does
+0x11, 0x13, 0x14, 0x21 and 0x31 are reserved (layouts in PROTOCOLS.md section 2); the host does
 the direction estimate (wind log-likelihood) and the IR range/bearing model itself, so those
 on-board results are not needed here.
 """
@@ -229,7 +229,7 @@ def pump_state_byte(speed_code: int) -> int:
     return round((PUMP_OFF - code) * 255 / PUMP_OFF)
 
 
-# ---- line-protocol (NMEA-style, facts 6.2) equivalents ---------------------------------------
+# ---- line-protocol (NMEA-style, PROTOCOLS.md section 3) equivalents -------------------------
 
 def record_from_sentence(name: str, fields: list) -> Record:
     """Convert a parsed ``$WIND``/``$NTC``/``$VOC``/``$RAB``/``$SAL`` sentence into a record.

@@ -2,7 +2,7 @@
 
 The DISAL wind board (Section 5.3.1) "uses a log-likelihood model to estimate the wind
 direction from the raw response of the six sensors"; per calibrated direction (64, 5.625 deg
-apart) and per thermistor it stores a mean and a variance (facts file section 1.5). The
+apart) and per thermistor it stores a mean and a variance (docs/sources.md#wind-board). The
 firmware's exact expression is not public, so this module implements the natural reading,
 written down here (deviation: our choice, not the firmware's):
 
@@ -18,10 +18,11 @@ written down here (deviation: our choice, not the firmware's):
   :class:`ThermistorRingModel`, calibrated at 1 m/s, RMS error at 0.3 / 0.6 / 1.0 / 1.5 m/s:
   mode 1 16.8 / 7.6 / 1.0 / 5.4 deg, mode 2 3.0 / 1.5 / 1.0 / 0.9 deg).
 
-Calibration (facts 1.4, procedure of the toolbox's windsensor_calibration program, on the
-host): the robot stands in a steady, uniform flow and turns on the spot through 64 headings;
-at each it waits ``settle_s`` then records ``samples_per_direction`` raw vectors whose mean and
-variance become the record of the direction the wind then comes from.
+Calibration (the procedure of the Khepera III Toolbox's windsensor_calibration program,
+docs/sources.md#wind-board, run on the host): the robot stands in a steady, uniform flow and
+turns on the spot through 64 headings; at each it waits ``settle_s`` then records
+``samples_per_direction`` raw vectors whose mean and variance become the record of the
+direction the wind then comes from.
 
 Calibration file format (text, UTF-8, ``#`` comments)::
 
