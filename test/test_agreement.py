@@ -26,8 +26,8 @@ BROKEN_RIG = {
     'baseline': {'robots.k1.params.odour_driver.noise': 100.0},
     # the follower's modem converts time to range with a 3 % wrong sound speed
     'follower': {'robots.auv.params.modem_driver.sound_speed': 1550.0},
-    # one leader's salinity probe noise is ten times the other's
-    'marine': {'robots.leader_a.params.salinity_driver.sigma': 1.0},
+    # the AUV's modem converts time to range with a 3 % wrong sound speed
+    'marine': {'robots.auv.params.modem_driver.sound_speed': 1550.0},
 }
 
 

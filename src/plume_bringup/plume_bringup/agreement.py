@@ -28,7 +28,7 @@ import numpy as np
 FAMILIES: Dict[str, tuple] = {
     'tracer': ('tunnel_line3', {}),
     'follower': ('lawnmower_full', {'duration': 300.0}),
-    'marine': ('marine_triangle_a', {'duration': 300.0}),
+    'marine': ('marine_triangle_a', {'duration': 120.0}),
     'baseline': ('tunnel_surge_cast', {}),
 }
 
@@ -36,7 +36,7 @@ FAMILIES: Dict[str, tuple] = {
 TOLERANCES: Dict[str, Dict[str, float]] = {
     'tracer': {'eps_m': 0.005, 'alpha_pct': 0.05},
     'follower': {'delta_p95_m': 0.3, 'follower_eps_m': 0.1},
-    'marine': {'eps_m': 0.5, 'delta_p95_m': 0.3},
+    'marine': {'eps_m': 0.5, 'delta_p95_m': 0.3, 'follower_eps_m': 0.15},
     'baseline': {'eps_m': 0.1},
 }
 

@@ -160,7 +160,8 @@ def analyse(bag: pathlib.Path, out: Optional[pathlib.Path] = None, plots: bool =
     if info is not None:
         result['scenario'] = info.scenario
         result['seed'] = int(info.seed)
-    tracers = sorted(data['tracer'])
+    # robots silenced by a mission event leave the centroid, as they leave the end rule
+    tracers = [r for r in sorted(data['tracer']) if r not in silenced_robots(run_dir)]
     data['edges'] = _formation_edges(run_dir)
     if tracers and info is not None:
         source = np.array([info.source_position.x, info.source_position.y,
@@ -180,6 +181,16 @@ def analyse(bag: pathlib.Path, out: Optional[pathlib.Path] = None, plots: bool =
         from plume_bringup import plots as plotting
         result['plots'] = str(plotting.write_all(data, out / 'plots', tracers))
     return result
+
+
+def silenced_robots(run_dir: pathlib.Path) -> List[str]:
+    """Return the robots a ``silence`` event of the recorded mission switched off."""
+    try:
+        mission = load_mission(run_dir / 'mission.yaml', check_ports=False)
+    except MissionError:
+        return []
+    return [e.params['silence'] for e in getattr(mission, 'events', None) or []
+            if e.action == 'silence']
 
 
 def _formation_edges(run_dir: pathlib.Path) -> List[tuple]:

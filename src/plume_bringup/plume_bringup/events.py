@@ -162,11 +162,14 @@ def apply_event(event: Event, run, t: Optional[float] = None) -> str:
     t : float, optional
         s, the sim time it is applied at (for the message only).
 
+    A ``set_mode`` a tracer rejects (e.g. ``finding`` without a finding formation) is
+    reported in the returned line and the run goes on, as the graph's ``tracer/set_mode``
+    service answers the launcher.
+
     Raises
     ------
     ValueError
-        naming ``mission.events[i]`` when a tracer rejects a ``set_mode`` (e.g. ``finding``
-        without a finding formation) or a robot is unknown.
+        naming ``mission.events[i]`` when a robot is unknown.
     """
     stacks = {s.name: s for s in run.stacks}
     text = ''
@@ -183,10 +186,12 @@ def apply_event(event: Event, run, t: Optional[float] = None) -> str:
         silenced = [s.name for s in run.stacks if s.silent]
         mode = mode_value(event.params['set_mode'])
         targets = set_mode_targets(event, tracers, silenced)
+        rejected = []
         for name in targets:
             accepted, message = stacks[name].controller.set_mode(mode)
-            if not accepted:
-                raise ValueError(f'{event.where}.set_mode: {name} rejected '
-                                 f'{event.params["set_mode"]!r}: {message}')
+            if not accepted:        # as the tracer node's service answers: logged, run goes on
+                rejected.append(f'{name} rejected it ({message})')
         text = f'{", ".join(targets) or "no tracer"} set to {event.params["set_mode"]}'
+        if rejected:
+            text += '; ' + '; '.join(rejected)
     return text if t is None else f'{t:.2f} s: {text}'

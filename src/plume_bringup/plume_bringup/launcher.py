@@ -35,6 +35,7 @@ from typing import Dict, List, Optional
 
 import yaml
 from plume_common.seeding import robot_seed
+from plume_sim.core.scenarios import build
 
 from plume_bringup.mission import (Mission, MissionError, RobotSpec, load_mission,
                                    parse_override)
@@ -158,16 +159,19 @@ EMULATED_BOARD_KEYS = {'odour': ('rate', 'rise_90', 'decay_10'),
                        'wind': ('rate', 'sigma_axis', 'sigma_direction')}
 
 
-def _sim_driver_settings(mission: Mission, sensor: str) -> Dict:
-    """Return the mission's ``/**/<sensor>_driver`` settings (later parameter files win)."""
-    settings: Dict = {}
-    for param_file in mission.params:
-        document = yaml.safe_load(pathlib.Path(param_file).read_text()) or {}
-        for key in ('/**', f'/**/{sensor}_driver', f'{sensor}_driver'):
-            values = (document.get(key) or {}).get('ros__parameters') or {}
-            settings.update({k: v for k, v in values.items()
-                             if k in EMULATED_BOARD_KEYS[sensor]})
-    return settings
+def _sim_driver_settings(mission: Mission, robot: RobotSpec, sensor: str) -> Dict:
+    """Return the settings the robot's simulated ``<sensor>_driver`` would get.
+
+    Resolved as rcl resolves them for that node (:func:`plume_bringup.params.node_parameters`
+    over the mission's parameter files and the robot's own ``params``), keeping the keys the
+    emulated board takes over.
+    """
+    scoped = {key: value for key, value in robot.params.items() if isinstance(value, dict)}
+    robot_document = {f'/**/{node}': {'ros__parameters': dict(values)}
+                      for node, values in scoped.items()}
+    values = node_parameters([*mission.params, robot_document], f'/{robot.name}',
+                             f'{sensor}_driver')
+    return {k: v for k, v in values.items() if k in EMULATED_BOARD_KEYS[sensor]}
 
 
 def _emulated_parameters(mission: Mission, robot: RobotSpec, sensor: str,
@@ -180,7 +184,7 @@ def _emulated_parameters(mission: Mission, robot: RobotSpec, sensor: str,
     for key in ('i2c_bus', 'baud', 'port', 'calibration_file'):   # no hardware here
         shared.pop(f'{sensor}_{key}', None)
     shared[f'{sensor}_port'] = f'{base}.pty'
-    board = dict(_sim_driver_settings(mission, sensor), link_path=f'{base}.pty')
+    board = dict(_sim_driver_settings(mission, robot, sensor), link_path=f'{base}.pty')
     if sensor == 'odour':
         # the emulated board has no air baseline and the world's units: the driver
         # publishes counts / counts_per_unit, so both sides use the same scale
@@ -228,6 +232,27 @@ def resolved_raw(mission: Mission) -> Dict:
     if mission.params:
         raw['params'] = [str(p) for p in mission.params]
     return raw
+
+
+def graph_radio_problem(mission: Mission) -> str:
+    """Return why the ROS graph cannot run this mission's radio model ('' if it can).
+
+    In the graph the robot-to-robot radio is the shared ``/formation/share`` topic, which
+    delivers every share: radio loss, range and outages exist only headless (``plume-run``,
+    where shares go through the world's radio). A mission that asks for them would run a
+    different experiment in the graph, so the launcher refuses it.
+    """
+    world = dict(mission.world)
+    overrides = dict(world.get('overrides') or {})
+    radio = dict(build(world['scenario'], **overrides).get('radio') or {})
+    if float(radio.get('loss_probability', 0.0)) > 0.0 or \
+            float(radio.get('max_range', float('inf'))) != float('inf'):
+        return f'world radio {radio} (loss or range)'
+    for event in getattr(mission, 'events', None) or []:
+        if event.action == 'radio_loss_probability' or \
+                (event.action == 'outage' and event.params.get('outage') == 'radio'):
+            return f'{event.where} ({event.action})'
+    return ''
 
 
 def build_environment(args) -> Dict[str, str]:
@@ -381,6 +406,11 @@ def main(argv=None) -> int:
                     _check_port(mission.path, f'mission.robots[{index}].hardware.{sensor}.port',
                                 robot.hardware.get(sensor, {}).get('port'))
             nodes_for_robot(robot)
+        problem = graph_radio_problem(mission)
+        if problem:
+            raise MissionError(f'{mission.path}: {problem}: the ROS graph\'s radio is the '
+                               'shared /formation/share topic (every share arrives); radio '
+                               'loss, range and outages run headless only (plume-run)')
     except MissionError as error:
         print(f'plume-launch: error: {error}', file=sys.stderr)
         return EXIT_CONFIG

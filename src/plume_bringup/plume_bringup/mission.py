@@ -123,10 +123,6 @@ class Mission:
         raise MissionError(f'{self.path}: --robot {name}: no such robot in mission.robots '
                            f'(have: {", ".join(r.name for r in self.robots)})')
 
-    def as_world_config(self) -> Dict[str, Any]:
-        """Return the mission dict in the form the world node and headless runners read."""
-        return copy.deepcopy(self.raw)
-
 
 def config_root() -> pathlib.Path:
     """Return the workspace ``config/`` directory (``PLUME_CONFIG_DIR`` overrides)."""

@@ -14,11 +14,10 @@ from typing import Any, Dict, List, Sequence
 from formation_control.controller import TracerController
 from formation_control.core.baselines import BaselineRunner
 from plume_bringup import params as param_files
+from plume_bringup.events import TRACER_ROLES
 from plume_bringup.launcher import parameter_sources
 from plume_bringup.mission import Mission, RobotSpec
 from range_follower.controllers import FollowerController, LeaderController
-
-TRACER_ROLES = ('tracer', 'marine_leader')
 
 
 def robot_parameter_sources(mission: Mission, robot: RobotSpec, seed: int) -> List[Any]:

@@ -36,10 +36,11 @@ import numpy as np
 
 from plume_bringup.analyze import follower_result, tracer_metrics
 from plume_bringup.end_rule import EndRule
-from plume_bringup.events import apply_event, EventSchedule
+from plume_bringup.events import apply_event, check_world_events, EventSchedule
 from plume_bringup.robot_config import (make_controller, node_values, robot_parameter_sources,
                                         TRACER_ROLES)
-from plume_bringup.mission import Mission, MissionError, load_mission, parse_override, RobotSpec
+from plume_bringup.mission import (apply_overrides, load_mission, Mission, MissionError,
+                                   parse_override, RobotSpec)
 from plume_bringup.nodes_registry import drivers_of
 from plume_bringup.starts import resolve_start
 from plume_bringup.sweep import summary_rows, write_rows
@@ -51,11 +52,13 @@ from plume_sim.core.setup import build_world
 from plume_sim.core.world import World
 from plume_sim.node_parameters import WORLD_NODE_PARAMETERS
 from sensor_drivers.core.modem import decode_reply_fields, SimModemCore
-from sensor_drivers.core.rigs import DRIVER_NODE_NAMES, make_modem, make_rig
+from sensor_drivers.core.rigs import DRIVER_NODE_NAMES, make_modem, make_rig, PARAMS_TYPES
 
 #: the world node's publishing periods (its declared defaults), s
 WORLD_ODOMETRY_PERIOD = float(WORLD_NODE_PARAMETERS['odometry_period'])
 WORLD_WHEEL_PERIOD = float(WORLD_NODE_PARAMETERS['wheel_encoder_period'])
+#: s without a command after which the world stops a robot (the world node's default)
+COMMAND_TIMEOUT = float(WORLD_NODE_PARAMETERS['command_timeout'])
 MODEM_POLL_PERIOD = 0.5        #: s, the sim modem node's poll timer
 
 
@@ -93,16 +96,16 @@ class RobotStack:
                 continue
             node = DRIVER_NODE_NAMES[sensor]
             values = node_values(self.sources, robot, node)
+            # the node takes what it declares from every matching section (a robot-wide `/**`
+            # value included) and ignores the rest; so does the rig
+            fields = {f.name for f in dataclasses.fields(PARAMS_TYPES[sensor])}
+            rig_values = {k: v for k, v in values.items() if k in fields}
             if sensor == 'modem':
                 try:
-                    self.modem = make_modem(robot.name, {k: v for k, v in values.items()
-                                                         if k not in shared})
+                    self.modem = make_modem(robot.name, rig_values)
                 except ValueError as error:
                     raise MissionError(f'{mission.path}: robot {robot.name}: {error}') from None
                 continue
-            rig_values = {k: v for k, v in values.items()
-                          if k not in ('robot_id', 'seed', 'diagnostic_period', 'use_sim_time',
-                                       *shared)}
             try:
                 self.rigs[sensor] = make_rig(sensor, rig_values,
                                              driver_stream(self.seed, robot.name, node))
@@ -138,13 +141,15 @@ class HeadlessMission:
         self.reason = ''
         self.log: List[str] = []                 # applied events, one line each
         self._outbox: List[tuple] = []           # radio shares sent in the current tick
+        self._last_command_t: Dict[str, float] = {}
         tracers = [s.name for s in self.stacks
                    if s.spec.role in (*TRACER_ROLES, 'baseline')]
         self.end_rule = EndRule(mission.end, mission.duration, self.world.source_position,
                                 self.world.mean_flow, tracers, arena=self.world.arena)
         self.events = _event_schedule(mission)
+        # the world node checks its world events at start-up: so does a headless run
+        check_world_events(self.world, list(getattr(mission, 'events', None) or []))
         self.runner = HeadlessRunner(self.world)
-        self._wheel_last: Dict[str, float] = {}
         self.visible: Dict[tuple, bool] = {}
         # the world node's schedules; t = 0 is published below, as the node does at start-up
         self._odometry = Schedule(WORLD_ODOMETRY_PERIOD, start=WORLD_ODOMETRY_PERIOD)
@@ -196,6 +201,11 @@ class HeadlessMission:
             self.inputs[name].concentration = float(value)
 
     def _world_outputs(self, t: float, world: World) -> None:
+        # the world node stops a robot whose commands stopped coming (before its next step)
+        for name, t_command in list(self._last_command_t.items()):
+            if t - t_command > COMMAND_TIMEOUT:
+                world.stop_vehicle(name)
+                del self._last_command_t[name]
         self._deliver_shares(t)
         self._publish_odour(world)          # ground_truth/odour: every step
         if self._odometry.due(t):
@@ -270,8 +280,10 @@ class HeadlessMission:
         command = stack.controller.step(t) or {}
         if 'twist' in command:
             world.command_twist(stack.name, *command['twist'])
+            self._last_command_t[stack.name] = t
         if 'reference' in command:
             world.command_reference(stack.name, *command['reference'])
+            self._last_command_t[stack.name] = t
         if 'modem_tx' in command and stack.modem is not None:
             destination, kind, payload = command['modem_tx']
             frame = stack.modem.transmit(destination, kind, payload, t)
@@ -313,6 +325,9 @@ class HeadlessMission:
     def run(self) -> Dict[str, Any]:
         """Run to the mission's end; return the summary (see :func:`run_mission`)."""
         self.runner.run(self.mission.duration + 1e-6, stop=lambda w: bool(self.reason))
+        if not self.reason:                # the end rule's last word, at the final time
+            self._publish_truth(self.world.t, self.world)
+            self._check_end(self.world.t)
         if not self.reason:
             self.reason = f'timeout ({self.mission.duration:.0f} s sim time)'
         return self.summary()
@@ -389,8 +404,9 @@ def run_mission(mission, seed: Optional[int] = None,
     """
     if not isinstance(mission, Mission):
         mission = load_mission(mission, check_ports=False, overrides=overrides)
-    elif overrides:
-        mission = load_mission(mission.path, check_ports=False, overrides=overrides)
+    elif overrides:                        # on top of what the Mission already carries
+        mission = load_mission(apply_overrides({'mission': mission.raw}, overrides),
+                               check_ports=False)
     seed = mission.seed if seed is None else int(seed)
     run = HeadlessMission(resolve_start(mission, seed), seed)
     if observe is not None:

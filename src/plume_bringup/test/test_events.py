@@ -143,8 +143,9 @@ def test_apply_event_switches_modes_silences_and_reaches_the_world():
     assert run.stacks[2].silent and 'k3' in run.world.silenced and 'k3' in run.end_rule.dropped
     apply_event(events[1], run)
     assert [s.controller.modes for s in run.stacks] == [[3], [3], []]
-    with pytest.raises(ValueError, match=r'mission\.events\[2\]\.set_mode: k1 rejected'):
-        apply_event(events[2], run)
+    # a rejected switch is reported and the run goes on, as the node's service answers
+    assert 'k1 rejected it' in apply_event(events[2], run)
+    assert run.stacks[0].controller.modes == [3]
     apply_event(events[3], run)
     assert run.world.mean_flow == pytest.approx([0.5, 0.0, 0.0])
     positions = {s.name: run.world.pose(s.name)[:3] for s in run.stacks}

@@ -51,3 +51,17 @@ def test_start_recipe_places_the_formation_per_seed():
     assert [r.start for r in a.robots] != [r.start for r in b.robots]
     assert resolve_start(load_mission('tunnel_line3', check_ports=False), 1).robots[0].start \
         == {'x': 0.7, 'y': 1.65, 'z': 0.0, 'yaw': 0.0}            # explicit poses stay
+
+
+def test_the_graph_refuses_radio_models_it_does_not_simulate():
+    from plume_bringup.launcher import graph_radio_problem
+    assert graph_radio_problem(load_mission('tunnel_line3', check_ports=False)) == ''
+    outage = load_mission('tunnel_line3', check_ports=False, overrides={
+        'events': [{'t': 5.0, 'outage': 'radio', 'until': 9.0}]})
+    assert 'mission.events[0]' in graph_radio_problem(outage)
+    lossy = load_mission('tunnel_line3', check_ports=False, overrides={
+        'world.overrides.radio_loss_probability': 0.2})
+    assert 'loss' in graph_radio_problem(lossy)
+    acoustic = load_mission('tunnel_line3', check_ports=False, overrides={
+        'events': [{'t': 5.0, 'outage': 'acoustic', 'until': 9.0}]})
+    assert graph_radio_problem(acoustic) == ''

@@ -375,11 +375,7 @@ class WorldNode(Node):
                                    f'{self.world.t:.3f} s: {text}')
 
     def _stop_robot(self, robot: str) -> None:
-        vehicle = self.world.vehicles[robot]
-        if vehicle.accepts_twist:
-            vehicle.command_twist(0.0, 0.0, 0.0)
-        else:
-            vehicle.command_reference(0.0, float(vehicle.yaw), -float(vehicle.z))
+        self.world.stop_vehicle(robot)
 
     def _publish_odour_truth(self) -> None:
         """Publish every robot's odour truth of the current step.

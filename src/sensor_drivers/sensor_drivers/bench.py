@@ -14,6 +14,7 @@ import time
 from typing import List, Optional
 
 import numpy as np
+from plume_sim.core.plume import concentration_from_filaments
 
 from sensor_drivers.core.framing import encode_sentence
 from sensor_drivers.core.ir_board import IrBoardModel
@@ -65,11 +66,6 @@ def main(argv: Optional[List[str]] = None) -> None:
         board.estimate(rssi)
     print(f'IR blocks -> range/bearing    {_rate(len(blocks), time.perf_counter() - start)}')
 
-    try:
-        from plume_sim.core.plume import concentration_from_filaments
-    except ImportError:
-        print('odour sample: plume_sim not importable, skipped')
-        return
     positions = np.column_stack([rng.uniform(0, 14, 4000), rng.uniform(0, 3.5, 4000),
                                  rng.uniform(0, 0.3, 4000)])
     widths = np.full(4000, 0.1)

@@ -251,6 +251,18 @@ class World:
         if name not in self.silenced:
             vehicle.command_twist(float(v), float(omega), float(vz))
 
+    def stop_vehicle(self, name: str) -> None:
+        """Stop robot ``name`` as its base does when commands stop coming.
+
+        Wheeled robots and unicycles get a zero twist; reference-driven vehicles (MEDUSA)
+        hold their heading and depth at zero speed.
+        """
+        vehicle = self._vehicle(name)
+        if vehicle.accepts_twist:
+            vehicle.command_twist(0.0, 0.0, 0.0)
+        else:
+            vehicle.command_reference(0.0, float(vehicle.yaw), -float(vehicle.z))
+
     def command_reference(self, name: str, speed: float, heading: float,
                           depth: float = 0.0) -> None:
         """Command speed (m/s), heading (rad, map), depth (m, down) to ``name`` (not silenced)."""
