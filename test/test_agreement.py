@@ -26,8 +26,8 @@ BROKEN_RIG = {
     'baseline': {'robots.k1.params.odour_driver.noise': 100.0},
     # the follower's modem converts time to range with a 3 % wrong sound speed
     'follower': {'robots.auv.params.modem_driver.sound_speed': 1550.0},
-    # the AUV's modem converts time to range with a 3 % wrong sound speed
-    'marine': {'robots.auv.params.modem_driver.sound_speed': 1550.0},
+    # the AUV's modem converts time to range with a 7 % wrong sound speed
+    'marine': {'robots.auv.params.modem_driver.sound_speed': 1600.0},
 }
 
 
@@ -63,7 +63,7 @@ def test_agreement_follower(tmp_path, graph_env):
 
 
 def test_agreement_marine(tmp_path, graph_env):
-    """Two marine leaders tracing the freshwater plume with the AUV relaying its odour."""
+    """Two marine leaders tracing the freshwater plume (120 s) with the AUV behind them."""
     _agree_and_detect('marine', tmp_path)
 
 
