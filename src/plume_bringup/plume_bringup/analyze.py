@@ -26,6 +26,7 @@ from types import SimpleNamespace
 from typing import Dict, List, Optional
 
 import numpy as np
+from formation_control import metrics
 from plume_common.angles import yaw_from_quaternion
 
 from plume_bringup.bagfiles import segment_paths
@@ -130,7 +131,6 @@ def tracer_metrics(tracks: Dict[str, np.ndarray], tracers: List[str], source: np
     duration : float
         s, the mission's timeout.
     """
-    from formation_control import metrics
     track = centroid_track({'odom': tracks}, tracers)
     metrics_run = metrics.evaluate_run(
         track[:, 0], track[:, 1:4], np.asarray(source, dtype=float),

@@ -57,6 +57,7 @@ import time
 from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
+from plume_sim.core.scenarios import build
 
 from plume_bringup.sweep import Cell, latest_rows, run_sweep, tracks_path
 
@@ -160,7 +161,6 @@ def comparison_duration(mission: str, overrides: Optional[Mapping[str, Any]] = N
     from plume_bringup.mission import load_mission
     from plume_bringup.runner import node_values, robot_parameter_sources
     from plume_bringup.starts import start_settings
-    from plume_sim.core.scenarios import build
 
     m = load_mission(mission, check_ports=False, overrides=dict(overrides or {}))
     world = dict(m.world.get('overrides') or {})

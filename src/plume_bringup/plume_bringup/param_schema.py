@@ -64,7 +64,17 @@ from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
 
 import yaml
 
+from formation_control.config import NODE_PARAMETERS as TRACER_NODE_PARAMETERS
+from formation_control.core.baselines import BaselineParams
+from formation_control.core.baselines import NODE_PARAMETERS as BASELINE_NODE_PARAMETERS
+from formation_control.core.tracer import TracerParams
 from plume_bringup.params import key_matches
+from plume_sim.node_parameters import WORLD_NODE_PARAMETERS
+from range_follower.core.follower import FollowerParams
+from range_follower.core.follower import NODE_DEFAULTS as FOLLOWER_NODE_DEFAULTS
+from range_follower.leader import LEADER_PARAMETERS
+from sensor_drivers.core import parameters
+from sensor_drivers.core.parameters import HARDWARE_SETTINGS, WIND_CALIBRATION_PARAMETERS
 
 #: parameters rclpy declares on every node (``start_type_description_service`` since Jazzy)
 RCLPY_PARAMETERS: Dict[str, Any] = {'use_sim_time': False,
@@ -109,26 +119,21 @@ def dataclass_defaults(cls: type) -> Dict[str, Any]:
 
 
 def _tracer() -> Dict[str, Any]:
-    from formation_control.config import NODE_PARAMETERS
-    from formation_control.core.tracer import TracerParams
     return {**dataclass_defaults(TracerParams),
-            **{name: default for name, (default, _) in NODE_PARAMETERS.items()}}
+            **{name: default for name, (default, _) in TRACER_NODE_PARAMETERS.items()}}
 
 
 def _follower() -> Dict[str, Any]:
-    from range_follower.core.follower import FollowerParams, NODE_DEFAULTS
-    return {**dataclass_defaults(FollowerParams), **NODE_DEFAULTS}
+    return {**dataclass_defaults(FollowerParams), **FOLLOWER_NODE_DEFAULTS}
 
 
 def _leader() -> Dict[str, Any]:
-    from range_follower.leader import LEADER_PARAMETERS
     return {name: default for name, (default, _, _) in LEADER_PARAMETERS.items()}
 
 
 def _baseline() -> Dict[str, Any]:
-    from formation_control.core.baselines import BaselineParams, NODE_PARAMETERS
     return {**dataclass_defaults(BaselineParams),
-            **{name: default for name, (default, _) in NODE_PARAMETERS.items()}}
+            **{name: default for name, (default, _) in BASELINE_NODE_PARAMETERS.items()}}
 
 
 #: controller node module -> (node name, schema builder)
@@ -141,7 +146,6 @@ _CONTROLLERS = {
 
 
 def _world() -> Dict[str, Any]:
-    from plume_sim.node_parameters import WORLD_NODE_PARAMETERS
     return WORLD_NODE_PARAMETERS
 
 
@@ -151,13 +155,11 @@ def _recorder() -> Dict[str, Any]:
 
 
 def _wind_calibration() -> Dict[str, Any]:
-    from sensor_drivers.core.parameters import WIND_CALIBRATION_PARAMETERS
     return WIND_CALIBRATION_PARAMETERS
 
 
 def _driver(kind: str, sensor: str):
     def build() -> Dict[str, Any]:
-        from sensor_drivers.core import parameters
         return {'sim': parameters.sim_driver_parameters,
                 'serial': parameters.serial_driver_parameters,
                 'emulated': parameters.emulated_board_parameters}[kind](sensor)
@@ -594,7 +596,6 @@ def robot_parameter_problems(robot) -> Tuple[Dict[str, Any], List[Tuple[str, str
         and the problems, ``field`` relative to the robot (``params.tracer.centring_gian``,
         ``hardware.odour.i2c_bus``).
     """
-    from sensor_drivers.core.parameters import HARDWARE_SETTINGS
     nodes = robot_nodes(robot)
     problems: List[Tuple[str, str]] = []
     params: Dict[str, Any] = {}

@@ -15,6 +15,8 @@ import pathlib
 from typing import Any, Dict, List, Mapping, Optional, Sequence
 
 import numpy as np
+from formation_control.core import MODE_NAMES, MODE_SOURCE_DECLARED
+from plume_sim.core.world import World
 
 FORMATION_DRAW_PERIOD = 40.0  # s, as in Figs 18.3, 18.8, 18.10, 25.3
 
@@ -151,7 +153,6 @@ def _load(path) -> Optional[Dict[str, Any]]:
 
 def _run_world(meta: Mapping[str, Any], seed: int, t: float):
     """Return the mission's world (no robots) stepped to ``t`` s: the same plume realisation."""
-    from plume_sim.core.world import World
     world = World.from_config(dict(meta['world']), [], seed)
     while world.t < t - 1e-9:
         world.step()
@@ -205,7 +206,6 @@ def scenario_plots(out_dir: pathlib.Path, runs: Mapping[str, pathlib.Path],
     ``windless`` and ``windless_still`` (Fig 19.1); ``rows``: name -> the run's sweep row
     (alpha, eps for the titles).
     """
-    from formation_control.core import MODE_NAMES, MODE_SOURCE_DECLARED
     from plume_bringup.evaluation import metrics as em
     plt = _pyplot()
     out_dir = pathlib.Path(out_dir)
