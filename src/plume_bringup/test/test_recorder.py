@@ -94,7 +94,10 @@ def test_sigkill_loses_at_most_one_segment(counter_publisher, ros_env, tmp_path)
     proc, bag = start_recorder(ros_env, tmp_path)
     try:
         assert spin_until(executor, lambda: publisher.get_subscription_count() > 0, 60)
-        assert spin_until(executor, lambda: len(segment_paths(bag)) >= 2, 60)
+        # two closed segments, the counter already in them (on a loaded machine the recorder
+        # can close its first segments before it has discovered the topic)
+        assert spin_until(executor, lambda: len(segment_paths(bag)) >= 2 and
+                          bool(recorded_counts(segment_paths(bag))), 90)
         os.killpg(proc.pid, signal.SIGKILL)
         sent_before_kill = state['n']
         proc.wait(timeout=30)
