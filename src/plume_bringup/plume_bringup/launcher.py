@@ -483,9 +483,9 @@ def main(argv=None) -> int:
     summary['run_dir'] = str(run_dir)
     summary['bag'] = str(run_dir / 'bag')
     summary['exit_codes'] = codes
-    (run_dir / 'summary.json').write_text(json.dumps(summary, indent=2, default=_jsonable))
+    (run_dir / 'summary.json').write_text(json.dumps(summary, indent=2, default=json_default))
     if args.json:
-        pathlib.Path(args.json).write_text(json.dumps(summary, indent=2, default=_jsonable))
+        pathlib.Path(args.json).write_text(json.dumps(summary, indent=2, default=json_default))
     print(f'plume-launch: finished ({reason}) after {summary["sim_time"]:.1f} s sim time, '
           f'{summary["wall_time"]:.1f} s wall (RTF {summary["real_time_factor"]:.1f})')
     for key in ('centroid_distance_to_source', 'final_crosswind_error', 'modes'):
@@ -498,7 +498,8 @@ def main(argv=None) -> int:
     return code
 
 
-def _jsonable(value):
+def json_default(value):
+    """JSON encoder fallback of the summaries: NaN/inf as null, arrays as lists, else str."""
     if isinstance(value, float) and not math.isfinite(value):
         return None
     if hasattr(value, 'tolist'):

@@ -39,6 +39,7 @@ from plume_bringup.end_rule import EndRule
 from plume_bringup.events import apply_event, check_world_events, EventSchedule
 from plume_bringup.robot_config import (make_controller, node_values, robot_parameter_sources,
                                         TRACER_ROLES)
+from plume_bringup.launcher import json_default
 from plume_bringup.mission import (apply_overrides, load_mission, Mission, MissionError,
                                    parse_override, RobotSpec)
 from plume_bringup.nodes_registry import drivers_of
@@ -485,7 +486,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     if args.json:
         pathlib.Path(args.json).write_text(json.dumps(results if len(results) > 1
                                                       else results[0], indent=2,
-                                                      default=_jsonable))
+                                                      default=json_default))
     for line in result_lines(results[-1] if len(results) == 1 else _mean(results)):
         print(line)
     return 0
@@ -496,14 +497,6 @@ def _mean(results: Sequence[Mapping[str, Any]]) -> Dict[str, Any]:
     out = {k: float(np.nanmean([float(r[k]) for r in results if k in r]))
            for k in keys if any(k in r for r in results)}
     return out
-
-
-def _jsonable(value):
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if hasattr(value, 'tolist'):
-        return value.tolist()
-    return str(value)
 
 
 if __name__ == '__main__':
