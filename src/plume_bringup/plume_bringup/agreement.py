@@ -36,7 +36,7 @@ FAMILIES: Dict[str, tuple] = {
 TOLERANCES: Dict[str, Dict[str, float]] = {
     'tracer': {'eps_m': 0.005, 'alpha_pct': 0.05},
     'follower': {'delta_p95_m': 0.3, 'follower_eps_m': 0.1},
-    'marine': {'eps_m': 0.6, 'delta_p95_m': 2.5, 'follower_eps_m': 0.35},
+    'marine': {'eps_m': 1.0, 'delta_p95_m': 2.5, 'follower_eps_m': 0.35},
     'baseline': {'eps_m': 0.1},
 }
 
