@@ -6,8 +6,10 @@ if all are), and writes rosbag2 *segments*: ``<bag_dir>/segment_0000``, ``segmen
 each a complete rosbag2 bag (metadata.yaml + one ``.mcap``) closed every
 ``segment_duration`` seconds of steady (wall) time. So:
 
-* SIGINT/SIGTERM (rclpy turns them into KeyboardInterrupt/ExternalShutdownException) closes the
-  open segment: nothing is lost (an exception through ``with Writer`` would abort the bag,
+* SIGINT/SIGTERM stop the spin loop but not ROS: the recorder first drains what has already
+  arrived (until no message came for ``DRAIN_QUIET`` s, at most ``DRAIN_LIMIT`` s), so the
+  last messages of a mission (e.g. the status that declared the source) reach the bag, then
+  closes the open segment (an exception through ``with Writer`` would abort the bag,
   docs/sources.md#bag-recording; we use ``open()`` … ``finally: close()``).
 * SIGKILL loses at most the open segment; :func:`salvage_segment` recovers its complete
   chunks afterwards with ``mcap``'s stream reader.
@@ -20,13 +22,16 @@ All segments are read together with ``rosbags.highlevel.AnyReader([seg0, seg1, .
 from __future__ import annotations
 
 import pathlib
+import signal
 import sys
+import time
 from typing import Any, Dict, Optional, Tuple
 
 import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
@@ -35,6 +40,8 @@ from plume_bringup.bagfiles import RECORDER_PARAMETERS
 from plume_bringup.bagfiles import segment_paths  # noqa: F401 - the recorder's layout
 
 SKIPPED_TOPICS = ('/parameter_events',)
+DRAIN_QUIET = 0.3     # s of wall time without a message that ends the drain after a stop
+DRAIN_LIMIT = 3.0     # s of wall time the drain may take at most
 
 
 def build_typestore(extra_packages: Tuple[str, ...] = ('plume_msgs',)):
@@ -269,11 +276,17 @@ def main(args=None) -> int:
     if {'-h', '--help'} & set(_user_arguments(sys.argv if args is None else args)):
         sys.stdout.write(usage())
         return 0
-    rclpy.init(args=args)
+    # rclpy's own handlers would shut the context down on SIGINT, before the drain.
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    stop = []
+    for number in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(number, lambda *_: stop.append(True))
     node = None
     try:
         node = Recorder()
-        rclpy.spin(node)
+        while not stop and rclpy.ok():
+            rclpy.spin_once(node, timeout_sec=0.1)
+        drain(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
@@ -285,6 +298,19 @@ def main(args=None) -> int:
         rclpy.try_shutdown()
     return 0
 
+
+def drain(node: Recorder, quiet: float = DRAIN_QUIET, limit: float = DRAIN_LIMIT) -> None:
+    """Take what has already arrived after a stop: spin until ``quiet`` s pass without a new
+    message, or ``limit`` s in all."""
+    start = last = time.monotonic()
+    count = node.message_count
+    while rclpy.ok():
+        now = time.monotonic()
+        if now - last >= quiet or now - start >= limit:
+            return
+        rclpy.spin_once(node, timeout_sec=0.05)
+        if node.message_count != count:
+            count, last = node.message_count, time.monotonic()
 
 if __name__ == '__main__':
     sys.exit(main())
