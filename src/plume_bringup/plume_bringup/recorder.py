@@ -300,8 +300,10 @@ def main(args=None) -> int:
 
 
 def drain(node: Recorder, quiet: float = DRAIN_QUIET, limit: float = DRAIN_LIMIT) -> None:
-    """Take what has already arrived after a stop: spin until ``quiet`` s pass without a new
-    message, or ``limit`` s in all."""
+    """Take what has already arrived after a stop.
+
+    Spins until ``quiet`` s pass without a new message, or ``limit`` s in all.
+    """
     start = last = time.monotonic()
     count = node.message_count
     while rclpy.ok():
@@ -311,6 +313,7 @@ def drain(node: Recorder, quiet: float = DRAIN_QUIET, limit: float = DRAIN_LIMIT
         rclpy.spin_once(node, timeout_sec=0.05)
         if node.message_count != count:
             count, last = node.message_count, time.monotonic()
+
 
 if __name__ == '__main__':
     sys.exit(main())

@@ -5,8 +5,8 @@ The QoS profiles, stamp conversions, ``yaw_from_quaternion`` and ``run_node`` li
 (``stamp_to_sec`` = :func:`plume_common.stamps.seconds`, ``sec_to_stamp`` =
 :func:`plume_common.stamps.to_time_msg`) for the driver nodes that import them from here.
 
-``diagnostic_updater`` is not available as a wheel, so :class:`Diagnostics` publishes
-``diagnostic_msgs/DiagnosticArray`` on ``/diagnostics`` itself (reliable, depth 10).
+:class:`Diagnostics` and :class:`RateMeter` live in :mod:`plume_common.diagnostics` (every
+node reports there) and are re-exported here.
 
 :class:`SerialDriverNode` is the base of every ``serial_*_node``: it declares the transport
 parameters, runs one reader thread that owns the device (reconnecting with back-off when it
@@ -21,10 +21,11 @@ import math
 import queue
 import threading
 import time
-from typing import Any, Callable, Dict, List, Optional, Tuple
+from typing import Any, Dict, Optional, Tuple
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from plume_common.angles import yaw_from_quaternion  # noqa: F401 (re-exported)
+from plume_common.diagnostics import (ERROR, OK, STALE, WARN,  # noqa: F401 (re-exported)
+                                      Diagnostics, RateMeter)
 from plume_common.node_main import run_node  # noqa: F401 (re-exported)
 from plume_common.qos import (ACOUSTIC_QOS, LATCHED_QOS, RELIABLE_QOS,  # noqa: F401
                               SENSOR_QOS, SNAPSHOT_QOS)
@@ -36,82 +37,11 @@ from sensor_drivers.core.i2c_bridge import ADDRESSES, I2CBoardStream, parse_i2c_
 from sensor_drivers.core.parameters import serial_driver_parameters
 from sensor_drivers.core.transport import I2CTransport, ReconnectingLink, SerialTransport
 
-OK, WARN, ERROR, STALE = (DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR,
-                          DiagnosticStatus.STALE)
-
 
 def robot_id_of(node: Node) -> str:
     """The ``robot_id`` parameter, or the node's namespace without slashes."""
     value = node.get_parameter('robot_id').value
     return value or node.get_namespace().strip('/').split('/')[-1]
-
-
-class Diagnostics:
-    """Minimal diagnostic updater publishing on ``/diagnostics``.
-
-    Parameters
-    ----------
-    node : Node
-        Owner node.
-    name : str
-        Status name, e.g. ``k1/wind_driver``.
-    hardware_id : str
-        Device identifier (port or ``sim``).
-    period : float
-        s between publications (node clock; 0 disables the timer, use :meth:`publish`).
-    """
-
-    def __init__(self, node: Node, name: str, hardware_id: str, period: float = 1.0) -> None:
-        self.node = node
-        self.name = name
-        self.hardware_id = hardware_id
-        self.publisher = node.create_publisher(DiagnosticArray, '/diagnostics', RELIABLE_QOS)
-        self.tasks: List[Callable[[], Tuple[int, str, Dict[str, object]]]] = []
-        self.timer = node.create_timer(period, self.publish) if period > 0 else None
-
-    def add(self, task: Callable[[], Tuple[int, str, Dict[str, object]]]) -> None:
-        """Add a task returning ``(level, message, {key: value})``; the worst level wins."""
-        self.tasks.append(task)
-
-    def status(self) -> DiagnosticStatus:
-        """Build the current status from every task."""
-        level, messages, values = OK, [], []
-        for task in self.tasks:
-            task_level, message, items = task()
-            level = max(level, task_level)
-            if message:
-                messages.append(message)
-            values += [KeyValue(key=str(k), value=str(v)) for k, v in items.items()]
-        return DiagnosticStatus(level=level, name=self.name, message='; '.join(messages) or 'ok',
-                                hardware_id=self.hardware_id, values=values)
-
-    def publish(self) -> None:
-        """Publish one DiagnosticArray now."""
-        array = DiagnosticArray()
-        array.header.stamp = self.node.get_clock().now().to_msg()
-        array.status = [self.status()]
-        self.publisher.publish(array)
-
-
-class RateMeter:
-    """Messages per second over the last diagnostics period (wall-independent: node clock)."""
-
-    def __init__(self) -> None:
-        self.count = 0
-        self.last_count = 0
-        self.last_t: Optional[float] = None
-        self.rate = 0.0
-
-    def tick(self) -> None:
-        """Count one message."""
-        self.count += 1
-
-    def update(self, t: float) -> float:
-        """Return the rate (Hz) since the previous call at time ``t`` (s)."""
-        if self.last_t is not None and t > self.last_t:
-            self.rate = (self.count - self.last_count) / (t - self.last_t)
-        self.last_t, self.last_count = t, self.count
-        return self.rate
 
 
 class SerialDriverNode(Node):
