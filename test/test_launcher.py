@@ -191,6 +191,33 @@ def test_quick_mission_runs_to_completion(ros_env, tmp_path, name, reason):
         assert result['success'] and result['alpha_pct'] < 1.0, result
 
 
+def test_awkward_paths_are_written_exactly_where_asked(ros_env, tmp_path):
+    """Spaces, '#', ':', a newline and '../' in the mission path, --bag-dir and --json.
+
+    Every path reaches the nodes through parameter files (a `-p bag_path:=...` string is
+    parsed as YAML by rcl and would be cut at ' #'), so the bag, the logs (rcl's included,
+    ROS_LOG_DIR) and the summary land exactly where asked, and the summary names them.
+    """
+    from plume_bringup.bagfiles import segment_paths
+    awkward = tmp_path / 'a b #c: d\ne'
+    awkward.mkdir()
+    mission = short_mission(awkward, duration=4.0)
+    bag_dir = awkward / '..' / 'runs #1: x'
+    summary_path = awkward / 'sum mary #.json'
+    proc = launch([str(mission), '--bag-dir', str(bag_dir), '--json', str(summary_path),
+                   '--progress-period', '0'], ros_env)
+    out, _ = proc.communicate(timeout=300)
+    assert proc.returncode == 0, out
+    summary = json.loads(summary_path.read_text())
+    bag = pathlib.Path(summary['bag'])
+    run_dirs = list((tmp_path / 'runs #1: x').iterdir())
+    assert len(run_dirs) == 1 and bag.parent.samefile(run_dirs[0])
+    assert segment_paths(bag), 'no bag segment where the summary says'
+    logs = run_dirs[0] / 'logs'
+    assert list((logs / 'ros').glob('*.log')), 'rcl logs are not in the run directory'
+    assert not list(tmp_path.glob('a b*/tunnel_line3_*')), 'a run directory outside --bag-dir'
+
+
 def test_emulated_hardware_drivers_in_a_simulated_mission(ros_env, tmp_path):
     """``--driver odour=emulated --driver wind=emulated``: k2 runs the serial drivers against
     emulated boards on ptys fed by the world; their readings reach the bag and the tracer."""

@@ -270,6 +270,13 @@ def build_environment(args) -> Dict[str, str]:
     return env
 
 
+def run_environment(env: Dict[str, str], run_dir: pathlib.Path) -> Dict[str, str]:
+    """Return ``env`` with the nodes' rcl log files kept in the run (``logs/ros``)."""
+    env = dict(env)
+    env['ROS_LOG_DIR'] = str(run_dir / 'logs' / 'ros')
+    return env
+
+
 def parse_driver_overrides(values: List[str]) -> Dict[str, str]:
     """Parse ``--driver SENSOR=FLAVOUR`` options."""
     overrides = {}
@@ -295,6 +302,12 @@ def make_run_dir(base: pathlib.Path, mission: Mission, seed: int) -> pathlib.Pat
     return run
 
 
+def write_node_parameters(path: pathlib.Path, values: Dict[str, object]) -> pathlib.Path:
+    """Write ``values`` as a ROS parameter file for any node (``/**``) and return ``path``."""
+    path.write_text(yaml.safe_dump({'/**': {'ros__parameters': values}}, sort_keys=False))
+    return path
+
+
 def start_children(mission: Mission, args, env: Dict[str, str], run_dir: pathlib.Path,
                    seed: int, robots: List[RobotSpec]) -> List[Child]:
     """Start world, recorder and robot hosts; return them in start order."""
@@ -310,21 +323,28 @@ def start_children(mission: Mission, args, env: Dict[str, str], run_dir: pathlib
     if not args.robot:
         periods = [f'{r.name}:{controller_period(mission, r, seed)}' for r in mission.robots
                    if controller_period(mission, r, seed) is not None]
+        # Values reach the nodes through parameter files written with yaml.safe_dump, never as
+        # `-p name:=value` strings: rcl parses those as YAML, so a path holding ' #' or ': '
+        # would be cut or retyped.
+        world_params = write_node_parameters(run_dir / 'params' / 'world.yaml', {
+            'world_file': str(run_dir / 'world.yaml'), 'seed': int(seed),
+            'control_periods': periods or [''],
+            'time_step': float(mission.world.get('time_step', 0.032)),
+            'real_time_factor': float(rtf),
+            'start_clock_subscribers': int(clock_subscribers)})
         children.append(Child('world', [
-            '-m', 'plume_sim.world_node', '--ros-args',
-            '-p', f'world_file:={run_dir / "world.yaml"}', '-p', f'seed:={seed}',
-            '-p', f'control_periods:={json.dumps(periods or [""])}',
-            '-p', f'time_step:={float(mission.world.get("time_step", 0.032))}',
-            '-p', f'real_time_factor:={float(rtf)}',
-            '-p', f'start_clock_subscribers:={clock_subscribers}'], env, logs))
+            '-m', 'plume_sim.world_node', '--ros-args', '--params-file', str(world_params)],
+            env, logs))
     if recording:
+        recorder_params = write_node_parameters(run_dir / 'params' / 'recorder.yaml', {
+            'bag_path': str(run_dir / 'bag'),
+            'segment_duration': float(mission.record['segment_duration']),
+            'storage': str(mission.record['storage']),
+            'throttle_topics': ['/world/filaments:1.0'],
+            'use_sim_time': not args.robot})
         children.append(Child('recorder', [
-            '-m', 'plume_bringup.recorder', '--ros-args',
-            '-p', f'bag_path:={run_dir / "bag"}',
-            '-p', f'segment_duration:={float(mission.record["segment_duration"])}',
-            '-p', f'storage:={mission.record["storage"]}',
-            '-p', 'throttle_topics:=["/world/filaments:1.0"]',
-            '-p', f'use_sim_time:={"false" if args.robot else "true"}'], env, logs))
+            '-m', 'plume_bringup.recorder', '--ros-args', '--params-file',
+            str(recorder_params)], env, logs))
     for robot in robots:
         param_file = run_dir / 'params' / f'{robot.name}.yaml'
         param_file.write_text(yaml.safe_dump(robot_parameters(mission, robot, seed,
@@ -418,6 +438,7 @@ def main(argv=None) -> int:
     duration = mission.duration if args.duration is None else args.duration
     env = build_environment(args)
     run_dir = make_run_dir(pathlib.Path(args.bag_dir), mission, seed)
+    env = run_environment(env, run_dir)
     # the mission as run (overrides applied): the analysis and a re-run read it; the world node
     # reads the world set-up (world block, robots with their start poses, seed, events)
     (run_dir / 'mission.yaml').write_text(yaml.safe_dump({'mission': resolved_raw(mission)},

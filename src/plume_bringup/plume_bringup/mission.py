@@ -64,7 +64,7 @@ FLAVOURS = ('sim', 'serial', 'emulated')
 #: sensors with an emulated board: the serial driver on a pty fed by the world (sim only)
 EMULATED_SENSORS = ('odour', 'wind')
 SENSORS = ('wind', 'odour', 'range_bearing', 'salinity', 'modem', 'gps_compass', 'base')
-NAME_PATTERN = re.compile(r'^[a-z][a-z0-9_]*$')
+NAME_PATTERN = re.compile(r'[a-z][a-z0-9_]*')     # whole names only: fullmatch
 
 MISSION_KEYS = {'name', 'description', 'seed', 'duration', 'world', 'formation', 'params',
                 'end', 'record', 'robots', 'leaders', 'thesis', 'start', 'events'}
@@ -308,7 +308,7 @@ def load_mission(path, config_dir: Optional[pathlib.Path] = None,
     raw = document['mission']
     _check_keys(path, 'mission', raw, MISSION_KEYS, {'name', 'world', 'robots'})
     name = raw['name']
-    if not isinstance(name, str) or not NAME_PATTERN.match(name):
+    if not isinstance(name, str) or not NAME_PATTERN.fullmatch(name):
         _fail(path, 'mission.name', f'expected a lower-case identifier, got {name!r}')
     seed = raw.get('seed', 0)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
@@ -429,7 +429,7 @@ def _robot(path, index: int, raw: Any) -> RobotSpec:
     field = f'mission.robots[{index}]'
     _check_keys(path, field, raw, ROBOT_KEYS, {'name', 'platform', 'role'})
     name = raw['name']
-    if not isinstance(name, str) or not NAME_PATTERN.match(name):
+    if not isinstance(name, str) or not NAME_PATTERN.fullmatch(name):
         _fail(path, f'{field}.name', f'expected a lower-case identifier, got {name!r}')
     if raw['platform'] not in PLATFORMS:
         _fail(path, f'{field}.platform',

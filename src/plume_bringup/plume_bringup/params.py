@@ -62,13 +62,13 @@ def _key_pattern(key: str) -> re.Pattern:
         else:
             out += re.escape(key[i])
             i += 1
-    return re.compile(out + '$')
+    return re.compile(out)
 
 
 def key_matches(key: str, namespace: str, node: str) -> bool:
     """Return True if parameter-file key ``key`` applies to node ``node`` in ``namespace``."""
     namespace = '/' + namespace.strip('/') if namespace.strip('/') else ''
-    return bool(_key_pattern(key).match(f'{namespace}/{node}'))
+    return bool(_key_pattern(key).fullmatch(f'{namespace}/{node}'))
 
 
 def node_parameters(sources: Iterable[Source], namespace: str, node: str) -> Dict[str, Any]:

@@ -101,6 +101,26 @@ def test_bad_field_is_named(config_dir, change, field, words):
     assert words in message
 
 
+@pytest.mark.parametrize('bad', ['k1\n', 'k1 #x', 'k:1', '../k1', 'k 1', 'K1', '', 'k1/x'])
+@pytest.mark.parametrize('field', ['mission.name', 'mission.robots[0].name'])
+def test_names_must_match_whole(config_dir, field, bad):
+    """Names become node namespaces, file names and YAML keys: only whole identifiers pass.
+
+    A trailing newline, a comment mark, a colon, a path or a space is rejected with the field
+    named (a `$`-anchored pattern used to accept ``'k1\n'``).
+    """
+    def change(m):
+        if field == 'mission.name':
+            m['name'] = bad
+        else:
+            m['robots'][0]['name'] = bad
+    path = write(config_dir, mutated(change))
+    with pytest.raises(MissionError) as error:
+        load_mission(path, config_dir=config_dir)
+    assert str(error.value).startswith(f'{path}: {field}'), error.value
+    assert 'lower-case identifier' in str(error.value)
+
+
 def test_events_and_end_rule_keys_load(config_dir):
     """A mission's events come validated, in file order; the end block takes every rule key."""
     def change(m):
