@@ -10,7 +10,16 @@ Prints and merges into ``results/bench.json``:
   the slowest node allows);
 * ``world_to_driver_latency_ms_p50`` / ``_p95``: at real-time factor 1, the delay between the
   world's clock reaching a sample time and the driver's reading for that time (odour) arriving
-  at a subscriber in another process.
+  at a subscriber in another process;
+* ``sweep_runs_per_min_1_worker``, ``sweep_runs_per_min_2_workers``: a fixed sweep
+  (:data:`SWEEP_RUNS` runs of ``table18_1_line3``) on a local Dask cluster of 1 and 2 workers,
+  runs per minute of wall time (cluster start-up excluded);
+  ``sweep_runs_per_min_scheduler_2_workers``: the same through a ``dask scheduler`` and two
+  ``dask worker`` processes on 127.0.0.1; ``sweep_speedup_2_workers`` = 2 workers / 1;
+* ``standard_sweep_wall_min``: the wall time of the full-size standard evaluation
+  (``standard_sweep_runs`` runs: every table at its protocol size) here on 2 workers,
+  estimated from the committed per-run costs (:func:`standard_sweep_estimate`);
+  ``standard_sweep_worker_min``: the same work on one worker (divide by N for N workers).
 
 Wall-clock numbers of a shared 2-core machine: measurements, not tests.
 """
@@ -124,15 +133,136 @@ def bench_latency(wall_seconds: float = 20.0) -> Dict[str, float]:
             'world_to_driver_latency_ms_p95': round(float(np.percentile(values, 95)), 2)}
 
 
+#: runs of the throughput sweep (one cell, full Table 18.1 runs of the line of three)
+SWEEP_RUNS = 12
+#: the committed per-run CSVs whose ``cpu_s`` give a run's cost per mission
+COST_CSVS = ('tracer_table18_1_runs.csv', 'tracer_table20_1_runs.csv', 'follower_runs.csv',
+             'follower_part_v_runs.csv', 'scenarios_runs.csv', 'eval_quick_runs.csv')
+
+
+def standard_sweep_cells():
+    """Return the cells of the standard evaluation at full size (every pending table)."""
+    from plume_bringup import experiments as ex
+    flyer = {'robots.*.params.tracer.scale_centre_includes_flyer': True}
+    return (ex.table18_cells(range(30)) + ex.table20_cells(range(100)) +
+            ex.table20_cells(range(100), extra=flyer) + ex.follower_cells(range(5)) +
+            ex.part_v_cells() + ex.scenario_cells() + ex.eval_cells(seeds=100))
+
+
+def _timed_sweep(tag: str, work: pathlib.Path, scheduler: str) -> float:
+    from plume_bringup.sweep import Cell, run_sweep
+    cells = [Cell('bench/line3', 'table18_1_line3', {'start.recipe': 'right'},
+                  tuple(range(SWEEP_RUNS)))]
+    start = time.perf_counter()
+    counts = run_sweep(cells, work / f'{tag}.csv', progress=False, scheduler=scheduler,
+                       command='plume_bringup.bench')
+    wall = time.perf_counter() - start
+    if counts['failed']:
+        raise RuntimeError(f'benchmark sweep {tag}: {counts["failed"]} runs failed')
+    return 60.0 * counts['ran'] / wall
+
+
+def _dask_cli_cluster(work: pathlib.Path, workers: int):
+    """Start ``dask scheduler`` and ``workers`` ``dask worker`` processes; return both."""
+    import subprocess
+    from distributed import Client
+    scheduler_file = work / 'scheduler.json'
+    dask = [sys.executable, '-m', 'dask']
+    procs = [subprocess.Popen([*dask, 'scheduler', '--host', '127.0.0.1', '--port', '0',
+                               '--no-dashboard', '--scheduler-file', str(scheduler_file)],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    deadline = time.monotonic() + 60
+    while not scheduler_file.exists() and time.monotonic() < deadline:
+        time.sleep(0.1)
+    address = json.loads(scheduler_file.read_text())['address']
+    for _ in range(workers):
+        procs.append(subprocess.Popen(
+            [*dask, 'worker', '--scheduler-file', str(scheduler_file), '--nthreads', '1',
+             '--no-dashboard', '--host', '127.0.0.1'],
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+    with Client(address, timeout=30) as client:
+        client.wait_for_workers(workers, timeout=60)
+    return address, procs
+
+
+def bench_sweep(results_dir: pathlib.Path = pathlib.Path('results')) -> Dict[str, float]:
+    """Sweep throughput on 1 and 2 local workers and through a loopback scheduler."""
+    from distributed import LocalCluster
+    work = pathlib.Path(tempfile.mkdtemp(prefix='bench_sweep_'))
+    out: Dict[str, float] = {}
+    for workers in (1, 2):
+        with LocalCluster(n_workers=workers, threads_per_worker=1, host='127.0.0.1',
+                          dashboard_address=None) as cluster:
+            rate = _timed_sweep(f'local{workers}', work, cluster.scheduler_address)
+        out[f'sweep_runs_per_min_{workers}_worker' + ('s' if workers > 1 else '')] = \
+            round(rate, 2)
+    address, procs = _dask_cli_cluster(work, 2)
+    try:
+        out['sweep_runs_per_min_scheduler_2_workers'] = round(
+            _timed_sweep('scheduler2', work, address), 2)
+    finally:
+        for proc in reversed(procs):
+            proc.terminate()
+        for proc in procs:
+            proc.wait(timeout=30)
+    out['sweep_speedup_2_workers'] = round(out['sweep_runs_per_min_2_workers'] /
+                                           out['sweep_runs_per_min_1_worker'], 2)
+    out.update(standard_sweep_estimate(results_dir, work / 'local1.csv',
+                                       out['sweep_speedup_2_workers']))
+    return out
+
+
+def standard_sweep_estimate(results_dir: pathlib.Path, bench_csv: pathlib.Path,
+                            speedup_2: float) -> Dict[str, float]:
+    """Estimate the standard evaluation's wall time on this machine from the committed CSVs.
+
+    A run's cost is the mean ``cpu_s`` of the committed runs of its mission (all missions'
+    mean when none ran), rescaled by this machine's speed: the benchmark sweep's runs
+    against the committed runs of the same cell. Worker minutes are the sum over the full-size
+    cells (:func:`standard_sweep_cells`); the wall time divides them by the 2-worker speed-up.
+    """
+    from plume_bringup.sweep import latest_rows
+    cost: Dict[str, list] = {}
+    for name in COST_CSVS:
+        for row in latest_rows(results_dir / name).values():
+            if row.get('cpu_s') and not row.get('error'):
+                cost.setdefault(row['mission'], []).append(float(row['cpu_s']))
+    reference = [float(r['cpu_s']) for r in latest_rows(
+        results_dir / 'tracer_table18_1_runs.csv').values()
+        if r.get('cell') == 'table18_1/line3/right' and r.get('cpu_s')]
+    here = [float(r['cpu_s']) for r in latest_rows(bench_csv).values() if r.get('cpu_s')]
+    if not cost or not reference or not here:
+        return {}
+    scale = float(np.mean(here) / np.mean(reference))
+    every = float(np.mean([v for values in cost.values() for v in values]))
+    cells = standard_sweep_cells()
+    runs = sum(len(c.seeds) for c in cells)
+    seconds = sum(len(c.seeds) * float(np.mean(cost.get(c.mission) or [every]))
+                  for c in cells)
+    worker_min = scale * seconds / 60.0
+    return {'standard_sweep_runs': float(runs),
+            'standard_sweep_worker_min': round(worker_min, 1),
+            'standard_sweep_wall_min': round(worker_min / max(speedup_2, 1e-9), 1)}
+
+
 def main(argv=None) -> int:
     """Run the benchmarks, print them and merge them into results/bench.json."""
     from plume_sim.bench import merge
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--output', default='results/bench.json')
     parser.add_argument('--skip-graph', action='store_true')
+    parser.add_argument('--only-sweep', action='store_true',
+                        help='only the sweep throughput and the standard sweep estimate')
     args = parser.parse_args(argv)
     results: Dict[str, float] = {}
+    if args.only_sweep:
+        results.update(bench_sweep())
+        for key, value in sorted(results.items()):
+            print(f'{key}: {value}')
+        merge(pathlib.Path(args.output), results)
+        return 0
     results.update(bench_headless_mission())
+    results.update(bench_sweep())
     if not args.skip_graph:
         results.update(bench_graph_mission())
         results.update(bench_latency())

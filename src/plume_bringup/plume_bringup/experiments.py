@@ -3,7 +3,8 @@
 Usage (from the workspace root)::
 
     nice tools/with_env.sh python -m plume_bringup.experiments WHAT [WHAT ...] \
-        [--runs N] [--jobs 2] [--quick] [--set KEY=VALUE ...] [--tag _variant]
+        [--runs N] [--jobs 2 | --scheduler tcp://HOST:PORT] [--quick] [--set KEY=VALUE ...]
+        [--tag _variant]
 
 ``WHAT``:
 
@@ -489,7 +490,8 @@ def _rows(path: pathlib.Path, cells: Sequence[Cell]) -> List[Dict[str, str]]:
 def _sweep(cells: Sequence[Cell], path: pathlib.Path, args) -> List[Dict[str, str]]:
     if not args.report_only:
         counts = run_sweep(cells, path, workers=args.jobs, command=args.command,
-                           retry_failed=args.retry_failed, max_runs=args.max_runs)
+                           retry_failed=args.retry_failed, max_runs=args.max_runs,
+                           scheduler=args.scheduler)
         print(f"[experiments] {path}: {counts['ran']} run ({counts['failed']} failed), "
               f"{counts['skipped']} already there, {counts['total']} in the sweep", flush=True)
     return _rows(path, cells)
@@ -623,7 +625,11 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument('--runs', type=int, default=None,
                         help='seeds per cell (defaults: table18_1 30, table20_1 100, '
                              'follower 5, part_v 1, eval 100)')
-    parser.add_argument('--jobs', type=int, default=2, help='worker processes (default 2)')
+    parser.add_argument('--jobs', type=int, default=2,
+                        help='local Dask worker processes (default 2; 1: in this process)')
+    parser.add_argument('--scheduler', metavar='tcp://HOST:PORT',
+                        help='run the sweeps on this Dask scheduler\'s workers (default: '
+                             '$PLUME_DASK_SCHEDULER, else a local cluster of --jobs workers)')
     parser.add_argument('--quick', action='store_true',
                         help='a quick version (fewer seeds and rows; eval: eval_quick files)')
     parser.add_argument('--out', type=pathlib.Path, default=RESULTS)

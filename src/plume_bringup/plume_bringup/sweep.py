@@ -16,10 +16,12 @@ Properties:
 - a run that raises is recorded as a failed row with its error, never dropped;
 - the seed of a run comes from its run id only, so the rows do not depend on the number of
   workers or on the order in which runs finish;
-- runs go to :func:`pool_engine` (a ``multiprocessing`` pool of niced workers), the one
-  function to replace by a distributed engine: it maps jobs to rows;
-- a progress line on stderr; a sidecar ``<csv stem>.meta.json`` records the command, the
-  mission files, the cells (overrides, seeds) and ``git describe`` of every invocation.
+- runs go to :func:`plume_bringup.engine.dask_engine`: Dask tasks on a local cluster of
+  niced worker processes, or on any Dask cluster given by ``scheduler`` (``tcp://HOST:PORT``,
+  or ``PLUME_DASK_SCHEDULER``); ``workers=1`` runs in this process;
+- a progress bar with ETA on stderr (tqdm), and at the end the failed runs with their
+  tracebacks; a sidecar ``<csv stem>.meta.json`` records the command, the mission files,
+  the cells (overrides, seeds), ``git describe`` and the failures of every invocation.
 
 Per-run metrics (:data:`METRIC_COLUMNS`) are computed in one place, :func:`run_row`: the
 runner's result fields (alpha, eps, success, time to source, ...), the method comparison's
@@ -34,13 +36,12 @@ import dataclasses
 import datetime
 import json
 import math
-import multiprocessing
-import os
 import pathlib
 import re
 import subprocess
 import sys
 import time
+import traceback
 from typing import Any, Callable, Dict, Iterable, Iterator, List, Mapping, Optional, Sequence
 
 import numpy as np
@@ -402,36 +403,11 @@ def execute(job: Mapping[str, Any]) -> Dict[str, Any]:
         row['error'] = ''
     except Exception as exc:  # noqa: BLE001 -- one broken run must not stop a sweep
         row['error'] = f'{type(exc).__name__}: {exc}'.replace('\n', ' ')[:400]
+        row['traceback'] = traceback.format_exc()
     row.update(job.get('labels') or {})
     row['wall_s'] = time.perf_counter() - wall0
     row['cpu_s'] = time.process_time() - cpu0
     return row
-
-
-# ----------------------------------------------------------------------------- engine
-def _nice_worker(increment: int) -> None:
-    try:
-        os.nice(increment)
-    except OSError:
-        pass
-
-
-def pool_engine(jobs: Sequence[Mapping[str, Any]], workers: int = 2, nice: int = 10,
-                execute_fn: Callable[[Mapping[str, Any]], Dict[str, Any]] = execute
-                ) -> Iterator[Dict[str, Any]]:
-    """Yield the row of every job as it finishes (any order).
-
-    The one execution engine of the sweeps: ``workers`` processes of a ``multiprocessing``
-    pool, niced by ``nice``; with ``workers <= 1`` the jobs run in this process. A
-    distributed engine replaces this function (same jobs in, same rows out).
-    """
-    if workers <= 1:
-        for job in jobs:
-            yield execute_fn(job)
-        return
-    ctx = multiprocessing.get_context('fork')
-    with ctx.Pool(workers, initializer=_nice_worker, initargs=(nice,)) as pool:
-        yield from pool.imap_unordered(execute_fn, jobs, chunksize=1)
 
 
 # ----------------------------------------------------------------------------- CSV
@@ -547,38 +523,32 @@ def write_meta(out_csv: pathlib.Path, cells: Sequence[Cell], command: str,
 
 
 # ----------------------------------------------------------------------------- the sweep
-class Progress:
-    """One progress line on a stream: done/total, failed, elapsed and ETA (wall time)."""
+def progress_bar(total: int, stream=None):
+    """Return the sweep's progress bar (tqdm on ``stream``, default stderr): runs, ETA."""
+    from tqdm import tqdm
+    return tqdm(total=int(total), unit='run', desc='[sweep]', file=stream or sys.stderr,
+                dynamic_ncols=True, smoothing=0.1)
 
-    def __init__(self, total: int, stream=None, clock: Callable[[], float] = time.monotonic
-                 ) -> None:
-        self.total, self.done, self.failed = int(total), 0, 0
-        self.stream = stream if stream is not None else sys.stderr
-        self.clock = clock
-        self.start = clock()
 
-    def update(self, failed: bool = False) -> str:
-        """Count one finished run and redraw; return the line."""
-        self.done += 1
-        self.failed += int(bool(failed))
-        elapsed = self.clock() - self.start
-        eta = elapsed / self.done * (self.total - self.done)
-        line = (f'\r[sweep] {self.done}/{self.total} runs, {self.failed} failed, '
-                f'{elapsed:.0f} s, ETA {eta:.0f} s')
-        self.stream.write(line)
-        self.stream.flush()
-        return line
-
-    def close(self) -> None:
-        """End the line."""
-        self.stream.write('\n')
-        self.stream.flush()
+def report_failures(failures: Sequence[Mapping[str, str]], stream=None,
+                    lines: int = 6) -> None:
+    """Print each failed run's id, error and the last ``lines`` lines of its traceback."""
+    stream = stream if stream is not None else sys.stderr
+    if not failures:
+        return
+    stream.write(f'[sweep] {len(failures)} failed run(s):\n')
+    for failure in failures:
+        stream.write(f'  {failure["run_id"]}: {failure["error"]}\n')
+        tail = [x for x in str(failure.get('traceback') or '').rstrip().splitlines()][-lines:]
+        stream.write(''.join(f'      {x}\n' for x in tail))
+    stream.flush()
 
 
 def run_sweep(cells: Iterable[Cell], out_csv: pathlib.Path, workers: int = 2, nice: int = 10,
               progress: bool = True, command: Optional[str] = None,
               retry_failed: bool = False, max_runs: Optional[int] = None,
-              engine: Callable[..., Iterator[Dict[str, Any]]] = pool_engine
+              scheduler: Optional[str] = None,
+              engine: Optional[Callable[..., Iterator[Dict[str, Any]]]] = None
               ) -> Dict[str, int]:
     """Run every run of ``cells`` not yet in ``out_csv``; append its row as it finishes.
 
@@ -591,7 +561,7 @@ def run_sweep(cells: Iterable[Cell], out_csv: pathlib.Path, workers: int = 2, ni
         ``<stem>.meta.json`` is updated; tracks of the cells' ``keep_tracks`` seeds go to
         :func:`tracks_path`.
     workers : int
-        Worker processes (1: in this process).
+        Local worker processes (1: in this process; ignored with a scheduler).
     nice : int
         Niceness increment of the workers.
     progress : bool
@@ -602,8 +572,12 @@ def run_sweep(cells: Iterable[Cell], out_csv: pathlib.Path, workers: int = 2, ni
         Run again the runs whose row records an error.
     max_runs : int, optional
         Run at most this many new runs (the cells' seed-major order is kept).
-    engine : callable
-        ``engine(jobs, workers, nice)`` yielding rows (:func:`pool_engine`).
+    scheduler : str, optional
+        ``tcp://HOST:PORT`` of a Dask scheduler (default: ``PLUME_DASK_SCHEDULER``, else a
+        local cluster of ``workers`` processes).
+    engine : callable, optional
+        ``engine(jobs, workers, nice, scheduler)`` yielding rows (default
+        :func:`plume_bringup.engine.dask_engine`).
 
     Returns
     -------
@@ -639,6 +613,11 @@ def run_sweep(cells: Iterable[Cell], out_csv: pathlib.Path, workers: int = 2, ni
     total = sum(len(c.seeds) for c in cells)
     counts = {'total': total, 'skipped': total - len(jobs), 'ran': 0, 'failed': 0}
     command = command if command is not None else ' '.join(['python', *sys.argv])
+    if engine is None:
+        from plume_bringup.engine import dask_engine as engine
+    from plume_bringup.engine import scheduler_address
+    address = scheduler_address(scheduler)
+    failures: List[Dict[str, str]] = []
     started = time.monotonic()
     if jobs:
         header: List[str] = []
@@ -647,22 +626,33 @@ def run_sweep(cells: Iterable[Cell], out_csv: pathlib.Path, workers: int = 2, ni
                 header = next(csv.reader(f), [])
         columns = _columns(cells, header)
         _prepare(out_csv, columns)
-        bar = Progress(len(jobs)) if progress else None
-        with out_csv.open('a', newline='') as f:
-            writer = csv.DictWriter(f, fieldnames=columns, extrasaction='ignore')
-            for row in engine(jobs, workers, nice):
-                writer.writerow({k: _fmt(row.get(k)) for k in columns})
-                f.flush()
-                counts['ran'] += 1
-                counts['failed'] += int(bool(row.get('error')))
-                if bar is not None:
-                    bar.update(bool(row.get('error')))
-        if bar is not None:
-            bar.close()
+        bar = progress_bar(len(jobs)) if progress else None
+        try:
+            with out_csv.open('a', newline='') as f:
+                writer = csv.DictWriter(f, fieldnames=columns, extrasaction='ignore')
+                for row in engine(jobs, workers, nice, address):
+                    writer.writerow({k: _fmt(row.get(k)) for k in columns})
+                    f.flush()
+                    counts['ran'] += 1
+                    if row.get('error'):
+                        counts['failed'] += 1
+                        failures.append({'run_id': str(row.get('run_id')),
+                                         'error': str(row['error']),
+                                         'traceback': str(row.get('traceback') or '')})
+                    if bar is not None:
+                        bar.update(1)
+                        bar.set_postfix(failed=counts['failed'], refresh=False)
+        finally:
+            if bar is not None:
+                bar.close()
+        if progress:
+            report_failures(failures)
     write_meta(out_csv, cells, command, {
         'time_utc': datetime.datetime.now(datetime.timezone.utc).isoformat(timespec='seconds'),
-        'command': command, 'git': git_describe(), 'workers': workers, **counts,
-        'wall_s': round(time.monotonic() - started, 1)})
+        'command': command, 'git': git_describe(),
+        'engine': address or ('in-process' if workers <= 1 else f'local dask, {workers} workers'),
+        'workers': workers, **counts, 'wall_s': round(time.monotonic() - started, 1),
+        'failures': failures})
     return counts
 
 

@@ -90,12 +90,14 @@ def test_labels_may_not_shadow_run_columns(tmp_path):
                   progress=False)
 
 
-def test_progress_line_counts_failures_and_eta():
-    clock = iter([0.0, 10.0, 20.0])
+def test_progress_bar_counts_runs_and_shows_an_eta():
     stream = io.StringIO()
-    bar = sweep.Progress(4, stream=stream, clock=lambda: next(clock))
-    assert bar.update() == '\r[sweep] 1/4 runs, 0 failed, 10 s, ETA 30 s'
-    assert '2/4 runs, 1 failed' in bar.update(failed=True)
+    bar = sweep.progress_bar(4, stream=stream)
+    bar.update(1)
+    bar.set_postfix(failed=1, refresh=True)
+    bar.close()
+    text = stream.getvalue()
+    assert '1/4' in text and 'failed=1' in text and '<' in text     # elapsed<remaining
 
 
 def test_tracer_team_metrics_on_hand_made_tracks():
