@@ -218,6 +218,83 @@ def test_awkward_paths_are_written_exactly_where_asked(ros_env, tmp_path):
     assert not list(tmp_path.glob('a b*/tunnel_line3_*')), 'a run directory outside --bag-dir'
 
 
+def _free_port() -> int:
+    import socket
+    with socket.socket() as sock:
+        sock.bind(('127.0.0.1', 0))
+        return sock.getsockname()[1]
+
+
+def test_foxglove_client_receives_and_decodes_a_running_mission(ros_env, tmp_path):
+    """--foxglove: a WebSocket client sees the odour and status topics advertised with their
+    ros2msg schemas, subscribes, and decodes CDR messages with the advertised schema alone."""
+    import struct
+    import time
+
+    from mcap_ros2._dynamic import generate_dynamic
+    from websockets.sync.client import connect
+    port = _free_port()
+    proc = launch([str(short_mission(tmp_path, duration=60.0)), '--bag-dir',
+                   str(tmp_path / 'bags'), '--foxglove', str(port), '--real-time-factor', '1',
+                   '--progress-period', '0'], ros_env)
+    wanted = {'/k1/odour': 'plume_msgs/msg/OdourReading',
+              '/k1/tracer/status': 'plume_msgs/msg/TracerStatus'}
+    channels, decoded = {}, {}
+    try:
+        deadline = time.monotonic() + 120
+        while True:                       # the bridge starts with the mission: retry connecting
+            try:
+                ws = connect(f'ws://127.0.0.1:{port}', subprotocols=['foxglove.sdk.v1'],
+                             open_timeout=5)
+                break
+            except OSError:
+                assert proc.poll() is None and time.monotonic() < deadline, 'no bridge'
+                time.sleep(0.2)
+        with ws:
+            subscribed = {}
+            while len(decoded) < len(wanted) and time.monotonic() < deadline:
+                frame = ws.recv(timeout=30)
+                if isinstance(frame, str):
+                    message = json.loads(frame)
+                    for channel in message.get('channels', []):
+                        channels[channel['topic']] = channel
+                    missing = [t for t in wanted if t in channels and t not in subscribed]
+                    if missing:
+                        for topic in missing:
+                            subscribed[topic] = len(subscribed) + 1
+                        ws.send(json.dumps({'op': 'subscribe', 'subscriptions': [
+                            {'id': subscribed[t], 'channelId': channels[t]['id']}
+                            for t in missing]}))
+                    continue
+                opcode, subscription, log_time = struct.unpack_from('<BIQ', frame)
+                assert opcode == 1
+                topic = next(t for t, i in subscribed.items() if i == subscription)
+                channel = channels[topic]
+                decode = generate_dynamic(channel['schemaName'], channel['schema'])
+                decoded[topic] = (log_time, decode[channel['schemaName']](frame[13:]))
+    finally:
+        proc.send_signal(2)
+        out, _ = proc.communicate(timeout=120)
+    for topic, type_name in wanted.items():
+        channel = channels[topic]
+        assert channel['schemaName'] == type_name and channel['encoding'] == 'cdr'
+        assert channel['schemaEncoding'] == 'ros2msg'
+    odour = decoded['/k1/odour'][1]
+    assert odour.robot_id == 'k1' and odour.header.frame_id.startswith('k1/')
+    assert decoded['/k1/tracer/status'][1].robot_id == 'k1'
+    assert decoded['/k1/odour'][0] > 0                  # sim-time log times, as in the bags
+    assert proc.returncode == 130, out
+    # every topic and field the mission's Foxglove layout plots is one the bridge advertised
+    from plume_bringup.foxglove_layout import layout_paths
+    from plume_bringup.mission import load_mission
+    from plume_bringup.topics import message_class
+    for topic, field in layout_paths(load_mission(short_mission(tmp_path, duration=60.0))):
+        assert topic in channels, f'layout topic {topic} not advertised'
+        if field:
+            cls = message_class(channels[topic]['schemaName'])
+            assert field.split('.')[0] in cls.get_fields_and_field_types(), (topic, field)
+
+
 def test_emulated_hardware_drivers_in_a_simulated_mission(ros_env, tmp_path):
     """``--driver odour=emulated --driver wind=emulated``: k2 runs the serial drivers against
     emulated boards on ptys fed by the world; their readings reach the bag and the tracer."""

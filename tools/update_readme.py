@@ -62,6 +62,12 @@ BENCH_UNITS: List[Tuple[str, str, str]] = [
     (r'mission_graph_rtf', 'sim s / wall s',
      'default mission in the ROS graph (launcher, world, 5 robot hosts, recorder), lockstep'),
     (r'mission_graph_sim_s', 's (sim)', 'sim time of that graph run'),
+    (r'mission_graph_rtf_(with|without)_bridge', 'sim s / wall s',
+     'default mission (60 s) in the graph {0} the Foxglove bridge (with: one client '
+     'subscribed to everything)'),
+    (r'bridge_rtf_ratio', 'ratio', 'graph RTF with the bridge and a client / without'),
+    (r'bridge_client_messages', 'messages', 'what that client received'),
+    (r'bridge_client_mb', 'MB', 'the bytes of those messages'),
     (r'mission_headless_rtf', 'sim s / wall s',
      '5-robot wind-tunnel mission in the headless runner (no DDS)'),
     (r'world_headless_filaments', 'filaments', 'plume size of the headless world benchmark'),

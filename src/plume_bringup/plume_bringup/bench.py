@@ -11,6 +11,10 @@ Prints and merges into ``results/bench.json``:
 * ``world_to_driver_latency_ms_p50`` / ``_p95``: at real-time factor 1, the delay between the
   world's clock reaching a sample time and the driver's reading for that time (odour) arriving
   at a subscriber in another process;
+* ``mission_graph_rtf_without_bridge`` / ``_with_bridge``: the default mission (60 s of sim
+  time) in the graph, without the Foxglove bridge and with it and one client subscribed to
+  every channel; ``bridge_rtf_ratio`` = with / without; ``bridge_client_messages`` and
+  ``bridge_client_mb``: what that client received;
 * ``sweep_runs_per_min_1_worker``, ``sweep_runs_per_min_2_workers``: a fixed sweep
   (:data:`SWEEP_RUNS` runs of ``table18_1_line3``) on a local Dask cluster of 1 and 2 workers,
   runs per minute of wall time (cluster start-up excluded);
@@ -75,6 +79,79 @@ def bench_graph_mission() -> Dict[str, float]:
     data = json.loads(summary.read_text())
     return {'mission_graph_rtf': round(data['real_time_factor'], 2),
             'mission_graph_sim_s': round(data['sim_time'], 1)}
+
+
+def _subscribe_everything(port: int, stop, counts: Dict[str, int]) -> None:
+    """A Foxglove client (thread body): subscribe to every advertised channel until ``stop``."""
+    from websockets.sync.client import connect
+    deadline = time.monotonic() + 60.0
+    while not stop.is_set():
+        try:
+            ws = connect(f'ws://127.0.0.1:{port}', subprotocols=['foxglove.sdk.v1'],
+                         open_timeout=5)
+            break
+        except OSError:
+            if time.monotonic() > deadline:
+                return
+            stop.wait(0.2)
+    else:
+        return
+    with ws:
+        next_id = 1
+        while not stop.is_set():
+            try:
+                frame = ws.recv(timeout=0.5)
+            except TimeoutError:
+                continue
+            except Exception:  # noqa: BLE001 - the server went away at the end of the run
+                return
+            if isinstance(frame, str):
+                channels = json.loads(frame).get('channels', [])
+                if channels:
+                    ws.send(json.dumps({'op': 'subscribe', 'subscriptions': [
+                        {'id': next_id + i, 'channelId': c['id']}
+                        for i, c in enumerate(channels)]}))
+                    next_id += len(channels)
+            else:
+                counts['messages'] = counts.get('messages', 0) + 1
+                counts['bytes'] = counts.get('bytes', 0) + len(frame)
+
+
+def bench_bridge(duration: float = 60.0) -> Dict[str, float]:
+    """Graph RTF of the default mission without and with the bridge and one client."""
+    import socket
+    import threading
+    from plume_bringup import launcher
+    out: Dict[str, float] = {}
+    for label in ('without', 'with'):
+        work = pathlib.Path(tempfile.mkdtemp(prefix=f'bench_bridge_{label}_'))
+        summary = work / 'summary.json'
+        args = ['tunnel_rectangle5', '--bag-dir', str(work), '--json', str(summary),
+                '--real-time-factor', '0', '--progress-period', '0', '--duration',
+                str(duration)]
+        stop, counts, client = threading.Event(), {}, None
+        if label == 'with':
+            with socket.socket() as sock:
+                sock.bind(('127.0.0.1', 0))
+                port = sock.getsockname()[1]
+            args += ['--foxglove', str(port)]
+            client = threading.Thread(target=_subscribe_everything, args=(port, stop, counts),
+                                      daemon=True)
+            client.start()
+        try:
+            launcher.main(args)
+        finally:
+            stop.set()
+            if client is not None:
+                client.join(timeout=10)
+        data = json.loads(summary.read_text())
+        out[f'mission_graph_rtf_{label}_bridge'] = round(data['real_time_factor'], 2)
+        if label == 'with':
+            out['bridge_client_messages'] = float(counts.get('messages', 0))
+            out['bridge_client_mb'] = round(counts.get('bytes', 0) / 1e6, 2)
+    out['bridge_rtf_ratio'] = round(out['mission_graph_rtf_with_bridge'] /
+                                    out['mission_graph_rtf_without_bridge'], 3)
+    return out
 
 
 def bench_latency(wall_seconds: float = 20.0) -> Dict[str, float]:
@@ -253,10 +330,12 @@ def main(argv=None) -> int:
     parser.add_argument('--skip-graph', action='store_true')
     parser.add_argument('--only-sweep', action='store_true',
                         help='only the sweep throughput and the standard sweep estimate')
+    parser.add_argument('--only-bridge', action='store_true',
+                        help='only the graph RTF without and with the Foxglove bridge')
     args = parser.parse_args(argv)
     results: Dict[str, float] = {}
-    if args.only_sweep:
-        results.update(bench_sweep())
+    if args.only_sweep or args.only_bridge:
+        results.update(bench_sweep() if args.only_sweep else bench_bridge())
         for key, value in sorted(results.items()):
             print(f'{key}: {value}')
         merge(pathlib.Path(args.output), results)
@@ -265,6 +344,7 @@ def main(argv=None) -> int:
     results.update(bench_sweep())
     if not args.skip_graph:
         results.update(bench_graph_mission())
+        results.update(bench_bridge())
         results.update(bench_latency())
     for key, value in sorted(results.items()):
         print(f'{key}: {value}')

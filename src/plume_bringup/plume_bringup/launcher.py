@@ -7,6 +7,8 @@ the launcher even if the launcher itself is killed: ``PR_SET_PDEATHSIG``):
   the resolved world set-up ``<run_dir>/world.yaml`` (:mod:`plume_bringup.world_setup`, the
   one the headless runner builds its world from);
 * the recorder (``plume_bringup.recorder``) — unless ``--no-record``;
+* with ``--foxglove [PORT]``, the live bridge (``plume_bringup.foxglove_bridge``, bound to
+  ``--foxglove-host``, default 127.0.0.1);
 * one *robot host* per robot (``plume_bringup.robot_host``) running that robot's driver and
   controller nodes in one executor under the robot's namespace, with ``use_sim_time``, the
   mission's parameter files and a generated per-robot parameter file.
@@ -302,6 +304,11 @@ def make_run_dir(base: pathlib.Path, mission: Mission, seed: int) -> pathlib.Pat
     return run
 
 
+#: topics recorded and forwarded at most once per period (s): the world's 10 Hz filament
+#: snapshots (~45 kB each)
+THROTTLE_TOPICS = ('/world/filaments:1.0',)
+
+
 def write_node_parameters(path: pathlib.Path, values: Dict[str, object]) -> pathlib.Path:
     """Write ``values`` as a ROS parameter file for any node (``/**``) and return ``path``."""
     path.write_text(yaml.safe_dump({'/**': {'ros__parameters': values}}, sort_keys=False))
@@ -340,11 +347,18 @@ def start_children(mission: Mission, args, env: Dict[str, str], run_dir: pathlib
             'bag_path': str(run_dir / 'bag'),
             'segment_duration': float(mission.record['segment_duration']),
             'storage': str(mission.record['storage']),
-            'throttle_topics': ['/world/filaments:1.0'],
+            'throttle_topics': list(THROTTLE_TOPICS),
             'use_sim_time': not args.robot})
         children.append(Child('recorder', [
             '-m', 'plume_bringup.recorder', '--ros-args', '--params-file',
             str(recorder_params)], env, logs))
+    if args.foxglove is not None:
+        bridge_params = write_node_parameters(run_dir / 'params' / 'foxglove_bridge.yaml', {
+            'host': str(args.foxglove_host), 'port': int(args.foxglove),
+            'throttle_topics': list(THROTTLE_TOPICS), 'use_sim_time': not args.robot})
+        children.append(Child('foxglove', [
+            '-m', 'plume_bringup.foxglove_bridge', '--ros-args', '--params-file',
+            str(bridge_params)], env, logs))
     for robot in robots:
         param_file = run_dir / 'params' / f'{robot.name}.yaml'
         param_file.write_text(yaml.safe_dump(robot_parameters(mission, robot, seed,
@@ -362,12 +376,11 @@ def start_children(mission: Mission, args, env: Dict[str, str], run_dir: pathlib
 
 
 def stop_children(children: List[Child], timeout: float = 15.0) -> Dict[str, Optional[int]]:
-    """Stop robots and world first, the recorder last, so the bag sees the end."""
+    """Stop robots and world first, the observers (recorder, bridge) last: the bag sees the end."""
     codes = {}
-    order = [c for c in children if c.name != 'recorder'] + \
-        [c for c in children if c.name == 'recorder']
-    for group in ([c for c in order if c.name != 'recorder'],
-                  [c for c in order if c.name == 'recorder']):
+    observers = ('recorder', 'foxglove')
+    for group in ([c for c in children if c.name not in observers],
+                  [c for c in children if c.name in observers]):
         for child in group:
             child.interrupt()
         for child in group:
@@ -392,6 +405,12 @@ def main(argv=None) -> int:
                         help='world speed: 1 = real time, 0 = as fast as possible')
     parser.add_argument('--bag-dir', default='bags', help='folder for run directories')
     parser.add_argument('--no-record', action='store_true', help='do not start the recorder')
+    parser.add_argument('--foxglove', nargs='?', type=int, const=8765, default=None,
+                        metavar='PORT', help='start the live Foxglove bridge on PORT '
+                                             '(default 8765; docs/live.md)')
+    parser.add_argument('--foxglove-host', default='127.0.0.1',
+                        help='address the bridge binds to (default 127.0.0.1: this machine '
+                             'only)')
     parser.add_argument('--domain-id', type=int, help='ROS_DOMAIN_ID for the children')
     parser.add_argument('--discovery-range', choices=['LOCALHOST', 'SUBNET', 'SYSTEM_DEFAULT'],
                         help='ROS_AUTOMATIC_DISCOVERY_RANGE (default LOCALHOST)')
@@ -504,6 +523,9 @@ def main(argv=None) -> int:
     summary['run_dir'] = str(run_dir)
     summary['bag'] = str(run_dir / 'bag')
     summary['exit_codes'] = codes
+    # the recorder's loss counts (its recorder_stats.json, written when it closed the bag)
+    from plume_bringup.bagfiles import loss_summary, read_stats
+    summary['recorder'] = loss_summary(read_stats(run_dir / 'bag'))
     (run_dir / 'summary.json').write_text(json.dumps(summary, indent=2, default=json_default))
     if args.json:
         pathlib.Path(args.json).write_text(json.dumps(summary, indent=2, default=json_default))
