@@ -325,7 +325,11 @@ def start_children(mission: Mission, args, env: Dict[str, str], run_dir: pathlib
     recording = mission.record.get('enabled', True) and not args.no_record
     # The world holds at t = 0 until every sim-time node subscribes to /clock: one per robot
     # node, two for the recorder (its clock and the recorded topic), two for the monitor.
-    clock_subscribers = sum(len(nodes_for_robot(r)) for r in robots) + 2 + \
+    # Robots whose nodes run on another machine (--remote) count too: the world starts when
+    # they have joined.
+    simulated = sim_time(args)
+    clock_subscribers = sum(len(nodes_for_robot(r)) for r in
+                            (mission.robots if not args.robot else robots)) + 2 + \
         (2 if recording else 0)
     if not args.robot:
         periods = [f'{r.name}:{controller_period(mission, r, seed)}' for r in mission.robots
@@ -348,14 +352,14 @@ def start_children(mission: Mission, args, env: Dict[str, str], run_dir: pathlib
             'segment_duration': float(mission.record['segment_duration']),
             'storage': str(mission.record['storage']),
             'throttle_topics': list(THROTTLE_TOPICS),
-            'use_sim_time': not args.robot})
+            'use_sim_time': simulated})
         children.append(Child('recorder', [
             '-m', 'plume_bringup.recorder', '--ros-args', '--params-file',
             str(recorder_params)], env, logs))
     if args.foxglove is not None:
         bridge_params = write_node_parameters(run_dir / 'params' / 'foxglove_bridge.yaml', {
             'host': str(args.foxglove_host), 'port': int(args.foxglove),
-            'throttle_topics': list(THROTTLE_TOPICS), 'use_sim_time': not args.robot})
+            'throttle_topics': list(THROTTLE_TOPICS), 'use_sim_time': simulated})
         children.append(Child('foxglove', [
             '-m', 'plume_bringup.foxglove_bridge', '--ros-args', '--params-file',
             str(bridge_params)], env, logs))
@@ -365,7 +369,7 @@ def start_children(mission: Mission, args, env: Dict[str, str], run_dir: pathlib
                                                               run_dir / 'devices')))
         node_specs = nodes_for_robot(robot)
         ros_args = ['--ros-args', '-r', f'__ns:=/{robot.name}',
-                    '-p', f'use_sim_time:={"false" if args.robot else "true"}']
+                    '-p', f'use_sim_time:={"true" if simulated else "false"}']
         for shared in mission.params:
             ros_args += ['--params-file', str(shared)]
         ros_args += ['--params-file', str(param_file)]
@@ -373,6 +377,11 @@ def start_children(mission: Mission, args, env: Dict[str, str], run_dir: pathlib
             '-m', 'plume_bringup.robot_host', '--nodes', ','.join(node_specs), *ros_args],
             env, logs))
     return children
+
+
+def sim_time(args) -> bool:
+    """True when the started nodes run on the world's /clock (not on a vehicle's own clock)."""
+    return not args.robot or bool(args.sim_time)
 
 
 def stop_children(children: List[Child], timeout: float = 15.0) -> Dict[str, Optional[int]]:
@@ -404,6 +413,13 @@ def main(argv=None) -> int:
     parser.add_argument('--real-time-factor', type=float,
                         help='world speed: 1 = real time, 0 = as fast as possible')
     parser.add_argument('--bag-dir', default='bags', help='folder for run directories')
+    parser.add_argument('--remote', action='append', default=[], metavar='NAME',
+                        help='a robot of the mission whose nodes run on another machine '
+                             '(plume-launch MISSION --robot NAME --sim-time there); the world '
+                             'simulates its vehicle and waits for it (repeatable)')
+    parser.add_argument('--sim-time', action='store_true',
+                        help='with --robot: run on the world\'s /clock, for a robot that '
+                             'joins a simulated mission from another machine')
     parser.add_argument('--no-record', action='store_true', help='do not start the recorder')
     parser.add_argument('--foxglove', nargs='?', type=int, const=8765, default=None,
                         metavar='PORT', help='start the live Foxglove bridge on PORT '
@@ -427,6 +443,15 @@ def main(argv=None) -> int:
                                overrides=dict(parse_override(s) for s in args.set))
         mission = resolve_start(mission, mission.seed if args.seed is None else args.seed)
         robots = [mission.robot(args.robot)] if args.robot else list(mission.robots)
+        for name in args.remote:
+            if args.robot:
+                raise MissionError('--remote is for the machine that runs the world; '
+                                   'it cannot be combined with --robot')
+            remote = mission.robot(name)
+            robots = [r for r in robots if r is not remote]
+        if args.sim_time and not args.robot:
+            raise MissionError('--sim-time is for --robot (the world node runs on sim time '
+                               'anyway)')
         for robot in robots:
             robot.drivers.update(overrides)
         # Re-validate with the overrides applied (ports are opened only for started robots).
@@ -475,8 +500,10 @@ def main(argv=None) -> int:
     previous = {s: signal.signal(s, _on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
     children = start_children(mission, args, env, run_dir, seed, robots)
     from plume_bringup.monitor import MissionMonitor
-    monitor = MissionMonitor(mission, robots, env, duration,
-                             simulated=not args.robot)
+    # the world's side watches every robot, those running elsewhere (--remote) included
+    monitor = MissionMonitor(mission, robots if args.robot else list(mission.robots), env,
+                             duration,
+                             simulated=sim_time(args))
     reason, code = 'running', EXIT_OK
     silenced = set()          # children stopped by a silence event (not a failure)
     wall_start = time.monotonic()
