@@ -115,9 +115,9 @@ def test_three_robots_across_a_veth_pair(namespaces, ros_env, tmp_path):
     subnet = '.'.join(ip_a.split('.')[:3]) + '.0/24'
     host, host_log = _capture(['-i', 'any', f'net {subnet} or (udp portrange 7400-7700 and '
                                             'not net 127.0.0.0/8)'], host_pcap)
-    veth, veth_log = subprocess.Popen(
+    veth = subprocess.Popen(
         ['ip', 'netns', 'exec', a, 'tcpdump', '-n', '-U', '-i', veth_a, '-w', str(veth_pcap),
-         'udp'], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL), None
+         'udp'], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     summary = tmp_path / 'summary.json'
     launcher = [sys.executable, '-m', 'plume_bringup.launcher', str(path),
                 '--discovery-range', 'SUBNET', '--progress-period', '0']

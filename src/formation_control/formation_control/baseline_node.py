@@ -20,6 +20,10 @@ Declared parameters
     :data:`~formation_control.core.baselines.NODE_PARAMETERS` (``method``,
     ``control_period``, ``axle_length``, ``seed``, ``robot_id``). Gains can be changed at run
     time (validated); the others need a restart.
+Diagnostics
+    ``/diagnostics`` status ``<robot>/baseline``: inputs accepted and rejected by reason
+    (the core checks every reading, the node the stamps); every callback is guarded (an
+    exception is logged and counted, never raised into the executor).
 """
 
 from __future__ import annotations
@@ -34,9 +38,12 @@ from rclpy.node import Node
 
 from formation_control.core.baselines import (baseline_from_parameters, BaselineParams,
                                               NODE_PARAMETERS, params_from_mapping)
+from formation_control.core.checks import message_stamp_problem
 from formation_control.messages import status_to_msg
+from plume_common.diagnostics import Diagnostics, guarded, reject_task
 from plume_common.node_main import run_node
 from plume_common.qos import RELIABLE_QOS, SENSOR_QOS
+from plume_common.stamps import seconds
 
 #: parameters that select the behaviour or size the loop: changing them needs a restart
 STRUCTURAL = set(NODE_PARAMETERS)
@@ -60,29 +67,50 @@ class BaselineNode(Node):
         if not self.core.robot_id:
             raise ValueError('robot_id: empty and the node has no namespace to take it from')
         self.robot_id = self.core.robot_id
-        self.create_subscription(WindReading, 'wind', self._on_wind, SENSOR_QOS)
-        self.create_subscription(OdourReading, 'odour', self._on_odour, SENSOR_QOS)
-        self.create_subscription(WheelEncoders, 'wheel_encoders', self._on_wheels, SENSOR_QOS)
+        self.rejects = rejects = self.core.rejects
+        self.create_subscription(WindReading, 'wind',
+                                 guarded(self, rejects, self._on_wind, 'on_wind'), SENSOR_QOS)
+        self.create_subscription(OdourReading, 'odour',
+                                 guarded(self, rejects, self._on_odour, 'on_odour'), SENSOR_QOS)
+        self.create_subscription(WheelEncoders, 'wheel_encoders',
+                                 guarded(self, rejects, self._on_wheels, 'on_wheels'), SENSOR_QOS)
         self.cmd_pub = self.create_publisher(TwistStamped, 'cmd_vel', RELIABLE_QOS)
         self.status_pub = self.create_publisher(TracerStatus, 'tracer/status', RELIABLE_QOS)
         self.add_on_set_parameters_callback(self._on_parameters)
-        self.timer = self.create_timer(period, self._on_timer)
+        self.timer = self.create_timer(period, guarded(self, rejects, self._on_timer, 'timer'))
+        self.diagnostics = Diagnostics(self, f'{self.robot_id}/baseline', self.robot_id)
+        self.diagnostics.add(reject_task(rejects))
         self.get_logger().info(f'baseline {self.robot_id}: {self.core.method}, '
                                f'control period {period} s')
 
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
 
+    def _fresh(self, msg) -> Optional[float]:
+        """Return the reception time if the stamp is usable (0 = unstamped), else count."""
+        now = self._now()
+        problem = message_stamp_problem(seconds(msg.header.stamp), now)
+        if problem:
+            self.rejects.reject(problem)
+            return None
+        return now
+
     # ---------------------------------------------------------------- callbacks
     def _on_wind(self, msg: WindReading) -> None:
-        self.core.add_wind(msg.direction, self._now())
+        t = self._fresh(msg)
+        if t is not None:
+            self.core.add_wind(msg.direction, t)
 
     def _on_odour(self, msg: OdourReading) -> None:
-        if msg.baseline_ready or msg.technology == OdourReading.TECHNOLOGY_SIMULATED:
-            self.core.add_odour(msg.value, self._now())
+        t = self._fresh(msg)
+        if t is not None and (msg.baseline_ready
+                              or msg.technology == OdourReading.TECHNOLOGY_SIMULATED):
+            self.core.add_odour(msg.value, t)
 
     def _on_wheels(self, msg: WheelEncoders) -> None:
-        self.core.add_odometry(msg.left_increment, msg.right_increment, self._now())
+        t = self._fresh(msg)
+        if t is not None:
+            self.core.add_odometry(msg.left_increment, msg.right_increment, t)
 
     def _on_parameters(self, parameters: List) -> SetParametersResult:
         changed = {}

@@ -8,7 +8,12 @@ runner (``plume_bringup.runner``) calls the same methods with the simulated rigs
 the graph and the headless runs share this code, not a copy of it.
 
 Inputs are duck-typed: a reading passes if it has the attributes named (a plume_msgs message
-or a rig sample).
+or a rig sample). Every input is checked before it reaches the core (the core's ``add_*``
+return a reject reason, :mod:`formation_control.core.checks`); rejects are counted by reason
+in :attr:`TracerController.rejects`, which the node publishes on ``/diagnostics``. The command
+of :meth:`TracerController.step` is finite by construction; a last guard replaces one that is
+not by a stop (zero twist / zero speed), counted as ``output_not_finite``: a stop, not a
+skipped publish, because the world's lockstep paces on the stamped commands.
 """
 
 from __future__ import annotations
@@ -17,10 +22,12 @@ import math
 from typing import Any, Dict, Iterable, Mapping, Optional, Sequence, Tuple, Union
 
 from plume_common.geodesy import geodetic_to_enu
+from plume_common.guards import finite, in_range, RejectCounter
 from plume_common.payload import decode_request, encode_reply, PayloadError
 
 from formation_control.config import load_formation, NODE_PARAMETERS, params_from_mapping
 from formation_control.core import NeighbourMeasurement, Share, TracerCore, TracerParams
+from formation_control.core.checks import message_stamp_problem, SENSOR_EXPIRY, speed_problem
 
 #: AcousticFrame kinds (plume_msgs/AcousticFrame constants)
 KIND_RANGE_REQUEST = 0
@@ -82,49 +89,71 @@ class TracerController:
         self.output = None
         leaders = [r for r in formation.robot_ids if r != formation.follower_id]
         self.reply_address = leaders.index(self.robot_id) if self.robot_id in leaders else 0
+        #: inputs accepted and rejected by reason (plume_common.guards; on /diagnostics)
+        self.rejects = RejectCounter()
+
+    def stamp_ok(self, stamp: float, t: float, expiry: Optional[float] = SENSOR_EXPIRY) -> bool:
+        """Check a message stamp (s; 0 = unstamped) at ``t``; a bad one is counted, False."""
+        problem = message_stamp_problem(stamp, t, expiry)
+        if problem:
+            self.rejects.reject(problem)
+            return False
+        return True
 
     # ------------------------------------------------------------------ inputs
     def on_wind(self, reading: Any, t: float) -> None:
         """Anemometer reading: ``direction`` (rad, robot frame), ``speed``, variance."""
-        self.core.add_wind(reading.direction, reading.speed, t, reading.direction_variance)
+        self.rejects.check(self.core.add_wind(reading.direction, reading.speed, t,
+                                              reading.direction_variance))
 
     def on_odour(self, value: float, ready: bool, t: float) -> None:
         """Odour value (sensor units) once the driver's baseline is ready (simulated: always)."""
         if self.odour_input == 'odour' and ready:
-            self.core.add_odour(value, t)
+            self.rejects.check(self.core.add_odour(value, t))
 
     def on_salinity(self, salinity: float, t: float) -> None:
         """Salinity (ppt) of a marine leader (24.1)."""
         if self.odour_input == 'salinity':
-            self.core.add_salinity(salinity, t)
+            self.rejects.check(self.core.add_salinity(salinity, t))
 
     def on_ranges(self, measurements: Iterable[Any], t: float) -> None:
         """One IR board cycle: items with ``neighbour_id``, ``range``, ``bearing``, elevation."""
         for m in measurements:
-            self.core.add_range(NeighbourMeasurement(m.neighbour_id, m.range, m.bearing,
-                                                     m.elevation, t))
+            self.rejects.check(self.core.add_range(NeighbourMeasurement(
+                str(m.neighbour_id), m.range, m.bearing, m.elevation, t)))
 
     def on_wheels(self, left: float, right: float, t: float) -> None:
         """Wheel travel (m) since the previous encoder reading."""
-        self.core.add_odometry(left, right, t)
+        self.rejects.check(self.core.add_odometry(left, right, t))
 
     def on_compass(self, heading: float, t: float) -> None:
         """Compass heading (rad, map frame)."""
-        self.heading = heading
-        self.core.add_pose(heading=heading)
+        if self.rejects.check(self.core.add_pose(heading=heading)):
+            self.heading = heading
 
     def on_fix(self, latitude: float, longitude: float, t: float) -> None:
         """GPS fix (deg): the map position on the local tangent plane at the GPS origin."""
-        if math.isfinite(latitude) and math.isfinite(longitude):
-            self.core.add_pose(position=geodetic_to_enu(latitude, longitude, *self.origin))
+        if not finite(latitude, longitude):
+            self.rejects.reject('fix_not_finite')      # also a receiver without a fix
+        elif not (in_range(latitude, -90.0, 90.0) and in_range(longitude, -180.0, 180.0)):
+            self.rejects.reject('fix_out_of_range')
+        else:
+            self.rejects.check(self.core.add_pose(
+                position=geodetic_to_enu(latitude, longitude, *self.origin)))
 
     def on_navigation(self, position: Sequence[float], yaw: float, surge: float,
                       t: float) -> None:
         """Navigation solution: marine leaders' position and heading; the altitude (m)."""
+        problem = speed_problem(surge)
+        if problem:
+            self.rejects.reject(problem)
+            return
         if self.marine:
-            self.heading = yaw
-            self.core.add_pose(position=(position[0], position[1]), heading=yaw)
-        self.core.add_pose(altitude=position[2])
+            problem = self.core.add_pose(position=(position[0], position[1]), heading=yaw)
+            if problem is None:
+                self.heading = yaw
+        problem = problem or self.core.add_pose(altitude=position[2])
+        self.rejects.check(problem)
 
     def on_modem_rx(self, kind: int, source: str, payload: bytes, t: float) -> Optional[str]:
         """A frame heard by the modem: the follower's odour relayed in its requests (24.1).
@@ -136,17 +165,26 @@ class TracerController:
         try:
             request = decode_request(bytes(payload))
         except PayloadError as error:
+            self.rejects.reject('payload_invalid')
             return str(error)
         if request.max_filtered_odour is not None:
-            self.core.add_follower_odour(request.max_filtered_odour, t)
+            self.rejects.check(self.core.add_follower_odour(request.max_filtered_odour, t))
         return None
 
     def on_share(self, share: Union[Share, Mapping[str, Any]], t: float) -> None:
-        """A team mate's :class:`Share` (or a mapping of its fields); own shares are ignored."""
+        """A team mate's :class:`Share` (or a mapping of its fields); own shares are ignored.
+
+        Shares of robots outside the formations, with inconsistent lengths or implausible
+        values are rejected and counted (:func:`formation_control.core.checks.share_problem`).
+        """
         if not isinstance(share, Share):
-            share = Share.from_mapping(share)
+            try:
+                share = Share.from_mapping(share)
+            except (TypeError, ValueError):
+                self.rejects.reject('share_malformed')
+                return
         if share.robot_id != self.robot_id:
-            self.core.add_share(share, t)
+            self.rejects.check(self.core.add_share(share, t))
 
     def set_mode(self, mode: int) -> Tuple[bool, str]:
         """Switch the mode (the ``tracer/set_mode`` service); return (accepted, message)."""
@@ -174,12 +212,27 @@ class TracerController:
                                     float(out.heading) if math.isfinite(out.heading) else 0.0,
                                     0.0)
             if math.isfinite(self.heading):
-                scale = min(max(float(self.core.crosswind_scale), 0.0), REPLY_SCALE_MAX)
+                scale = float(self.core.crosswind_scale)
+                scale = min(max(scale, 0.0), REPLY_SCALE_MAX) if math.isfinite(scale) else 0.0
                 command['modem_tx'] = ('', KIND_RANGE_REPLY,
                                        encode_reply(self.reply_address, self.heading, scale))
         else:
             command['twist'] = (float(out.linear_velocity), float(out.angular_velocity),
                                 float(out.vertical_velocity))
+        return self.guard_output(command)
+
+    def guard_output(self, command: Dict[str, Any]) -> Dict[str, Any]:
+        """Last guard before a publish: a non-finite command becomes a stop (counted).
+
+        A stop rather than no command: the world's lockstep paces on the stamped commands,
+        so a skipped one would hold the world until its sync timeout.
+        """
+        if 'twist' in command and not finite(*command['twist']):
+            self.rejects.reject('output_not_finite')
+            command['twist'] = (0.0, 0.0, 0.0)
+        if 'reference' in command and not finite(*command['reference']):
+            self.rejects.reject('output_not_finite')      # zero speed, hold the heading
+            command['reference'] = (0.0, self.heading if finite(self.heading) else 0.0, 0.0)
         return command
 
     @property

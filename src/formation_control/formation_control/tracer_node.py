@@ -17,6 +17,12 @@ Publishes
 Service
     ``tracer/set_mode`` (plume_msgs/srv/SetMode): switch finding / tracing / windless /
     stopped / parked online.
+Diagnostics
+    ``/diagnostics`` status ``<robot>/tracer``: the inputs accepted and rejected by reason
+    (:class:`~formation_control.controller.TracerController` checks every message: finite,
+    in range, consistent lengths, stamps neither in the future nor expired, shares only
+    from the formation's robots). Every callback is guarded: an exception is logged and
+    counted (``exception_<callback>``), never raised into the executor.
 """
 
 from __future__ import annotations
@@ -30,8 +36,10 @@ from plume_msgs.msg import (AcousticFrame, CompassHeading, FormationShare, Odour
                             RangeBearingArray, SalinityReading, SpeedHeadingReference,
                             TracerStatus, WheelEncoders, WindReading)
 from plume_common.angles import yaw_from_quaternion
+from plume_common.diagnostics import Diagnostics, guarded, reject_task
 from plume_common.node_main import run_node
 from plume_common.qos import reliable, RELIABLE_QOS
+from plume_common.stamps import seconds
 from plume_msgs.srv import SetMode
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.node import Node
@@ -41,6 +49,7 @@ from sensor_msgs.msg import NavSatFix
 from formation_control.config import NODE_PARAMETERS, params_from_mapping
 from formation_control.controller import TracerController
 from formation_control.core import TracerParams
+from formation_control.core.checks import SENSOR_EXPIRY
 from formation_control.messages import share_from_msg, share_to_msg, status_to_msg
 
 #: Parameters that size filters or select the structure: changing them needs a restart.
@@ -75,18 +84,20 @@ class TracerNode(Node):
 
         share_qos = reliable(20)   # /formation/share
         sensor = qos_profile_sensor_data
-        self.create_subscription(WindReading, 'wind', self._on_wind, sensor)
+        self.rejects = self.controller.rejects
+        subscribe = self._subscribe
+        subscribe(WindReading, 'wind', self._on_wind, sensor)
         if self.odour_input == 'odour':
-            self.create_subscription(OdourReading, 'odour', self._on_odour, sensor)
+            subscribe(OdourReading, 'odour', self._on_odour, sensor)
         else:
-            self.create_subscription(SalinityReading, 'salinity', self._on_salinity, sensor)
-        self.create_subscription(RangeBearingArray, 'range_bearing', self._on_ranges, sensor)
-        self.create_subscription(WheelEncoders, 'wheel_encoders', self._on_wheels, sensor)
-        self.create_subscription(CompassHeading, 'compass', self._on_compass, sensor)
-        self.create_subscription(NavSatFix, 'gps/fix', self._on_fix, sensor)
-        self.create_subscription(Odometry, 'navigation/odom', self._on_odom, RELIABLE_QOS)
-        self.create_subscription(AcousticFrame, 'modem/rx', self._on_modem, RELIABLE_QOS)
-        self.create_subscription(FormationShare, '/formation/share', self._on_share, share_qos)
+            subscribe(SalinityReading, 'salinity', self._on_salinity, sensor)
+        subscribe(RangeBearingArray, 'range_bearing', self._on_ranges, sensor)
+        subscribe(WheelEncoders, 'wheel_encoders', self._on_wheels, sensor)
+        subscribe(CompassHeading, 'compass', self._on_compass, sensor)
+        subscribe(NavSatFix, 'gps/fix', self._on_fix, sensor)
+        subscribe(Odometry, 'navigation/odom', self._on_odom, RELIABLE_QOS)
+        subscribe(AcousticFrame, 'modem/rx', self._on_modem, RELIABLE_QOS)
+        subscribe(FormationShare, '/formation/share', self._on_share, share_qos)
         self.marine = params.marine_leader
         if self.marine:
             self.reference_pub = self.create_publisher(SpeedHeadingReference, 'reference',
@@ -100,7 +111,10 @@ class TracerNode(Node):
         self.share_pub = self.create_publisher(FormationShare, '/formation/share', share_qos)
         self.create_service(SetMode, 'tracer/set_mode', self._on_set_mode)
         self.add_on_set_parameters_callback(self._on_parameters)
-        self.timer = self.create_timer(float(extras['control_period']), self._on_timer)
+        self.timer = self.create_timer(float(extras['control_period']),
+                                       guarded(self, self.rejects, self._on_timer, 'timer'))
+        self.diagnostics = Diagnostics(self, f'{robot_id}/tracer', robot_id)
+        self.diagnostics.add(reject_task(self.rejects))
         self.get_logger().info(
             f'tracer {robot_id}: formation {formation.name} ({len(formation.robot_ids)} '
             f'robots), mode {params.initial_mode}, marine={params.marine_leader}')
@@ -109,44 +123,75 @@ class TracerNode(Node):
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
 
+    def _subscribe(self, msg_type, topic: str, callback, qos) -> None:
+        """Subscribe with ``callback`` guarded (exceptions logged and counted, never raised)."""
+        name = callback.__name__.lstrip('_')
+        self.create_subscription(msg_type, topic, guarded(self, self.rejects, callback, name),
+                                 qos)
+
+    def _fresh(self, msg, expiry: Optional[float] = SENSOR_EXPIRY) -> Optional[float]:
+        """Return the reception time if the message's stamp is usable (else count, None)."""
+        now = self._now()
+        return now if self.controller.stamp_ok(seconds(msg.header.stamp), now, expiry) else None
+
     # ---------------------------------------------------------------- callbacks
     def _on_wind(self, msg: WindReading) -> None:
-        self.controller.on_wind(msg, self._now())
+        t = self._fresh(msg)
+        if t is not None:
+            self.controller.on_wind(msg, t)
 
     def _on_odour(self, msg: OdourReading) -> None:
-        ready = msg.baseline_ready or msg.technology == OdourReading.TECHNOLOGY_SIMULATED
-        self.controller.on_odour(msg.value, ready, self._now())
+        t = self._fresh(msg)
+        if t is not None:
+            ready = msg.baseline_ready or msg.technology == OdourReading.TECHNOLOGY_SIMULATED
+            self.controller.on_odour(msg.value, ready, t)
 
     def _on_salinity(self, msg: SalinityReading) -> None:
-        self.controller.on_salinity(msg.salinity, self._now())
+        t = self._fresh(msg)
+        if t is not None:
+            self.controller.on_salinity(msg.salinity, t)
 
     def _on_ranges(self, msg: RangeBearingArray) -> None:
-        self.controller.on_ranges(msg.measurements, self._now())
+        t = self._fresh(msg)
+        if t is not None:
+            self.controller.on_ranges(msg.measurements, t)
 
     def _on_wheels(self, msg: WheelEncoders) -> None:
-        self.controller.on_wheels(msg.left_increment, msg.right_increment, self._now())
+        t = self._fresh(msg)
+        if t is not None:
+            self.controller.on_wheels(msg.left_increment, msg.right_increment, t)
 
     def _on_compass(self, msg: CompassHeading) -> None:
-        self.controller.on_compass(msg.heading, self._now())
+        t = self._fresh(msg)
+        if t is not None:
+            self.controller.on_compass(msg.heading, t)
 
     def _on_fix(self, msg: NavSatFix) -> None:
-        self.controller.on_fix(msg.latitude, msg.longitude, self._now())
+        t = self._fresh(msg)
+        if t is not None:
+            self.controller.on_fix(msg.latitude, msg.longitude, t)
 
     def _on_odom(self, msg: Odometry) -> None:
-        p = msg.pose.pose.position
-        self.controller.on_navigation((p.x, p.y, p.z),
-                                      yaw_from_quaternion(msg.pose.pose.orientation),
-                                      msg.twist.twist.linear.x, self._now())
+        t = self._fresh(msg)
+        if t is not None:
+            p = msg.pose.pose.position
+            self.controller.on_navigation((p.x, p.y, p.z),
+                                          yaw_from_quaternion(msg.pose.pose.orientation),
+                                          msg.twist.twist.linear.x, t)
 
     def _on_modem(self, msg: AcousticFrame) -> None:
-        problem = self.controller.on_modem_rx(msg.kind, msg.source_id, bytes(msg.payload),
-                                              self._now())
+        t = self._fresh(msg)
+        if t is None:
+            return
+        problem = self.controller.on_modem_rx(msg.kind, msg.source_id, bytes(msg.payload), t)
         if problem:
             self.get_logger().warning(f'modem/rx: bad ranging request ({problem})',
                                       throttle_duration_sec=5.0)
 
     def _on_share(self, msg: FormationShare) -> None:
-        self.controller.on_share(share_from_msg(msg), self._now())
+        t = self._fresh(msg, self.core.params.share_expiry)
+        if t is not None:
+            self.controller.on_share(share_from_msg(msg), t)
 
     def _on_set_mode(self, request: SetMode.Request, response: SetMode.Response
                      ) -> SetMode.Response:

@@ -17,6 +17,10 @@ monitor applies the controller side at its sim time --
   stops, its commands are ignored, its modem, radio and IR board are off). Not modelled: the
   few control periods of sim time between the world's silence and the host's exit (DDS and
   lockstep latency), during which the robot's last shares may still arrive.
+
+Inputs are checked (docs/threat_model.md): a pose that is not finite is dropped, every callback
+is guarded (an exception is logged and counted, never raised into the executor), and the
+counts by reason are published on ``/diagnostics`` (status ``launcher/monitor``).
 """
 
 from __future__ import annotations
@@ -31,6 +35,8 @@ import rclpy
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+from plume_common.guards import finite, RejectCounter
 
 from plume_bringup.end_rule import EndRule, member_names, MEMBER_ROLES
 from plume_bringup.events import (controller_events, EventSchedule, mode_value,
@@ -64,23 +70,29 @@ class MissionMonitor:
         self.node = Node('launcher_monitor', context=self.context,
                          parameter_overrides=[Parameter('use_sim_time', value=simulated)])
         self._reset(mission, robots, duration, simulated)
+        from plume_common.diagnostics import Diagnostics, guarded, reject_task
         self._set_mode_request = SetMode.Request
-        self.node.create_subscription(Clock, '/clock', self._on_clock, 10)
-        self.node.create_subscription(WorldInfo, '/world/info', self._on_info, LATCHED)
+
+        def subscribe(msg_type, topic, callback, qos, name):
+            self.node.create_subscription(msg_type, topic,
+                                          guarded(self.node, self.rejects, callback, name), qos)
+        subscribe(Clock, '/clock', self._on_clock, 10, 'on_clock')
+        subscribe(WorldInfo, '/world/info', self._on_info, LATCHED, 'on_info')
         for robot in robots:
-            self.node.create_subscription(
-                Odometry, f'/{robot.name}/ground_truth/odom',
-                lambda msg, name=robot.name: self._on_odom(name, msg), 10)
+            subscribe(Odometry, f'/{robot.name}/ground_truth/odom',
+                      lambda msg, name=robot.name: self._on_odom(name, msg), 10, 'on_odom')
             if robot.role in MEMBER_ROLES:           # tracers and baselines report status
-                self.node.create_subscription(
-                    TracerStatus, f'/{robot.name}/tracer/status',
-                    lambda msg, name=robot.name: self._on_status(name, msg), 10)
+                subscribe(TracerStatus, f'/{robot.name}/tracer/status',
+                          lambda msg, name=robot.name: self._on_status(name, msg), 10,
+                          'on_status')
             if robot.role in TRACER_ROLES:
                 self.mode_clients[robot.name] = self.node.create_client(
                     SetMode, f'/{robot.name}/tracer/set_mode')
             if robot.role == 'follower':
                 self.node.create_subscription(
                     FollowerStatus, f'/{robot.name}/follower/status', lambda msg: None, 10)
+        self.diagnostics = Diagnostics(self.node, 'launcher/monitor', 'launcher')
+        self.diagnostics.add(reject_task(self.rejects))
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
 
@@ -104,6 +116,8 @@ class MissionMonitor:
         self.events_applied: List[str] = []
         self.mode_clients: Dict[str, object] = {}
         self._requests: List[tuple] = []        # (robot, mode name, event, wall deadline)
+        #: inputs accepted and rejected by reason (on /diagnostics)
+        self.rejects = RejectCounter()
 
     # -- callbacks ---------------------------------------------------------------------------
     def _on_clock(self, msg) -> None:
@@ -117,13 +131,17 @@ class MissionMonitor:
         flow = (msg.mean_flow.x, msg.mean_flow.y, msg.mean_flow.z)
         arena = ((msg.arena_min.x, msg.arena_min.y, msg.arena_min.z),
                  (msg.arena_max.x, msg.arena_max.y, msg.arena_max.z))
+        if not self.rejects.check(None if finite(*source, *flow, *arena[0], *arena[1])
+                                  else 'info_not_finite'):
+            return
         self.rule = EndRule(self.mission.end, self.duration, source, flow, self.members, arena)
         for name in self.silenced:
             self.rule.drop(name)
 
     def _on_odom(self, name: str, msg) -> None:
         p = msg.pose.pose.position
-        self.positions[name] = np.array([p.x, p.y, p.z])
+        if self.rejects.check(None if finite(p.x, p.y, p.z) else 'odom_not_finite'):
+            self.positions[name] = np.array([p.x, p.y, p.z])
 
     def _on_status(self, name: str, msg) -> None:
         self.modes[name] = msg.mode

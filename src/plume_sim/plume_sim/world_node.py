@@ -32,6 +32,17 @@ Topic names and QoS follow docs/CONTRACTS.md; the message builders are
 :mod:`plume_sim.conversions`. The set-up's world events (see :mod:`plume_sim.core.events`:
 silence, radio and acoustic loss, outages, scripted flow) are applied at the first step that
 starts at or after their time; ``world/info`` keeps the initial description.
+
+Input checks (docs/threat_model.md): a command whose stamp is not finite, lies more than
+:data:`STAMP_TOLERANCE` plus one step in the future of the world, or is older than the robot's
+last witnessed stamp is rejected: neither applied nor witnessed
+(:meth:`plume_sim.core.lockstep.LockstepGate.stamp_problem`). A command with a valid stamp
+but values that are not finite or beyond :data:`COMMAND_BOUND` is not applied, and still
+witnesses (the controller has ticked); one stamped more than ``command_timeout`` before the
+world's time is not applied either (it has expired) but still witnesses, so a controller that
+fell behind rejoins the lockstep. Every reject is counted by reason on ``/diagnostics``
+(status ``world``); every callback is guarded (an exception is logged and counted, never
+raised into the executor).
 """
 
 from __future__ import annotations
@@ -45,6 +56,8 @@ import rclpy
 from builtin_interfaces.msg import Time as TimeMsg
 from geometry_msgs.msg import TwistStamped, Vector3Stamped
 from nav_msgs.msg import Odometry
+from plume_common.diagnostics import Diagnostics, guarded, reject_task
+from plume_common.guards import finite, RejectCounter
 from plume_common.qos import LATCHED_QOS as LATCHED, reliable
 from plume_msgs.msg import (AcousticFrame, FilamentArray, LineOfSight, OdourConcentration,
                             SalinityReading, SpeedHeadingReference, WheelEncoders, WorldInfo)
@@ -68,6 +81,16 @@ from plume_sim.core.setup import (build_world, check_world_setup, parse_robot_sp
 from plume_sim.node_parameters import WORLD_NODE_PARAMETERS
 
 MAX_SYNC_LEAD = 5.0          # s, cap of the adaptive lockstep lead
+STAMP_TOLERANCE = 1e-6       # s beyond one step a command stamp may lie ahead of the world
+COMMAND_BOUND = 1.0e3        # |value| of a command (m/s, rad/s, rad, m) beyond this is corrupt
+
+
+class CommandRejected(ValueError):
+    """A command's values are unusable; ``reason`` is the reject count's name."""
+
+    def __init__(self, reason: str, values: tuple) -> None:
+        super().__init__(f'{reason.replace("_", " ")}: {values}')
+        self.reason = reason
 
 
 class WorldNode(Node):
@@ -115,6 +138,8 @@ class WorldNode(Node):
         self._last_marker_wall = -math.inf
         self._last_wheel_t: Dict[str, float] = {}
         self._last_command_t: Dict[str, float] = {}
+        #: commands and frames accepted and rejected by reason (on /diagnostics)
+        self.rejects = RejectCounter()
         self._create_interfaces()
         self.info_pub.publish(world_info_msg(self.world, self.scenario_name,
                                              to_time_msg(self.world.t)))
@@ -134,8 +159,12 @@ class WorldNode(Node):
         self._gate_wall0 = time.monotonic()
         self._started = self.start_clock_subscribers <= 0
         self._behind_logged = 0.0
-        self.timer = self.create_timer(min(period, 0.01), self._on_timer, clock=self._steady)
+        self._guarded_timer = guarded(self, self.rejects, self._on_timer, 'timer')
+        self.timer = self.create_timer(min(period, 0.01), self._guarded_timer,
+                                       clock=self._steady)
         self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.diagnostics = Diagnostics(self, 'world', 'sim')
+        self.diagnostics.add(reject_task(self.rejects, label='commands'))
         self.get_logger().info(
             f'world {self.scenario_name!r} ({self.world.scenario}), seed {self.world.seed}, '
             f'dt {dt * 1e3:.1f} ms, real-time factor {self.real_time_factor:g}, robots '
@@ -166,8 +195,8 @@ class WorldNode(Node):
         self.marker_pub = self.create_publisher(MarkerArray, 'world/markers', reliable(1))
         self.acoustic_pub = self.create_publisher(AcousticFrame, 'world/acoustic_rx',
                                                   reliable(50))
-        self.create_subscription(AcousticFrame, 'world/acoustic_tx', self._on_acoustic_tx,
-                                 reliable(50))
+        self.create_subscription(AcousticFrame, 'world/acoustic_tx', guarded(
+            self, self.rejects, self._on_acoustic_tx, 'on_acoustic_tx'), reliable(50))
         self.odom_pubs, self.nav_pubs, self.wheel_pubs, self.flow_pubs = {}, {}, {}, {}
         self.salinity_pubs, self.odour_truth_pubs, self.sight_pubs = {}, {}, {}
         for robot in self.world.robot_names:
@@ -195,20 +224,36 @@ class WorldNode(Node):
             self._witness_topics[robot] = []
             if vehicle.accepts_twist:
                 self._subscribe_command(robot, TwistStamped, 'cmd_vel', lambda r, m: (
-                    self.world.command_twist(r, m.twist.linear.x, m.twist.angular.z,
-                                             m.twist.linear.z)))
+                    self.world.command_twist(r, *self._command_values(
+                        m.twist.linear.x, m.twist.angular.z, m.twist.linear.z))))
             if vehicle.accepts_reference:
                 self._subscribe_command(robot, SpeedHeadingReference, 'reference',
                                         lambda r, m: self.world.command_reference(
-                                            r, m.speed, m.heading, m.depth))
+                                            r, *self._command_values(m.speed, m.heading,
+                                                                     m.depth)))
 
     def _subscribe_command(self, robot: str, msg_type, name: str,
                            apply: Callable[[str, object], None]) -> None:
         topic = f'{robot}/{name}'
         self._witness_topics[robot].append(topic)
-        self.create_subscription(msg_type, topic,
-                                 lambda msg: self._on_command(robot, topic, apply, msg),
-                                 reliable(10))
+        self.create_subscription(msg_type, topic, guarded(
+            self, self.rejects, lambda msg: self._on_command(robot, topic, apply, msg),
+            f'on_{name}'), reliable(10))
+
+    @staticmethod
+    def _command_values(*values: float) -> tuple:
+        """Return a command's values if finite and within :data:`COMMAND_BOUND`.
+
+        Raises
+        ------
+        CommandRejected
+            ``command_not_finite`` or ``command_out_of_range`` (not applied).
+        """
+        if not finite(*values):
+            raise CommandRejected('command_not_finite', values)
+        if any(abs(float(v)) > COMMAND_BOUND for v in values):
+            raise CommandRejected('command_out_of_range', values)
+        return values
 
     # -- callbacks ---------------------------------------------------------------------
     def _on_set_parameters(self, params) -> SetParametersResult:
@@ -230,7 +275,7 @@ class WorldNode(Node):
                 self.timer.cancel()
                 period = self.world.dt / self.real_time_factor if self.real_time_factor > 0 \
                     else 0.001
-                self.timer = self.create_timer(min(period, 0.01), self._on_timer,
+                self.timer = self.create_timer(min(period, 0.01), self._guarded_timer,
                                                clock=self._steady)
                 self.get_logger().info(f'real-time factor now {self.real_time_factor:g}')
         return SetParametersResult(successful=True)
@@ -239,13 +284,31 @@ class WorldNode(Node):
                     msg) -> None:
         """Apply a stamped command, then witness its stamp (lockstep), in this one callback.
 
-        A rejected command still witnesses: the controller has ticked.
+        A command with an unusable stamp (not finite, in the future, older than the robot's
+        last witnessed one) is neither applied nor witnessed. A command with a usable stamp
+        whose values are rejected (not finite, out of range, not for this vehicle) or which
+        has expired (``command_timeout``) is not applied and still witnesses: the controller
+        has ticked. Every reject is counted by reason.
         """
-        try:
-            apply(robot, msg)
-            self._last_command_t[robot] = self.world.t
-        except ValueError as exc:
-            self.get_logger().warn(f'{topic} rejected: {exc}', throttle_duration_sec=5.0)
+        stamp = from_time_msg(msg.header.stamp)
+        problem = self.lockstep.stamp_problem(robot, stamp, self.world.t,
+                                              self.world.dt + STAMP_TOLERANCE)
+        if problem:
+            self.rejects.reject(problem)
+            self.get_logger().warn(f'{topic} rejected: {problem} ({stamp:.6g} s at world '
+                                   f'{self.world.t:.3f} s)', throttle_duration_sec=5.0)
+            return
+        if self.command_timeout > 0 and stamp > 0.0 and \
+                self.world.t - stamp > self.command_timeout:
+            self.rejects.reject('command_expired')
+        else:
+            try:
+                apply(robot, msg)
+                self._last_command_t[robot] = self.world.t
+                self.rejects.accept()
+            except ValueError as exc:      # CommandRejected, or not for this vehicle
+                self.rejects.reject(getattr(exc, 'reason', 'command_rejected'))
+                self.get_logger().warn(f'{topic} rejected: {exc}', throttle_duration_sec=5.0)
         self._on_witness(robot, msg.header.stamp)
 
     def _on_witness(self, robot: str, stamp: TimeMsg) -> None:
@@ -263,6 +326,7 @@ class WorldNode(Node):
         try:
             self.world.acoustic.send(acoustic_frame_dict(msg), t_send)
         except ValueError as exc:
+            self.rejects.reject('frame_rejected')
             self.get_logger().warn(f'acoustic frame rejected: {exc}', throttle_duration_sec=5.0)
 
     def _on_timer(self) -> None:

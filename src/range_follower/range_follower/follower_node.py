@@ -21,17 +21,24 @@ Publishes
 Every :class:`~range_follower.core.follower.FollowerParams` field is a parameter of the same
 name (see ``PARAMETER_DOCS``), plus ``robot_id``, ``control_period`` (s), ``odour_source``
 (``salinity`` | ``odour`` | ``none``) and ``salinity_bound`` (S_max of 24.1, ppt).
+
+Diagnostics: ``/diagnostics`` status ``<robot>/follower``, the inputs accepted and rejected
+by reason (:class:`~range_follower.controllers.FollowerController` checks the values, the
+node the stamps: not in the future beyond 1 s, not older than :data:`STAMP_EXPIRY`). Every
+callback is guarded: an exception is logged and counted, never raised into the executor.
 """
 
 from __future__ import annotations
 
 import dataclasses
-from typing import Any, Dict
+from typing import Any, Dict, Optional
 
 from nav_msgs.msg import Odometry
 from plume_msgs.msg import (AcousticFrame, AcousticRange, FollowerStatus, OdourReading,
                             SalinityReading, SpeedHeadingReference)
+from formation_control.core.checks import message_stamp_problem
 from plume_common.angles import yaw_from_quaternion
+from plume_common.diagnostics import Diagnostics, guarded, reject_task
 from plume_common.node_main import run_node
 from plume_common.qos import RELIABLE_QOS
 from plume_common.stamps import seconds, to_time_msg
@@ -42,6 +49,9 @@ from rclpy.qos import qos_profile_sensor_data
 from range_follower.controllers import FollowerController
 from range_follower.core.follower import (FollowerParams, NODE_DEFAULTS, NODE_PARAMETER_DOCS,
                                           PARAMETER_DOCS)
+
+#: s, a stamped input older than this is stale (acoustic exchanges take seconds, not tens)
+STAMP_EXPIRY = 10.0
 
 
 def declare_dataclass_parameters(node: Node, cls: type, docs: Dict[str, tuple]
@@ -82,16 +92,18 @@ class FollowerNode(Node):
                                                    RELIABLE_QOS)
         self.tx_pub = self.create_publisher(AcousticFrame, 'modem/tx', RELIABLE_QOS)
         self.status_pub = self.create_publisher(FollowerStatus, 'follower/status', RELIABLE_QOS)
-        self.create_subscription(AcousticRange, 'modem/range', self._on_range, RELIABLE_QOS)
-        self.create_subscription(AcousticFrame, 'modem/rx', self._on_rx, RELIABLE_QOS)
-        self.create_subscription(Odometry, 'navigation/odom', self._on_odom, RELIABLE_QOS)
+        self.rejects = rejects = self.controller.rejects
+        subscribe = self._subscribe
+        subscribe(AcousticRange, 'modem/range', self._on_range, RELIABLE_QOS)
+        subscribe(AcousticFrame, 'modem/rx', self._on_rx, RELIABLE_QOS)
+        subscribe(Odometry, 'navigation/odom', self._on_odom, RELIABLE_QOS)
         if self.odour_source == 'salinity':
-            self.create_subscription(SalinityReading, 'salinity', self._on_salinity,
-                                     qos_profile_sensor_data)
+            subscribe(SalinityReading, 'salinity', self._on_salinity, qos_profile_sensor_data)
         elif self.odour_source == 'odour':
-            self.create_subscription(OdourReading, 'odour', self._on_odour,
-                                     qos_profile_sensor_data)
-        self.create_timer(self.control_period, self._on_timer)
+            subscribe(OdourReading, 'odour', self._on_odour, qos_profile_sensor_data)
+        self.create_timer(self.control_period, guarded(self, rejects, self._on_timer, 'timer'))
+        self.diagnostics = Diagnostics(self, f'{self.robot_id}/follower', self.robot_id)
+        self.diagnostics.add(reject_task(rejects))
         self.get_logger().info(
             f'follower {self.robot_id}: leaders {self.core.params.leader_ids}, formation '
             f'{self.core.params.formation}, heading from {self.core.params.heading_source}')
@@ -99,10 +111,31 @@ class FollowerNode(Node):
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
 
+    def _subscribe(self, msg_type, topic: str, callback, qos) -> None:
+        """Subscribe with ``callback`` guarded (exceptions logged and counted, never raised)."""
+        self.create_subscription(msg_type, topic, guarded(self, self.rejects, callback,
+                                                          callback.__name__.lstrip('_')), qos)
+
+    def _time(self, msg) -> Optional[float]:
+        """Return the message's time: its stamp, the reception time if unstamped (0).
+
+        None (counted) when the stamp is in the future beyond 1 s, older than
+        :data:`STAMP_EXPIRY` or not finite.
+        """
+        stamp, now = seconds(msg.header.stamp), self._now()
+        problem = message_stamp_problem(stamp, now, STAMP_EXPIRY)
+        if problem:
+            self.rejects.reject(problem)
+            return None
+        return stamp or now
+
     # ---------------------------------------------------------------- inputs
     def _on_range(self, msg: AcousticRange) -> None:
+        t = self._time(msg)
+        if t is None:
+            return
         known = self.controller.on_range(
-            msg.responder_id, float(msg.range), seconds(msg.header.stamp) or self._now(),
+            msg.responder_id, float(msg.range), t,
             heading=float(msg.responder_heading) if msg.has_heading else None,
             crosswind_scale=float(msg.crosswind_scale) if msg.has_crosswind_scale else None,
             vertical_scale=float(msg.vertical_scale) if msg.has_vertical_scale else None)
@@ -111,20 +144,27 @@ class FollowerNode(Node):
                                    throttle_duration_sec=10.0)
 
     def _on_rx(self, msg: AcousticFrame) -> None:
-        self.controller.on_modem_rx(msg.kind, msg.source_id, bytes(msg.payload),
-                                    seconds(msg.header.stamp) or self._now())
+        t = self._time(msg)
+        if t is not None:
+            self.controller.on_modem_rx(msg.kind, msg.source_id, bytes(msg.payload), t)
 
     def _on_odom(self, msg: Odometry) -> None:
+        if self._time(msg) is None:
+            return
         p = msg.pose.pose.position
         self.controller.on_navigation((p.x, p.y, p.z),
                                       yaw_from_quaternion(msg.pose.pose.orientation),
                                       float(msg.twist.twist.linear.x), self._now())
 
     def _on_salinity(self, msg: SalinityReading) -> None:
-        self.controller.on_salinity(float(msg.salinity), seconds(msg.header.stamp) or self._now())
+        t = self._time(msg)
+        if t is not None:
+            self.controller.on_salinity(float(msg.salinity), t)
 
     def _on_odour(self, msg: OdourReading) -> None:
-        self.controller.on_odour(float(msg.value), seconds(msg.header.stamp) or self._now())
+        t = self._time(msg)
+        if t is not None:
+            self.controller.on_odour(float(msg.value), t)
 
     # ---------------------------------------------------------------- loop
     def _on_timer(self) -> None:

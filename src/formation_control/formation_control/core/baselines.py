@@ -69,9 +69,11 @@ from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
+from formation_control.core.checks import odour_problem, wheels_problem, wind_problem
 from formation_control.core.modes import MODE_FINDING, MODE_PARKED, MODE_TRACING
 from formation_control.core.records import Status
 from plume_common.angles import wrap_angle
+from plume_common.guards import finite, RejectCounter
 
 METHODS = ('surge_cast', 'casting', 'upwind')
 
@@ -177,12 +179,15 @@ class DeadReckoning:
         Midpoint (second-order Runge-Kutta) integration of the unicycle kinematics; the yaw
         increment is the odometry input of (17.1), (delta_r - delta_l) / l.
         """
+        if not (math.isfinite(left) and math.isfinite(right)):
+            return self.x, self.y, self.yaw   # refused: the pose keeps its last good value
         ds = 0.5 * (left + right)
         dyaw = (right - left) / self.wheel_base          # (17.1) odometry term
         mid = self.yaw + 0.5 * dyaw
-        self.x += ds * math.cos(mid)
-        self.y += ds * math.sin(mid)
-        self.yaw = wrap_angle(self.yaw + dyaw)
+        x, y = self.x + ds * math.cos(mid), self.y + ds * math.sin(mid)
+        if math.isfinite(x) and math.isfinite(y):
+            self.x, self.y = x, y
+            self.yaw = wrap_angle(self.yaw + dyaw)
         return self.x, self.y, self.yaw
 
 
@@ -497,6 +502,8 @@ class BaselineCore:
         self.robot_id = robot_id
         self.last_odour = math.nan
         self.last_wind_direction = math.nan
+        #: inputs accepted and rejected by reason (the node publishes it on /diagnostics)
+        self.rejects = RejectCounter()
 
     def set_params(self, params: BaselineParams) -> None:
         """Replace the gains (validated first), also in a cast already under way."""
@@ -506,23 +513,42 @@ class BaselineCore:
         if zigzag is not None:
             zigzag.params = params
 
-    def add_wind(self, direction: float, t: float) -> None:
+    # Every input is checked first (formation_control.core.checks): one that is not finite or
+    # implausible is dropped and its reason counted in ``rejects``; each returns that reason.
+    def add_wind(self, direction: float, t: float) -> Optional[str]:
         """Take a wind reading: ``direction`` (rad, flow comes from, robot frame) at ``t`` s."""
-        self.last_wind_direction = float(direction)
-        self.controller.add_wind(t, float(direction), self.odometry.yaw)
+        problem = wind_problem(direction)
+        if self.rejects.check(problem):
+            self.last_wind_direction = float(direction)
+            self.controller.add_wind(t, float(direction), self.odometry.yaw)
+        return problem
 
-    def add_odour(self, value: float, t: float) -> None:
+    def add_odour(self, value: float, t: float) -> Optional[str]:
         """Take an odour reading (sensor units, baseline-corrected) at ``t`` s."""
-        self.last_odour = float(value)
-        self.controller.add_odour(t, float(value))
+        problem = odour_problem(value)
+        if self.rejects.check(problem):
+            self.last_odour = float(value)
+            self.controller.add_odour(t, float(value))
+        return problem
 
-    def add_odometry(self, left: float, right: float, t: Optional[float] = None) -> None:
+    def add_odometry(self, left: float, right: float,
+                     t: Optional[float] = None) -> Optional[str]:
         """Integrate wheel travel increments (m) since the previous call (``t`` unused)."""
-        self.odometry.update(float(left), float(right))
+        problem = wheels_problem(left, right)
+        if self.rejects.check(problem):
+            self.odometry.update(float(left), float(right))
+        return problem
 
     def step(self, t: float) -> BaselineOutput:
-        """Run the control cycle at ``t`` (s); return the command and the status."""
+        """Run the control cycle at ``t`` (s); return the command and the status.
+
+        The command is finite by construction; a last guard turns one that is not into a stop
+        (``output_not_finite``): the world's lockstep paces on the stamped commands.
+        """
         v, omega = self.controller.control(t, self.odometry.pose)
+        if not finite(v, omega):
+            self.rejects.reject('output_not_finite')
+            v, omega = 0.0, 0.0
         behaviour = self.controller.mode
         mode = STATUS_MODES.get(behaviour, MODE_PARKED)
         upwind = self.controller.upwind_heading

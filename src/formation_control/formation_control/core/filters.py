@@ -47,8 +47,14 @@ class WindKalmanFilter:
         self.initial_variance = float(initial_variance)
         self.estimate: Optional[float] = None
         self.variance = self.initial_variance
+        #: inputs refused because they (or the state they would give) are not finite
+        self.rejected = 0
 
-    def predict(self, right_increment: float, left_increment: float, dt: float) -> None:
+    def _refuse(self) -> bool:
+        self.rejected += 1
+        return False
+
+    def predict(self, right_increment: float, left_increment: float, dt: float) -> bool:
         """Propagate with the wheel increments since the last prediction, (17.1).
 
         Parameters
@@ -57,12 +63,25 @@ class WindKalmanFilter:
             delta_r, delta_l: travel of the right and left wheels, m.
         dt : float
             Elapsed time, s (scales the process noise).
+
+        Returns
+        -------
+        bool
+            False, the state unchanged and the refusal counted in :attr:`rejected`, when an
+            input or the propagated state is not finite.
         """
+        if not (math.isfinite(right_increment) and math.isfinite(left_increment)
+                and math.isfinite(dt)):
+            return self._refuse()
         if self.estimate is None:
-            return
+            return True
         rotation = (right_increment - left_increment) / self.axle_length
-        self.estimate = wrap_angle(self.estimate - rotation)  # (17.1), sign see class doc
-        self.variance += self.process_variance * max(dt, 0.0)
+        estimate = wrap_angle(self.estimate - rotation)  # (17.1), sign see class doc
+        variance = self.variance + self.process_variance * max(dt, 0.0)
+        if not (math.isfinite(estimate) and math.isfinite(variance)):
+            return self._refuse()
+        self.estimate, self.variance = estimate, variance
+        return True
 
     def update(self, measured_direction: float,
                measurement_variance: Optional[float] = None) -> float:
@@ -77,16 +96,25 @@ class WindKalmanFilter:
 
         Returns
         -------
-        float
-            The new estimate theta_k, rad.
+        float or None
+            The new estimate theta_k, rad (the previous one, None before the first, when the
+            observation or its variance is not finite: refused and counted in
+            :attr:`rejected`).
         """
         r = self.measurement_variance if not measurement_variance else measurement_variance
+        if not (math.isfinite(measured_direction) and math.isfinite(r) and r > 0.0):
+            self._refuse()
+            return self.estimate
         if self.estimate is None:
             self.estimate = wrap_angle(measured_direction)
             self.variance = r
             return self.estimate
         innovation = wrap_angle(measured_direction - self.estimate)  # (17.2) z_k - theta_k
         gain = self.variance / (self.variance + r)
-        self.estimate = wrap_angle(self.estimate + gain * innovation)
-        self.variance = (1.0 - gain) * self.variance
+        estimate = wrap_angle(self.estimate + gain * innovation)
+        variance = (1.0 - gain) * self.variance
+        if not (math.isfinite(estimate) and math.isfinite(variance)):
+            self._refuse()
+            return self.estimate
+        self.estimate, self.variance = estimate, variance
         return self.estimate

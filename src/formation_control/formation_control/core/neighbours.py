@@ -16,6 +16,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from formation_control.core import behaviours as bh
+from formation_control.core.checks import odour_problem, range_problem, share_problem
 from formation_control.core.formation import Formation
 from formation_control.core.parameters import TracerParams
 from formation_control.core.records import Share
@@ -51,50 +52,83 @@ class Neighbourhood:
         Tracing formation: its members are the only robots measured or heard.
     dims : int
         2, or 3 with a flying robot (20.1).
+    members : iterable of str, optional
+        Every robot of the team (the tracing formation's by default; the tracer adds its
+        finding formation's): only their ranges and shares are accepted.
     """
 
     def __init__(self, params: TracerParams, robot_id: str, formation: Formation,
-                 dims: int) -> None:
+                 dims: int, members: Optional[Sequence[str]] = None) -> None:
         self.params = params
         self.robot_id = robot_id
         self.formation = formation
         self.dims = dims
+        self.members = frozenset(formation.robot_ids) | frozenset(members or ())
         self.measurements: Dict[str, NeighbourMeasurement] = {}
         self.shares: Dict[str, Tuple[float, Share]] = {}
         #: (reception time s, value) of the follower's relayed odour (24.1)
         self.follower_odour: Optional[Tuple[float, float]] = None
 
     # ---------------------------------------------------------------- inputs
-    def add_range(self, measurement: NeighbourMeasurement) -> None:
-        """Keep the latest finite observation of each other formation member."""
-        if measurement.neighbour_id == self.robot_id:
-            return
-        if measurement.neighbour_id not in self.formation.robot_ids:
-            return
-        if not (_finite(measurement.range) and _finite(measurement.bearing)):
-            return
-        self.measurements[measurement.neighbour_id] = measurement
+    def add_range(self, measurement: NeighbourMeasurement) -> Optional[str]:
+        """Keep the latest observation of each other formation member.
 
-    def add_share(self, share: Union[Share, Mapping[str, Any]], t: float) -> None:
+        Returns the reject reason of a measurement that is not used (not finite, out of the
+        bounds of :mod:`formation_control.core.checks`, of this robot or of a robot outside
+        the formation), else None.
+        """
+        if measurement.neighbour_id == self.robot_id:
+            return 'range_own_id'
+        if measurement.neighbour_id not in self.formation.robot_ids:
+            return 'range_foreign_id'
+        problem = range_problem(measurement.range, measurement.bearing, measurement.elevation)
+        if problem:
+            return problem
+        self.measurements[measurement.neighbour_id] = measurement
+        return None
+
+    def add_share(self, share: Union[Share, Mapping[str, Any]], t: float) -> Optional[str]:
         """Store a team mate's share received at ``t`` (s); a mapping of its fields also does.
 
         A share relaying the follower's odour (24.1) updates it unless a newer one is held.
+        Returns the reject reason of a share that is not stored (:func:`~formation_control.
+        core.checks.share_problem`: a sender outside the team, inconsistent lengths,
+        non-finite or implausible values), else None. Shares older than ``share_expiry`` are
+        evicted, so the memory held is one share per team mate at most.
         """
         if not isinstance(share, Share):
             share = Share.from_mapping(share)
         sender = str(share.robot_id)
-        if not sender or sender == self.robot_id:
-            return
+        if sender == self.robot_id:
+            return 'share_own_id'
+        problem = share_problem(share, self.members)
+        if problem:
+            return problem
+        self.evict(t)
         self.shares[sender] = (t, share)
         if _finite(share.relayed_odour) and self.formation.follower_id:
             previous = self.follower_odour
             if previous is None or previous[0] <= t:
                 self.follower_odour = (t, float(share.relayed_odour))
+        return None
 
-    def add_follower_odour(self, value: float, t: float) -> None:
-        """Take the follower's odour heard in its ranging request (24.1) at ``t`` (s)."""
-        if _finite(value) and self.formation.follower_id:
+    def add_follower_odour(self, value: float, t: float) -> Optional[str]:
+        """Take the follower's odour heard in its ranging request (24.1) at ``t`` (s).
+
+        Returns the reject reason of a value that is not finite or implausible, else None.
+        """
+        problem = odour_problem(value)
+        if problem:
+            return problem
+        if self.formation.follower_id:
             self.follower_odour = (t, float(value))
+        return None
+
+    def evict(self, t: float) -> None:
+        """Drop the shares older than ``share_expiry`` at ``t`` (s): bounded memory."""
+        expiry = self.params.share_expiry
+        for rid in [rid for rid, (ts, _) in self.shares.items() if t - ts > expiry]:
+            del self.shares[rid]
 
     # ---------------------------------------------------------------- queries
     def fresh_shares(self, t: float) -> Dict[str, Share]:

@@ -20,6 +20,8 @@ import numpy as np
 from plume_common.filters import SlidingMaxFilter
 
 from formation_control.core import behaviours as bh
+from formation_control.core.checks import (heading_problem, odour_problem, position_problem,
+                                           salinity_problem, wheels_problem, wind_problem)
 from formation_control.core.filters import WindKalmanFilter
 from formation_control.core.formation import Formation
 from formation_control.core.modes import MODE_FINDING, MODE_TRACING, MODE_WINDLESS, ModeMachine
@@ -71,7 +73,8 @@ class TracerCore:
         self.formation = formation
         self.finding_formation = finding_formation
         self.dims = 3 if formation.is_3d else 2
-        self.neighbours = Neighbourhood(params, robot_id, formation, self.dims)
+        members = finding_formation.robot_ids if finding_formation is not None else ()
+        self.neighbours = Neighbourhood(params, robot_id, formation, self.dims, members)
         self.params = params
         self.modes = ModeMachine(params.initial_mode, params.park_until_odour,
                                  finding_formation is not None)
@@ -125,11 +128,20 @@ class TracerCore:
         return self.modes.source_declared
 
     # ---------------------------------------------------------------- sensor events
+    # Every ``add_*`` returns the reason (snake_case) why the input was not used -- not
+    # finite, outside the bounds of :mod:`formation_control.core.checks`, refused by a filter
+    # -- or None; the owner counts it (plume_common.guards.RejectCounter). Nothing that is
+    # not finite reaches a filter or the state.
     def add_wind(self, direction: float, speed: float = math.nan, t: float = 0.0,
-                 variance: float = 0.0) -> None:
+                 variance: float = 0.0) -> Optional[str]:
         """Feed one anemometer reading (direction the wind comes from, robot frame, rad)."""
-        if _finite(direction):
-            self.wind_filter.update(direction, variance if variance > 0.0 else None)  # (17.2)
+        problem = wind_problem(direction, speed, variance)
+        if problem:
+            return problem
+        failed = self.wind_filter.rejected
+        self.wind_filter.update(direction, variance if variance > 0.0 else None)  # (17.2)
+        if self.wind_filter.rejected > failed:
+            return 'filter_not_finite'
         if _finite(speed):
             if not _finite(self.wind_speed) or self._wind_speed_t is None:
                 self.wind_speed = float(speed)
@@ -138,44 +150,71 @@ class TracerCore:
                                        / self.params.wind_speed_time_constant)
                 self.wind_speed += alpha * (float(speed) - self.wind_speed)
             self._wind_speed_t = t
+        return None
 
-    def add_odour(self, value: float, t: float) -> None:
+    def add_odour(self, value: float, t: float) -> Optional[str]:
         """Feed one baseline-subtracted odour sample (sensor units) taken at ``t`` (s)."""
-        if _finite(value):
+        problem = odour_problem(value)
+        if problem is None:
             self.max_filter.update(value, t)
+        return problem
 
-    def add_salinity(self, salinity: float, t: float) -> None:
+    def add_salinity(self, salinity: float, t: float) -> Optional[str]:
         """Feed one salinity sample (ppt); converted to freshness (24.1) and max-filtered."""
-        if _finite(salinity):
+        problem = salinity_problem(salinity)
+        if problem is None:
             self.max_filter.update(bh.freshness(salinity, self.params.salinity_bound), t)
+        return problem
 
-    def add_follower_odour(self, value: float, t: float) -> None:
+    def add_follower_odour(self, value: float, t: float) -> Optional[str]:
         """Feed the follower's max-filtered odour relayed in its ranging request (24.1)."""
-        self.neighbours.add_follower_odour(value, t)
+        return self.neighbours.add_follower_odour(value, t)
 
-    def add_odometry(self, left_increment: float, right_increment: float, t: float) -> None:
+    def add_odometry(self, left_increment: float, right_increment: float,
+                     t: float) -> Optional[str]:
         """Feed wheel travel since the previous call (m); predicts the wind filter (17.1)."""
+        problem = wheels_problem(left_increment, right_increment)
+        if problem:
+            return problem
         dt = 0.0 if self._odometry_t is None else max(t - self._odometry_t, 0.0)
+        if not self.wind_filter.predict(right_increment, left_increment, dt):
+            return 'filter_not_finite'
         self._odometry_t = t
-        self.wind_filter.predict(right_increment, left_increment, dt)
+        return None
 
-    def add_range(self, measurement: NeighbourMeasurement) -> None:
+    def add_range(self, measurement: NeighbourMeasurement) -> Optional[str]:
         """Feed one range/bearing/elevation observation of a team mate."""
-        self.neighbours.add_range(measurement)
+        return self.neighbours.add_range(measurement)
 
-    def add_share(self, share: Union[Share, Mapping[str, Any]], t: float) -> None:
-        """Store a team mate's :class:`Share` (or a mapping of its fields) received at t (s)."""
-        self.neighbours.add_share(share, t)
+    def add_share(self, share: Union[Share, Mapping[str, Any]], t: float) -> Optional[str]:
+        """Store a team mate's :class:`Share` (or a mapping of its fields) received at t (s).
+
+        Only the robots of the formations are team mates: any other sender is rejected
+        (``share_foreign_id``), so it can neither wake a parked tracer nor bias a class mean.
+        """
+        return self.neighbours.add_share(share, t)
 
     def add_pose(self, position: Optional[Sequence[float]] = None,
-                 heading: Optional[float] = None, altitude: Optional[float] = None) -> None:
+                 heading: Optional[float] = None,
+                 altitude: Optional[float] = None) -> Optional[str]:
         """Feed the own GPS position (m, map), compass heading (rad, map) or altitude (m)."""
+        problem = None
         if position is not None:
-            self.position = np.asarray(position, dtype=float)[:2].copy()
-        if _finite(heading):
-            self.heading = float(heading)
-        if _finite(altitude):
-            self.altitude = float(altitude)
+            xy = tuple(position)[:2]
+            problem = position_problem(*xy) if len(xy) == 2 else 'position_not_finite'
+            if problem is None:
+                self.position = np.asarray(xy, dtype=float).copy()
+        if heading is not None:
+            heading_issue = heading_problem(heading)
+            if heading_issue is None:
+                self.heading = float(heading)
+            problem = problem or heading_issue
+        if altitude is not None:
+            altitude_issue = position_problem(altitude)
+            if altitude_issue is None:
+                self.altitude = float(altitude)
+            problem = problem or altitude_issue
+        return problem
 
     # ---------------------------------------------------------------- mode switching
     def set_mode(self, mode: int) -> Tuple[bool, str]:

@@ -15,6 +15,14 @@ between stamps (a controller on a timer longer than ``lead`` is then still relea
 gap is known the lead doubles every ``grow_after`` s of wall time spent waiting. A controller
 that publishes nothing new for ``timeout`` s of wall time is not waited for until it publishes
 again (a crashed or stopped node must not freeze the world); every such release is counted.
+
+Only a plausible stamp may witness (:meth:`LockstepGate.stamp_problem`): one that is not
+finite, lies in the future of the world beyond a tolerance, or is older than the robot's last
+witnessed stamp (a tick already seen, so older than the tick expected next) is rejected by the
+world node before it is applied or witnessed. Such a command neither releases a tick (a future
+stamp would otherwise exempt the robot from the lockstep for ever) nor blocks one (the gate
+keeps waiting for the controller's real output, and a controller that only ever sends bad
+stamps is released by the ``timeout`` like a silent one).
 """
 
 from __future__ import annotations
@@ -107,6 +115,36 @@ class LockstepGate:
         """Register a robot whose controller may publish stamped outputs."""
         self.stamps.setdefault(robot, None)
         self.leads.setdefault(robot, self.lead)
+
+    def stamp_problem(self, robot: str, stamp: float, now: float,
+                      future_tolerance: float) -> Optional[str]:
+        """Return why a command stamp (s) of ``robot`` must not witness at ``now``, or None.
+
+        Parameters
+        ----------
+        robot : str
+            The commanded robot.
+        stamp : float
+            The command's stamp (sim time, s).
+        now : float
+            The world's time (s): a controller's clock is the world's ``/clock``, never ahead.
+        future_tolerance : float
+            s a stamp may exceed ``now`` (rounding of the stamp messages; one step is ample).
+
+        Returns
+        -------
+        str or None
+            ``'stamp_not_finite'``, ``'stamp_future'``, ``'stamp_stale'`` (older than the
+            robot's last witnessed stamp) or None. Nothing is recorded: the caller counts.
+        """
+        if not (math.isfinite(stamp) and math.isfinite(now)):
+            return 'stamp_not_finite'
+        if stamp > now + future_tolerance:
+            return 'stamp_future'
+        last = self.stamps.get(robot)
+        if last is not None and stamp < last - EPS:
+            return 'stamp_stale'
+        return None
 
     def witness(self, robot: str, stamp: float) -> bool:
         """Record a stamped output of ``robot`` at sim time ``stamp`` (s).

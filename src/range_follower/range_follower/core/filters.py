@@ -52,6 +52,8 @@ class RangeKalmanFilter:
         self._kf.R = np.array([[measurement_sigma ** 2]])
         self._q = process_noise_density
         self._initial_rate_sigma = initial_rate_sigma
+        #: measurements refused: not finite, or an update that would leave a non-finite state
+        self.rejected = 0
         self.t: Optional[float] = None
 
     @property
@@ -84,7 +86,24 @@ class RangeKalmanFilter:
         self._kf.predict(u=np.array([[self.rate_input]]), B=np.array([[dt], [0.0]]))
         self.t = float(t)
 
-    def update(self, measurement: float, t: float) -> None:
+    def update(self, measurement: float, t: float) -> bool:
+        """Predict to ``t`` (s) and absorb a ``measurement``; False if refused (counted).
+
+        A measurement or time that is not finite, or an update that would leave the state
+        not finite, is refused: the filter keeps its last good state.
+        """
+        if not (math.isfinite(measurement) and math.isfinite(t)):
+            self.rejected += 1
+            return False
+        saved = (self._kf.x.copy(), self._kf.P.copy(), self.t)
+        self._update(measurement, t)
+        if np.all(np.isfinite(self._kf.x)) and np.all(np.isfinite(self._kf.P)):
+            return True
+        self._kf.x, self._kf.P, self.t = saved
+        self.rejected += 1
+        return False
+
+    def _update(self, measurement: float, t: float) -> None:
         """Predict to ``t`` (s) and absorb a range ``measurement`` (m)."""
         if self.t is None:
             self.reset(measurement, t)
@@ -115,7 +134,7 @@ class CircularKalmanFilter(RangeKalmanFilter):
     update, and the angle state is wrapped after it.
     """
 
-    def update(self, measurement: float, t: float) -> None:
+    def _update(self, measurement: float, t: float) -> None:
         """Predict to ``t`` (s) and absorb an angle ``measurement`` (rad)."""
         if self.t is None:
             self.reset(wrap_angle(measurement), t)

@@ -349,10 +349,11 @@ class FollowerCore:
         if heading is not None and math.isfinite(heading):
             # (11.2.3) both leaders' headings are samples of the same variable psi_f
             self.heading_filter.update(heading, t)
-        if crosswind_scale is not None:
+        # a scale that is not finite is no value (the controller counts it as a reject)
+        if crosswind_scale is not None and math.isfinite(crosswind_scale):
             self.crosswind_scale = float(crosswind_scale)
             self.crosswind_scale_received = True
-        if vertical_scale is not None:
+        if vertical_scale is not None and math.isfinite(vertical_scale):
             self.vertical_scale = float(vertical_scale)
             self.vertical_scale_received = True
 
