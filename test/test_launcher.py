@@ -184,6 +184,9 @@ def test_quick_mission_runs_to_completion(ros_env, tmp_path, name, reason):
     assert summary['reason'] == reason, summary
     result = analyse(pathlib.Path(summary['bag']), plots=False)
     assert result['eps_m'] < 0.25, result
+    # REP 105: every frame of every stamped message reaches map through /tf and /tf_static
+    from plume_bringup.tf_check import check_bag
+    assert check_bag(pathlib.Path(summary['bag'])) == []
     if name == 'finding_tracing_declaration':
         assert result['source_declared']
         assert 'declared' in summary['modes'].values()     # the first robot to declare ends it

@@ -29,7 +29,8 @@ def share_to_msg(share: Share, stamp) -> FormationShare:
     """
     msg = FormationShare()
     msg.header.stamp = stamp
-    msg.header.frame_id = 'map' if share.has_position else ''
+    # positions are in the map; without them the ranges are the sender's body measurements
+    msg.header.frame_id = 'map' if share.has_position else f'{share.robot_id}/base_link'
     msg.robot_id = str(share.robot_id)
     msg.max_filtered_odour = float(share.max_filtered_odour)
     msg.neighbour_ids = [str(r) for r in share.neighbour_ids]

@@ -35,7 +35,7 @@ def test_share_round_trips_through_formation_share():
     msg = share_to_msg(share, plume_msgs.FormationShare().header.stamp)
     assert msg.header.frame_id == 'map'
     assert share_from_msg(msg) == share
-    assert share_to_msg(Share(robot_id='k1'), msg.header.stamp).header.frame_id == ''
+    assert share_to_msg(Share(robot_id='k1'), msg.header.stamp).header.frame_id == 'k1/base_link'
 
 
 def test_status_to_msg_copies_every_field():

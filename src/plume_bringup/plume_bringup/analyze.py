@@ -195,22 +195,10 @@ def silenced_robots(run_dir: pathlib.Path) -> List[str]:
 
 def _formation_edges(run_dir: pathlib.Path) -> List[tuple]:
     """Return the formation graph's edges (robot name pairs) of the recorded mission."""
-    import yaml
     try:
-        mission = load_mission(run_dir / 'mission.yaml', check_ports=False)
+        return load_mission(run_dir / 'mission.yaml', check_ports=False).formation_edges()
     except MissionError:
         return []
-    if mission.formation is None:
-        return []
-    body = yaml.safe_load(mission.formation.read_text()) or {}
-    body = body.get('formation', body)
-    names = body.get('robots', [])
-    edges = []
-    for a, b in body.get('edges', []) or []:
-        a = names[a] if isinstance(a, int) else a
-        b = names[b] if isinstance(b, int) else b
-        edges.append((a, b))
-    return edges
 
 
 def _mission_end(run_dir: pathlib.Path) -> Dict:

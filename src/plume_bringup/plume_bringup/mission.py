@@ -115,6 +115,20 @@ class Mission:
     #: timed mission events (plume_bringup.events), validated, in file order
     events: List[Any] = dataclasses.field(default_factory=list)
 
+    def formation_edges(self) -> List[Tuple[str, str]]:
+        """Return the formation graph's edges as robot-name pairs (none without a formation)."""
+        if self.formation is None:
+            return []
+        body = yaml.safe_load(self.formation.read_text()) or {}
+        body = body.get('formation', body)
+        names = body.get('robots', [])
+        edges = []
+        for a, b in body.get('edges', []) or []:
+            a = names[a] if isinstance(a, int) else a
+            b = names[b] if isinstance(b, int) else b
+            edges.append((str(a), str(b)))
+        return edges
+
     def robot(self, name: str) -> RobotSpec:
         """Return the robot called ``name`` or raise :class:`MissionError`."""
         for robot in self.robots:

@@ -3,8 +3,8 @@
 ``python -m plume_bringup.tf_check BAG`` prints one line per problem and exits 1 when there
 is any. The tree is the union of every transform on ``/tf`` and ``/tf_static`` in the bag.
 The frames checked are every ``header.frame_id`` of every message that has a header, the
-``child_frame_id`` of odometry, and the frames of the markers (``MarkerArray`` entries). The
-rules are :mod:`plume_common.frames`.
+``child_frame_id`` of odometry, and the frames of the markers (``MarkerArray`` entries), except
+the types of :data:`NOT_SPATIAL`. The rules are :mod:`plume_common.frames`.
 """
 
 from __future__ import annotations
@@ -17,6 +17,9 @@ from typing import Dict, List, Set, Tuple
 from plume_common.frames import frame_problems
 
 from plume_bringup.bagfiles import segment_paths
+
+#: stamped types that describe no place (their empty frame_id is the ROS convention)
+NOT_SPATIAL = ('rosgraph_msgs/msg/Clock', 'diagnostic_msgs/msg/DiagnosticArray')
 
 
 def bag_frames(bag: pathlib.Path, max_per_topic: int = 50
@@ -47,7 +50,7 @@ def bag_frames(bag: pathlib.Path, max_per_topic: int = 50
                     parents[transform.child_frame_id] = transform.header.frame_id
                 continue
             header = getattr(msg, 'header', None)
-            if header is not None and connection.msgtype != 'rosgraph_msgs/msg/Clock':
+            if header is not None and connection.msgtype not in NOT_SPATIAL:
                 use(header.frame_id, topic)
             child = getattr(msg, 'child_frame_id', None)
             if child is not None:

@@ -2,8 +2,9 @@
 
 :func:`world_setup` resolves a mission for one seed (its start recipe, :mod:`plume_bringup.starts`)
 and returns the set-up dict of :mod:`plume_sim.core.setup`: ``name``, ``seed``, the ``world``
-block (overrides applied), every robot's ``name``, ``platform`` and explicit ``start`` pose, and
-the mission's ``events`` list. The launcher writes it to ``<run_dir>/world.yaml`` for the world
+block (overrides applied), every robot's ``name``, ``platform`` and explicit ``start`` pose, the
+mission's ``events`` list and its formation graph's edges (``formation_edges``, drawn in the
+world's markers). The launcher writes it to ``<run_dir>/world.yaml`` for the world
 node (:func:`write_world_setup`); the headless runner builds its ``World`` from the same dict
 (``plume_sim.core.setup.build_world``), so both start from identical worlds.
 """
@@ -40,6 +41,7 @@ def world_setup(mission: Mission, seed: int) -> Dict[str, Any]:
                     'start': {k: float(r.start.get(k, 0.0)) for k in ('x', 'y', 'z', 'yaw')}}
                    for r in resolved.robots],
         'events': copy.deepcopy(list(resolved.raw.get('events') or [])),
+        'formation_edges': [list(e) for e in resolved.formation_edges()],
     }, where=f'{mission.path}: world set-up')
 
 

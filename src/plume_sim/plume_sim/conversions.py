@@ -15,13 +15,15 @@ from typing import Dict, List, Sequence, Tuple
 
 import numpy as np
 from builtin_interfaces.msg import Time as TimeMsg
-from geometry_msgs.msg import Point, Vector3Stamped
+from geometry_msgs.msg import Point, TransformStamped, Vector3Stamped
 from nav_msgs.msg import Odometry
 # shared helpers under the names this module has always used
+from plume_common import frames
 from plume_common.angles import quaternion_from_yaw as yaw_quaternion
 from plume_common.stamps import seconds as from_time_msg, to_time_msg
 from plume_msgs.msg import (AcousticFrame, FilamentArray, LineOfSight, OdourConcentration,
                             SalinityReading, WheelEncoders, WorldInfo)
+from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import Marker, MarkerArray
 
 from plume_sim.core.world import World
@@ -43,6 +45,40 @@ def odometry_msg(world: World, name: str, stamp: TimeMsg) -> Odometry:
         float(body[0]), float(body[1]), float(body[2])
     msg.twist.twist.angular.z = float(body[3])
     return msg
+
+
+def _transform(parent: str, child: str, xyz, quaternion, stamp: TimeMsg) -> TransformStamped:
+    out = TransformStamped()
+    out.header.stamp, out.header.frame_id, out.child_frame_id = stamp, parent, child
+    t = out.transform.translation
+    t.x, t.y, t.z = (float(v) for v in xyz)
+    r = out.transform.rotation
+    r.x, r.y, r.z, r.w = (float(v) for v in quaternion)
+    return out
+
+
+def tf_static_msg(world: World, stamp: TimeMsg) -> TFMessage:
+    """Build ``/tf_static``: per robot ``map -> <robot>/odom`` and the sensor frames.
+
+    ``map -> <robot>/odom`` is the identity (in simulation the odometry frame is the map); the
+    sensor frames hang on ``<robot>/base_link`` (:mod:`plume_common.frames`, the odour sensor
+    raised by its platform's height).
+    """
+    return TFMessage(transforms=[
+        _transform(parent, child, xyz, q, stamp)
+        for name in world.robot_names
+        for parent, child, xyz, q in frames.static_transforms(
+            name, world.odour_sensor_heights.get(name, 0.0))])
+
+
+def tf_msg(world: World, stamp: TimeMsg) -> TFMessage:
+    """Build ``/tf``: every robot's true pose as ``<robot>/odom -> <robot>/base_link``."""
+    out = TFMessage()
+    for name in world.robot_names:
+        pose = world.pose(name)
+        out.transforms.append(_transform(frames.odom(name), frames.base_link(name), pose[:3],
+                                         yaw_quaternion(float(pose[3])), stamp))
+    return out
 
 
 def float64_array(values: np.ndarray) -> array.array:
@@ -134,8 +170,13 @@ def world_info_msg(world: World, scenario: str, stamp: TimeMsg) -> WorldInfo:
     return msg
 
 
-def marker_msg(world: World, stamp: TimeMsg, max_points: int = 1500) -> MarkerArray:
-    """Build plume (filament points), source, arena box and robot markers for RViz/Foxglove."""
+def marker_msg(world: World, stamp: TimeMsg, max_points: int = 1500,
+               edges: Sequence[Sequence[str]] = ()) -> MarkerArray:
+    """Build plume (filament points), source, arena box, robot and formation-edge markers.
+
+    ``edges``: robot-name pairs of the formation graph, drawn between the robots' true
+    positions (namespace ``formation``); every marker is in ``map``.
+    """
     markers = MarkerArray()
     pos, _ = world.filaments()
     if pos.shape[0] > max_points:
@@ -186,6 +227,20 @@ def marker_msg(world: World, stamp: TimeMsg, max_points: int = 1500) -> MarkerAr
         m.scale.z = vehicle.height
         m.color.g, m.color.b, m.color.a = 0.7, 1.0, 1.0
         markers.markers.append(m)
+    known = [e for e in edges if all(end in world.vehicles for end in e)]
+    if known:
+        graph = Marker()
+        graph.header.stamp, graph.header.frame_id = stamp, 'map'
+        graph.ns, graph.id, graph.type, graph.action = 'formation', 0, Marker.LINE_LIST, \
+            Marker.ADD
+        graph.pose.orientation.w = 1.0
+        graph.scale.x = 0.01 if float(np.max(world.arena[1] - world.arena[0])) < 50 else 0.2
+        graph.color.r, graph.color.g, graph.color.a = 1.0, 0.8, 1.0
+        for a, b in known:
+            for end in (a, b):
+                p = world.vehicles[end].pose()
+                graph.points.append(Point(x=float(p[0]), y=float(p[1]), z=float(p[2])))
+        markers.markers.append(graph)
     return markers
 
 
@@ -212,7 +267,7 @@ def acoustic_frame_msg(frame: Dict) -> AcousticFrame:
     """Build the ``world/acoustic_rx`` message of a frame ``World.acoustic`` delivered."""
     msg = AcousticFrame()
     msg.header.stamp = to_time_msg(frame['receive_stamp'])
-    msg.header.frame_id = frame['receiver_id']
+    msg.header.frame_id = f"{frame['receiver_id']}/modem"     # the receiving modem
     msg.source_id = frame['source_id']
     msg.destination_id = frame['destination_id']
     msg.kind = int(frame['kind'])
@@ -230,5 +285,5 @@ def acoustic_frame_dict(msg: AcousticFrame) -> Dict:
 
 __all__ = ['acoustic_frame_dict', 'acoustic_frame_msg', 'filament_msg', 'float64_array',
            'flow_msg', 'from_time_msg', 'line_of_sight_msg', 'marker_msg', 'odometry_msg',
-           'odour_truth_msgs', 'salinity_msg', 'to_time_msg', 'wheel_encoders_msg',
-           'world_info_msg', 'yaw_quaternion']
+           'odour_truth_msgs', 'salinity_msg', 'tf_msg', 'tf_static_msg', 'to_time_msg',
+           'wheel_encoders_msg', 'world_info_msg', 'yaw_quaternion']

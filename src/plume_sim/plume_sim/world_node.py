@@ -67,12 +67,14 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 from rosgraph_msgs.msg import Clock as ClockMsg
+from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import MarkerArray
 
 from plume_sim.conversions import (acoustic_frame_dict, acoustic_frame_msg, filament_msg,
                                    flow_msg, from_time_msg, line_of_sight_msg, marker_msg,
-                                   odometry_msg, odour_truth_msgs, salinity_msg, to_time_msg,
-                                   wheel_encoders_msg, world_info_msg)
+                                   odometry_msg, odour_truth_msgs, salinity_msg, tf_msg,
+                                   tf_static_msg, to_time_msg, wheel_encoders_msg,
+                                   world_info_msg)
 from plume_sim.core.events import apply_world_event, EventSchedule
 from plume_sim.core.lockstep import LockstepGate, parse_control_periods
 from plume_sim.core.schedule import Schedule
@@ -120,6 +122,7 @@ class WorldNode(Node):
         self.events = EventSchedule(setup_events(setup, self.world))
         self._apply_events()
         self.scenario_name = setup['name']
+        self.formation_edges = list(setup.get('formation_edges') or [])
         self.command_timeout = float(g('command_timeout').value)
         self.max_wall = max(float(g('max_wall_per_callback').value), 1e-3)
         # lockstep at real-time factor 0: witnesses are the stamps of the robots' commands
@@ -193,6 +196,10 @@ class WorldNode(Node):
         self.info_pub = self.create_publisher(WorldInfo, 'world/info', LATCHED)
         self.filament_pub = self.create_publisher(FilamentArray, 'world/filaments', reliable(1))
         self.marker_pub = self.create_publisher(MarkerArray, 'world/markers', reliable(1))
+        # REP 105 frames (plume_common.frames): /tf_static once (latched), /tf with the poses
+        self.tf_static_pub = self.create_publisher(TFMessage, '/tf_static', LATCHED)
+        self.tf_pub = self.create_publisher(TFMessage, '/tf', reliable(100))
+        self.tf_static_pub.publish(tf_static_msg(self.world, to_time_msg(self.world.t)))
         self.acoustic_pub = self.create_publisher(AcousticFrame, 'world/acoustic_rx',
                                                   reliable(50))
         self.create_subscription(AcousticFrame, 'world/acoustic_tx', guarded(
@@ -465,6 +472,7 @@ class WorldNode(Node):
         points = np.array([world.pose(r)[:3] for r in names]).reshape(-1, 3)
         flows = world.flow(points)
         salinity = world.salinity(points) if self.salinity_pubs else None
+        self.tf_pub.publish(tf_msg(world, stamp))
         for i, robot in enumerate(names):
             msg = odometry_msg(world, robot, stamp)
             self.odom_pubs[robot].publish(msg)
@@ -494,7 +502,8 @@ class WorldNode(Node):
             now = time.monotonic()
             if now - self._last_marker_wall >= 0.5:          # <= 2 Hz in wall time too
                 self._last_marker_wall = now
-                self.marker_pub.publish(marker_msg(world, stamp))
+                self.marker_pub.publish(marker_msg(world, stamp,
+                                                   edges=self.formation_edges))
         for frame in world.acoustic.deliver(t):
             self.acoustic_pub.publish(acoustic_frame_msg(frame))
 

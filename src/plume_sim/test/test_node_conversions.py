@@ -96,6 +96,32 @@ def test_flow_wheels_and_acoustic_frames():
     frame = acoustic_frame_msg({'receiver_id': 'm2', 'source_id': 'm1', 'destination_id': '',
                                 'kind': 1, 'payload': b'\x05', 'send_stamp': 1.0,
                                 'receive_stamp': 1.25})
-    assert frame.header.frame_id == 'm2' and bytes(frame.payload) == b'\x05'
+    assert frame.header.frame_id == 'm2/modem' and bytes(frame.payload) == b'\x05'
     assert from_time_msg(frame.header.stamp) == from_time_msg(frame.receive_stamp) == 1.25
     assert from_time_msg(frame.send_stamp) == 1.0
+
+
+def test_tf_frames_and_formation_edges():
+    """/tf_static: map -> odom (identity) and the sensor frames; /tf: the true pose in odom;
+    the formation edges drawn between the robots, every marker in map."""
+    from plume_common import frames
+    from plume_sim.conversions import tf_msg, tf_static_msg
+    robots = [{'name': n, 'platform': 'khepera4', 'start': {'x': 1.0 + i, 'y': 1.9}}
+              for i, n in enumerate(('k1', 'k2'))]
+    world = World.from_config({'scenario': 'wind_tunnel'}, robots, seed=2)
+    stamp = to_time_msg(world.t)
+    static = {t.child_frame_id: t for t in tf_static_msg(world, stamp).transforms}
+    assert static['k1/odom'].header.frame_id == 'map'
+    assert static['k1/odom'].transform.rotation.w == 1.0
+    assert {f'k2/{name}' for name in frames.SENSOR_FRAMES} <= set(static)
+    odour = static['k1/odour_sensor'].transform.translation
+    assert odour.z == pytest.approx(world.odour_sensor_heights['k1'])
+    moving = {t.child_frame_id: t for t in tf_msg(world, stamp).transforms}
+    assert moving['k2/base_link'].header.frame_id == 'k2/odom'
+    assert moving['k2/base_link'].transform.translation.x == pytest.approx(2.0)
+    parents = {c: t.header.frame_id for c, t in {**static, **moving}.items()}
+    assert frames.frame_problems(parents, ['k1/modem', 'k2/base_link', 'map']) == []
+    markers = marker_msg(world, stamp, edges=[('k1', 'k2'), ('k1', 'ghost')])
+    graph = [m for m in markers.markers if m.ns == 'formation']
+    assert len(graph) == 1 and len(graph[0].points) == 2        # the ghost edge is skipped
+    assert {m.header.frame_id for m in markers.markers} == {'map'}

@@ -141,12 +141,12 @@ def test_clock_odometry_rates_commands_and_info(world_process, rclpy_context, tm
             assert len(m.visible) == 3 and all(isinstance(v, bool) for v in m.visible)
         # the range request reached m2 with time of flight ~3 m / 1500 m/s and the medium's
         # transponder answered after the reply latency
-        heard = [f for f in frames if f.header.frame_id == 'm2' and f.kind == 0]
+        heard = [f for f in frames if f.header.frame_id == 'm2/modem' and f.kind == 0]
         assert len(heard) == 1 and bytes(heard[0].payload) == b'\x01\x02'
         assert t_of(heard[0].send_stamp) == pytest.approx(sent_at, abs=1e-6)
         flight = t_of(heard[0].receive_stamp) - t_of(heard[0].send_stamp)
         assert flight == pytest.approx(3.0 / 1500.0 + 0.05, abs=0.002)
-        assert spin_until(executor, lambda: any(f.kind == 1 and f.header.frame_id == 'm1'
+        assert spin_until(executor, lambda: any(f.kind == 1 and f.header.frame_id == 'm1/modem'
                                                 for f in frames), 10.0)
         assert math.isfinite(t_of(frames[-1].receive_stamp))
         # run-time parameter changes: the real-time factor may change, the step may not

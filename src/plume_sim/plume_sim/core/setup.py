@@ -30,7 +30,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence
 
 from plume_sim.core.events import Event, world_events
 
-SETUP_KEYS = ('name', 'seed', 'world', 'robots', 'events')
+SETUP_KEYS = ('name', 'seed', 'world', 'robots', 'events', 'formation_edges')
 ROBOT_KEYS = ('name', 'platform', 'start', 'options', 'modem')
 POSE_KEYS = ('x', 'y', 'z', 'yaw')
 
@@ -107,8 +107,15 @@ def check_world_setup(data: Any, where: str = 'world set-up') -> Dict[str, Any]:
     events = data.get('events') or []
     if not isinstance(events, (list, tuple)):
         raise ValueError(f'{where}.events: expected a list, got {events!r}')
+    edges = []
+    for i, edge in enumerate(data.get('formation_edges') or []):
+        if (not isinstance(edge, (list, tuple)) or len(edge) != 2
+                or any(end not in names for end in edge)):
+            raise ValueError(f'{where}.formation_edges[{i}]: expected two robot names of '
+                             f'{names}, got {edge!r}')
+        edges.append([str(edge[0]), str(edge[1])])
     return {'name': name, 'seed': int(seed), 'world': copy.deepcopy(dict(world)),
-            'robots': robots, 'events': copy.deepcopy(list(events))}
+            'robots': robots, 'events': copy.deepcopy(list(events)), 'formation_edges': edges}
 
 
 def read_world_setup(path: str) -> Dict[str, Any]:

@@ -62,7 +62,7 @@ class SimModemNode(Node):
         frame = self.core.transmit(msg.destination_id, msg.kind, bytes(msg.payload), t)
         out = AcousticFrame()
         out.header.stamp = sec_to_stamp(t)
-        out.header.frame_id = self.robot_id
+        out.header.frame_id = f'{self.robot_id}/modem'     # the sending modem
         out.source_id, out.destination_id = frame['source_id'], frame['destination_id']
         out.kind, out.payload = frame['kind'], list(frame['payload'])
         out.send_stamp = sec_to_stamp(t)
