@@ -550,6 +550,9 @@ def main(argv=None) -> int:
     summary['run_dir'] = str(run_dir)
     summary['bag'] = str(run_dir / 'bag')
     summary['exit_codes'] = codes
+    # the recorder's loss counts (its recorder_stats.json, written when it closed the bag)
+    from plume_bringup.bagfiles import loss_summary, read_stats
+    summary['recorder'] = loss_summary(read_stats(run_dir / 'bag'))
     (run_dir / 'summary.json').write_text(json.dumps(summary, indent=2, default=json_default))
     if args.json:
         pathlib.Path(args.json).write_text(json.dumps(summary, indent=2, default=json_default))
