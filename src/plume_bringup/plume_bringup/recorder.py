@@ -53,42 +53,17 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
-from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from plume_bringup.bagfiles import (ClockSteps, clock_stamp_ns, narrowed_qos, OverlapFilter,
                                     RECORDER_PARAMETERS, STATS_KEY, TopicCounts, write_stats)
 from plume_bringup.bagfiles import segment_paths  # noqa: F401 - the recorder's layout
+from plume_bringup.topics import message_class, parse_throttle, SKIPPED_TOPICS, typestore
 
-SKIPPED_TOPICS = ('/parameter_events',)
 DRAIN_QUIET = 0.3     # s of wall time without a message that ends the drain after a stop
 DRAIN_LIMIT = 5.0     # s of wall time the drain may take at most
 OVERLAP_MIN = 1.0     # s both subscriptions of a re-matched topic run, once the new one matched
 OVERLAP_MAX = 5.0     # s they run at most
 CLOSE_LIMIT = 60.0    # s the writer may take to write what is queued at close
-
-
-def build_typestore(extra_packages: Tuple[str, ...] = ('plume_msgs',)):
-    """Return a Jazzy typestore with our custom packages' ``.msg`` definitions registered."""
-    from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
-    store = get_typestore(Stores.ROS2_JAZZY)
-    types = {}
-    for package in extra_packages:
-        try:
-            share = pathlib.Path(get_package_share_directory(package))
-        except PackageNotFoundError:
-            continue
-        for msg_file in sorted((share / 'msg').glob('*.msg')):
-            types.update(get_types_from_msg(msg_file.read_text(),
-                                            f'{package}/msg/{msg_file.stem}'))
-    store.register(types)
-    return store
-
-
-def message_class(type_name: str):
-    """Import the rclpy class for ``pkg/msg/Type``."""
-    package, _, name = type_name.split('/')
-    module = __import__(f'{package}.msg', fromlist=[name])
-    return getattr(module, name)
 
 
 def salvage_segment(segment_dir) -> Optional[pathlib.Path]:
@@ -122,7 +97,7 @@ def salvage_segment(segment_dir) -> Optional[pathlib.Path]:
     if not messages:
         return None
     out = segment_dir.with_name(segment_dir.name + '_salvaged')
-    store = build_typestore()
+    store = typestore()
     writer = Writer(out, version=9, storage_plugin=StoragePlugin.MCAP)
     writer.open()
     try:
@@ -198,16 +173,7 @@ class Recorder(Node):
         self.writer_delay = float(g('writer_delay').value)
         # 'topic:period' entries: keep at most one message per period (s, recorder clock) of
         # these topics, e.g. the world's 10 Hz filament snapshots (~45 kB each).
-        self.throttle = {}
-        for entry in g('throttle_topics').value:
-            if not entry:
-                continue
-            topic, _, period = entry.rpartition(':')
-            try:
-                self.throttle[topic] = float(period)
-            except ValueError:
-                raise ValueError(f"parameter throttle_topics: expected 'topic:period_s', "
-                                 f'got {entry!r}') from None
+        self.throttle = parse_throttle(g('throttle_topics').value)
         self._last_written = {}
         for name, value in (('segment_duration', self.segment_duration),
                             ('discovery_period', self.discovery_period),
@@ -221,7 +187,7 @@ class Recorder(Node):
             raise ValueError(
                 f"parameter storage must be 'mcap' or 'sqlite3', got {self.storage!r}")
         self.bag_dir.mkdir(parents=True, exist_ok=True)
-        self.typestore = build_typestore()
+        self.typestore = typestore()
         self._raise_priority(int(g('nice').value))
         # written by the subscription side (this thread): topics, counts but 'written' and
         # 'write_errors'; by the writer thread: the segments, 'written', 'write_errors', clock
