@@ -56,14 +56,25 @@ def test_medusa_reference_and_navigation_lines():
     assert base.bad_frames == 2
 
 
+def _i32(value):
+    return ((value + 2 ** 31) % 2 ** 32) - 2 ** 31
+
+
 def test_fuzz_10000_base_encoder_frames():
     rng = np.random.default_rng(11)
     base = DifferentialDriveBase()
     good = bad = 0
     stream = bytearray()
+    # plausible records (jumps are the plausibility fuzz's business): board time from a
+    # random start, 10-200 ms apart, wrapping; counts a random walk below the wheel-speed
+    # bound, wrapping as i32
+    t_ms, left, right = int(rng.integers(2 ** 32)), 0, 0
     for seq in range(10000):
-        left, right = (int(v) for v in rng.integers(-2 ** 31, 2 ** 31, 2))
-        wire = _encoder_frame(seq, int(rng.integers(2 ** 32)), left, right)
+        interval = int(rng.integers(10, 200))
+        t_ms = (t_ms + interval) % 2 ** 32
+        step = 0.9 * base.max_increment_ticks(interval / 1000.0)
+        left, right = (_i32(v + int(rng.uniform(-step, step))) for v in (left, right))
+        wire = _encoder_frame(seq, t_ms, left, right)
         if rng.random() < 0.3:
             body = bytearray(wire[:-1])
             while True:  # one bit flipped, never into the 0x00 delimiter

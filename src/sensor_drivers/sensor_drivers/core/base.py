@@ -17,6 +17,18 @@ MEDUSA (checksummed lines of :mod:`sensor_drivers.core.framing`):
   heading references for the vehicle's own inner loops (24.12-24.13, 11.15, 11.20);
 - vehicle -> host ``$NAV,<t_ms>,<x m>,<y m>,<depth m>,<yaw deg>,<u m/s>,<v m/s>,<r deg/s>*hh``:
   navigation state in the map frame.
+
+Plausibility (every reject counted by reason in ``counters``, which the node reports):
+
+- encoder counts are differenced modulo 2^32 (an i32 counter wraps without a jump); an
+  increment larger than ``ENCODER_SPEED_MARGIN`` x ``max_wheel_speed`` over the record's
+  interval (at least ``MIN_ENCODER_INTERVAL``) plus ``ENCODER_SLACK_TICKS`` is a jump
+  (``encoder_jump``: rejected, the origin re-taken at the new counts, as after a base reboot);
+  an interval of 0 or above ``MAX_ENCODER_INTERVAL`` is ``encoder_interval``;
+- ``$NAV`` fields must be finite and within :data:`NAV_LIMITS` (``nav_range``);
+- commands: :func:`twist_problem` / :func:`reference_problem` name what is wrong with a
+  command before it is used (not finite, beyond :data:`COMMAND_LIMITS`); a non-finite twist
+  that reaches :meth:`DifferentialDriveBase.speed_frame` anyway becomes a stop.
 """
 
 from __future__ import annotations
@@ -26,12 +38,55 @@ import struct
 from dataclasses import dataclass
 from typing import Dict, List, Optional, Tuple
 
+from plume_common.guards import finite
+
 from sensor_drivers.core.framing import (FrameDecoder, LineDecoder, encode_frame,
                                          encode_sentence)
 
 BASE_SPEED = 0x60
 BASE_ENCODERS = 0x61
 _ENCODERS = struct.Struct('<Iii')
+
+ENCODER_SPEED_MARGIN = 2.0
+"""An encoder increment may reach this multiple of ``max_wheel_speed`` x interval."""
+ENCODER_SLACK_TICKS = 16
+"""Ticks allowed on top of the speed bound (quantisation, sampling jitter)."""
+MIN_ENCODER_INTERVAL = 0.01
+"""s, the speed bound is never computed over less than this (board time is in ms)."""
+MAX_ENCODER_INTERVAL = 10.0
+"""s, a longer gap between encoder records (or board time going back) re-takes the origin."""
+
+COMMAND_LIMITS = {'speed': 100.0, 'turn_rate': 100.0, 'heading': 1000.0,
+                  'depth': (-100.0, 12000.0)}
+"""Largest command a controller can mean: m/s, rad/s, |rad|, m (depth, positive down)."""
+
+NAV_LIMITS = {'position': 1.0e7, 'depth': (-100.0, 12000.0), 'yaw_deg': 3600.0,
+              'speed': 50.0, 'yaw_rate_deg': 3600.0}
+"""Bounds of a plausible ``$NAV`` record: |m|, m, |deg|, |m/s|, |deg/s|."""
+
+
+def _wrap_i32(value: int) -> int:
+    return ((value + 2 ** 31) % 2 ** 32) - 2 ** 31
+
+
+def twist_problem(v: float, omega: float) -> Optional[str]:
+    """Why a (v m/s, omega rad/s) command is unusable, or ``None``."""
+    if not finite(v, omega):
+        return 'cmd_not_finite'
+    if abs(v) > COMMAND_LIMITS['speed'] or abs(omega) > COMMAND_LIMITS['turn_rate']:
+        return 'cmd_out_of_range'
+    return None
+
+
+def reference_problem(speed: float, heading: float, depth: float) -> Optional[str]:
+    """Why a (speed m/s, heading rad, depth m) reference is unusable, or ``None``."""
+    if not finite(speed, heading, depth):
+        return 'reference_not_finite'
+    low, high = COMMAND_LIMITS['depth']
+    if (abs(speed) > COMMAND_LIMITS['speed'] or abs(heading) > COMMAND_LIMITS['heading']
+            or not low <= depth <= high):
+        return 'reference_out_of_range'
+    return None
 
 
 @dataclass(frozen=True)
@@ -67,10 +122,22 @@ class DifferentialDriveBase:
         self.max_wheel_speed = float(max_wheel_speed)
         self.decoder = FrameDecoder()
         self.last: Optional[Tuple[int, int, int]] = None
-        self.counters: Dict[str, int] = {'payload': 0}
+        self.counters: Dict[str, int] = {'payload': 0, 'encoder_jump': 0,
+                                         'encoder_interval': 0, 'command_not_finite': 0}
+
+    def max_increment_ticks(self, interval: float) -> float:
+        """Largest plausible encoder increment (ticks) over ``interval`` s."""
+        return (self.ticks_per_metre * self.max_wheel_speed * ENCODER_SPEED_MARGIN *
+                max(interval, MIN_ENCODER_INTERVAL) + ENCODER_SLACK_TICKS)
 
     def wheel_speeds(self, v: float, omega: float) -> Tuple[float, float]:
-        """Return (left, right) wheel speeds (m/s) for body velocities (m/s, rad/s)."""
+        """Return (left, right) wheel speeds (m/s) for body velocities (m/s, rad/s).
+
+        A non-finite command gives (0, 0): a stop, never a NaN-derived speed.
+        """
+        if not finite(v, omega):
+            self.counters['command_not_finite'] += 1
+            return 0.0, 0.0
         left = v - omega * self.axle_length / 2.0
         right = v + omega * self.axle_length / 2.0
         peak = max(abs(left), abs(right))
@@ -95,16 +162,33 @@ class DifferentialDriveBase:
             if self.last is not None:
                 t0, l0, r0 = self.last
                 interval = ((t_ms - t0) % 2 ** 32) / 1000.0
-                out.append(WheelIncrement((left - l0) / self.ticks_per_metre,
-                                          (right - r0) / self.ticks_per_metre, interval,
+                if interval <= 0.0:
+                    self.counters['encoder_interval'] += 1   # duplicate: keep the origin
+                    continue
+                if interval > MAX_ENCODER_INTERVAL:
+                    self.counters['encoder_interval'] += 1
+                    self.last = (t_ms, left, right)
+                    continue
+                d_left, d_right = _wrap_i32(left - l0), _wrap_i32(right - r0)
+                limit = self.max_increment_ticks(interval)
+                if abs(d_left) > limit or abs(d_right) > limit:
+                    self.counters['encoder_jump'] += 1
+                    self.last = (t_ms, left, right)
+                    continue
+                out.append(WheelIncrement(d_left / self.ticks_per_metre,
+                                          d_right / self.ticks_per_metre, interval,
                                           left, right))
             self.last = (t_ms, left, right)
         return out
 
     @property
     def bad_frames(self) -> int:
-        """Rejected frames."""
-        return self.decoder.bad_frames + self.counters['payload']
+        """Rejected frames: framing, payload and implausible encoder jumps.
+
+        ``encoder_interval`` (a record with no usable interval: the origin is re-taken) is
+        counted apart, the frame itself being sound.
+        """
+        return self.decoder.bad_frames + self.counters['payload'] + self.counters['encoder_jump']
 
     def reset_stream(self) -> None:
         """Drop partial input and re-take the encoder origin after a reconnect.
@@ -138,7 +222,7 @@ class MedusaBase:
 
     def __init__(self) -> None:
         self.decoder = LineDecoder()
-        self.counters: Dict[str, int] = {'payload': 0}
+        self.counters: Dict[str, int] = {'payload': 0, 'nav_range': 0}
 
     @staticmethod
     def reference_line(speed: float, heading: float, depth: float) -> bytes:
@@ -165,6 +249,9 @@ class MedusaBase:
             if not all(math.isfinite(q) for q in (x, y, depth, yaw, u, v, r)):
                 self.counters['payload'] += 1
                 continue
+            if not _nav_plausible(t_ms, x, y, depth, yaw, u, v, r):
+                self.counters['nav_range'] += 1
+                continue
             out.append(NavigationState(t_ms, x, y, depth, math.radians(yaw), u, v,
                                        math.radians(r)))
         return out
@@ -172,8 +259,17 @@ class MedusaBase:
     @property
     def bad_frames(self) -> int:
         """Rejected lines."""
-        return self.decoder.bad_frames + self.counters['payload']
+        return self.decoder.bad_frames + self.counters['payload'] + self.counters['nav_range']
 
     def reset_stream(self) -> None:
         """Drop partial input (after a reconnect)."""
         self.decoder.reset_stream()
+
+
+def _nav_plausible(t_ms: int, x: float, y: float, depth: float, yaw: float, u: float, v: float,
+                   r: float) -> bool:
+    low, high = NAV_LIMITS['depth']
+    return (0 <= t_ms < 2 ** 32 and abs(x) <= NAV_LIMITS['position']
+            and abs(y) <= NAV_LIMITS['position'] and low <= depth <= high
+            and abs(yaw) <= NAV_LIMITS['yaw_deg'] and abs(u) <= NAV_LIMITS['speed']
+            and abs(v) <= NAV_LIMITS['speed'] and abs(r) <= NAV_LIMITS['yaw_rate_deg'])

@@ -22,15 +22,29 @@ below is OUR protocol choice, documented in PROTOCOLS.md and to be confirmed on 
 
 Bit budget: one block = 32 bits = 0.8 s at 40 bit/s; the host-side buffer model refuses data
 that would overflow the modem's 256 bytes (drained at 5 byte/s).
+
+Resynchronisation: the block stream has no delimiter, so one stray (or lost) byte would shift
+every later block boundary. :class:`MicronStreamParser` restores the boundaries three ways,
+each counted (``stray_bytes``, ``resyncs``):
+
+- idle gap: the four bytes of a block leave the modem together (4 ms at 9600 baud) and blocks
+  are 0.8 s of air time apart, so a partial block still waiting ``block_gap`` s later is a
+  fragment and is dropped;
+- reply lines: ``Range`` found one to three bytes into a block boundary means the bytes before
+  it are stray;
+- CRC-4 (when ``block_valid`` is given; the serial modem driver uses :func:`block_crc_ok`,
+  since every block of our protocol carries the payload CRC-4): after ``resync_blocks``
+  invalid blocks in a row, the offset (1..3 bytes) at which every complete block of that run
+  is valid becomes the new boundary. The blocks of the run are lost (published as received).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Dict, List, Optional
+from typing import Callable, Dict, List, Optional
 
-from plume_common.payload import decode_reply, PayloadError
+from plume_common.payload import crc4, decode_reply, PayloadError
 
 BLOCK_BYTES = 4
 BUFFER_BYTES = 256
@@ -41,6 +55,28 @@ MAX_REPLY_LINE = 40
 KIND_RANGE_REQUEST = 0
 KIND_RANGE_REPLY = 1
 KIND_DATA = 2
+
+
+MAX_ID_LENGTH = 64
+"""Longest vehicle name accepted in a frame's source or destination."""
+
+
+def frame_problem(kind: int, payload: bytes, destination: str = '') -> Optional[str]:
+    """Why a frame handed to a modem driver cannot be sent, or ``None``."""
+    if kind not in (KIND_RANGE_REQUEST, KIND_RANGE_REPLY, KIND_DATA):
+        return 'frame_kind'
+    if len(payload) > BUFFER_BYTES:
+        return 'frame_too_long'
+    if len(destination) > MAX_ID_LENGTH:
+        return 'frame_destination'
+    return None
+
+
+def block_crc_ok(block: bytes) -> bool:
+    """True when a 4-byte block carries a valid CRC-4 (low nibble of byte 0, plume payloads)."""
+    if len(block) != BLOCK_BYTES:
+        return False
+    return crc4(bytes([block[0] & 0xF0]) + bytes(block[1:])) == block[0] & 0x0F
 
 
 def pad_blocks(payload: bytes) -> bytes:
@@ -91,14 +127,35 @@ class MicronStreamParser:
     """Split the modem's serial output into 4-byte blocks and ASCII reply lines.
 
     Counters: ``blocks``, ``ranges``, ``range_timeouts``, ``mode_replies``, ``bad_replies``
-    (unparsable or over-long ASCII line).
+    (unparsable or over-long ASCII line), ``stray_bytes`` and ``resyncs`` (see the module
+    docstring).
+
+    Parameters
+    ----------
+    block_valid : callable, optional
+        ``block -> bool``; enables the CRC resynchronisation.
+    block_gap : float
+        s, a partial block older than this when more bytes arrive is dropped (needs the
+        receive times given to :meth:`feed`).
+    resync_blocks : int
+        Invalid blocks in a row before a new boundary is searched (>= 2).
     """
 
-    def __init__(self) -> None:
+    def __init__(self, block_valid: Optional[Callable[[bytes], bool]] = None,
+                 block_gap: float = 0.2, resync_blocks: int = 4) -> None:
+        if resync_blocks < 2 or not block_gap > 0:
+            raise ValueError('resync_blocks must be >= 2 and block_gap > 0 s')
         self.buffer = bytearray()
         self.expect_mode_reply = False
+        self.block_valid = block_valid
+        self.block_gap = float(block_gap)
+        self.resync_blocks = int(resync_blocks)
+        self.last_t: Optional[float] = None
+        self.invalid_run = bytearray()
+        self.skip = 0
         self.counters: Dict[str, int] = {'blocks': 0, 'ranges': 0, 'range_timeouts': 0,
-                                         'mode_replies': 0, 'bad_replies': 0}
+                                         'mode_replies': 0, 'bad_replies': 0,
+                                         'stray_bytes': 0, 'resyncs': 0}
 
     @property
     def bad_frames(self) -> int:
@@ -108,18 +165,43 @@ class MicronStreamParser:
     def reset_stream(self) -> None:
         """Drop partial input (after a reconnect)."""
         self.buffer.clear()
+        self.invalid_run.clear()
+        self.skip = 0
 
-    def feed(self, data: bytes) -> List[tuple]:
-        """Split modem output into items.
+    def _line_start(self) -> bool:
+        return self.buffer.startswith(b'Range') or (
+            self.expect_mode_reply and self.buffer.startswith(b'%')) or (
+            len(self.buffer) < 5 and b'Range'.startswith(bytes(self.buffer)))
+
+    def _drop(self, count: int) -> None:
+        del self.buffer[:count]
+        self.counters['stray_bytes'] += count
+
+    def feed(self, data: bytes, t: Optional[float] = None) -> List[tuple]:
+        """Split modem output received at ``t`` (s, optional) into items.
 
         Returns a list of ``('block', bytes)``, ``('range', metres)``, ``('timeout', None)``
         and ``('reply', text)`` items completed by ``data``. A ``%`` line is only recognised
         while ``expect_mode_reply`` is set (after a mode command), because a follower payload
         may well start with 0x25.
         """
+        if (t is not None and self.last_t is not None and self.buffer and
+                t - self.last_t > self.block_gap and not self._line_start()):
+            self._drop(len(self.buffer))   # a fragment: the rest of its block never came
+        if t is not None:
+            self.last_t = t
         self.buffer += bytes(data)
         out: List[tuple] = []
         while self.buffer:
+            if self.skip:
+                count = min(self.skip, len(self.buffer))
+                self._drop(count)
+                self.skip -= count
+                continue
+            found = self.buffer.find(b'Range', 1, BLOCK_BYTES + 4)
+            if 0 < found < BLOCK_BYTES:
+                self._drop(found)          # stray bytes in front of a reply line
+                continue
             line_start = self.buffer.startswith(b'Range') or (
                 self.expect_mode_reply and self.buffer.startswith(b'%'))
             if line_start:
@@ -140,10 +222,32 @@ class MicronStreamParser:
                 break  # may still become "Range..."; decide when more bytes arrive
             if len(self.buffer) < BLOCK_BYTES:
                 break
-            out.append(('block', bytes(self.buffer[:BLOCK_BYTES])))
+            block = bytes(self.buffer[:BLOCK_BYTES])
+            out.append(('block', block))
             del self.buffer[:BLOCK_BYTES]
             self.counters['blocks'] += 1
+            self._check_alignment(block)
         return out
+
+    def _check_alignment(self, block: bytes) -> None:
+        if self.block_valid is None:
+            return
+        if self.block_valid(block):
+            self.invalid_run.clear()
+            return
+        self.invalid_run += block
+        if len(self.invalid_run) < BLOCK_BYTES * self.resync_blocks:
+            return
+        run = bytes(self.invalid_run)
+        for shift in range(1, BLOCK_BYTES):
+            blocks = [run[k:k + BLOCK_BYTES]
+                      for k in range(shift, len(run) - BLOCK_BYTES + 1, BLOCK_BYTES)]
+            if all(self.block_valid(b) for b in blocks):
+                self.skip = shift           # the next boundary is ``shift`` bytes later
+                self.counters['resyncs'] += 1
+                self.invalid_run.clear()
+                return
+        del self.invalid_run[:BLOCK_BYTES]   # slide: look again after the next block
 
     def _reply(self, line: bytes) -> Optional[tuple]:
         if len(line) > MAX_REPLY_LINE:
@@ -198,6 +302,9 @@ class MicronModemCore:
         Slave only: write the armed reply block as soon as a request block arrives.
     bit_rate : float
         bit/s of the acoustic link (buffer drain model).
+    block_check : bool
+        Resynchronise the block stream on the payload CRC-4 (:func:`block_crc_ok`); the
+        parser's idle-gap and reply-line resynchronisation are always on.
     """
 
     role: str = 'master'
@@ -205,6 +312,7 @@ class MicronModemCore:
     range_timeout: float = 6.0
     auto_reply: bool = True
     bit_rate: float = BIT_RATE
+    block_check: bool = True
     parser: MicronStreamParser = field(default_factory=MicronStreamParser)
     armed_reply: bytes = b'\x00' * BLOCK_BYTES
     buffered_bytes: float = 0.0
@@ -219,6 +327,8 @@ class MicronModemCore:
             raise ValueError(f"role: must be 'master' or 'slave', got {self.role!r}")
         if self.reply_wait < 0 or self.range_timeout <= 0:
             raise ValueError('reply_wait must be >= 0 s and range_timeout > 0 s')
+        if self.block_check and self.parser.block_valid is None:
+            self.parser.block_valid = block_crc_ok
 
     def _drain(self, t: float) -> None:
         if self.last_drain_t is not None:
@@ -264,7 +374,7 @@ class MicronModemCore:
         """Consume modem output at time ``t`` (s); return ``(events, bytes_to_write)``."""
         events: List[ModemEvent] = []
         to_write = b''
-        for kind, value in self.parser.feed(data):
+        for kind, value in self.parser.feed(data, t):
             if kind == 'block':
                 if self.role == 'slave':
                     events.append(ModemEvent('rx', t, payload=value))

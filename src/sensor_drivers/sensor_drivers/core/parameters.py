@@ -33,7 +33,9 @@ SERIAL_TRANSPORT_PARAMETERS: Dict[str, Any] = {
     'reconnect_backoff_max': 5.0,   # s
     'diagnostic_period': 1.0,       # s
     'poll_period': 0.01,            # s, how often received bytes are processed
-    'stale_timeout': 2.0,           # s without a valid record -> WARN
+    'stale_timeout': 2.0,           # s without a valid record -> WARN (node clock)
+    'rx_queue_bytes': 1048576,      # received bytes held for the executor; oldest dropped
+    'poll_byte_budget': 32768,      # bytes handed to the parser per poll at most
 }
 
 #: a mission's ``hardware: {<sensor>: {<key>: ...}}``, which the launcher passes to the robot's
@@ -93,6 +95,7 @@ SERIAL_DEVICE_PARAMETERS: Dict[str, Dict[str, Any]] = {
         'range_timeout': 6.0,           # s
         'auto_reply': True,
         'send_mode_command': False,     # write %MS / %SL on connect
+        'block_check': True,            # resynchronise received blocks on their CRC-4
     },
     'gps_compass': {
         'heading_offset': 0.0,          # rad

@@ -3,6 +3,15 @@
 A :class:`DeviceParser` wraps one framing decoder (binary COBS+CRC16 or NMEA lines) and the
 record decoder, and only accepts the record types of its device. The GPS/compass parser reads
 standard NMEA 0183 (GGA, RMC, HDT, HDG) with the checksum made mandatory.
+
+Plausibility: a record that frames and decodes but carries a value no device can report is
+rejected and counted as ``implausible`` and ``implausible_<reason>`` (reported on
+``/diagnostics`` as ``parser_implausible_<reason>``), with the limits of :data:`LIMITS`:
+GPS latitude/longitude finite within +-90/+-180 deg, altitude within ``gps_altitude`` m,
+HDOP within ``gps_hdop``, satellites 0..``gps_satellites``, fix quality 0..8; salinity probe
+temperature and conductivity finite within their ranges. Text fields spelling ``nan`` or
+``inf`` are rejected, never passed on; an *absent* optional field (empty in the sentence) is
+NaN by the NavSatFix convention (unknown).
 """
 
 from __future__ import annotations
@@ -11,12 +20,61 @@ import math
 from dataclasses import dataclass
 from typing import Dict, Iterable, List, Optional, Tuple, Union
 
+from plume_common.guards import finite, in_range
+
 from sensor_drivers.core.framing import FrameDecoder, LineDecoder
 from sensor_drivers.core.records import (Ack, OdourVoc, RabRaw, Record, RecordError,
                                          SalinitySample, Status, WindDir, WindRaw,
                                          decode_record, record_from_sentence)
 
 PROTOCOLS = ('binary', 'nmea')
+
+LIMITS = {
+    'gps_altitude': (-1000.0, 50000.0),     # m above the geoid
+    'gps_hdop': (0.0, 99.99),               # NMEA's largest
+    'gps_satellites': 99,
+    'gps_quality': 8,
+    'salinity_temperature': (-5.0, 60.0),   # degC
+    'salinity_conductivity': (0.0, 30.0),   # S/m
+}
+"""Plausible ranges of the decoded fields (closed intervals)."""
+
+
+class Implausible(RecordError):
+    """A decoded field outside what the device can report; ``reason`` names it."""
+
+    def __init__(self, reason: str, message: str) -> None:
+        super().__init__(message)
+        self.reason = reason
+
+
+def _check(reason: str, value: float, bounds: Tuple[float, float]) -> float:
+    if not in_range(value, *bounds):
+        raise Implausible(reason, f'{reason} {value!r} outside {bounds}')
+    return float(value)
+
+
+def record_problem(record: Record) -> Optional[str]:
+    """The plausibility reason a decoded device record fails, or ``None``."""
+    if isinstance(record, SalinitySample):
+        if not in_range(record.temperature, *LIMITS['salinity_temperature']):
+            return 'salinity_temperature'
+        if not in_range(record.conductivity, *LIMITS['salinity_conductivity']):
+            return 'salinity_conductivity'
+        if not finite(record.salinity):
+            return 'salinity_value'
+    elif isinstance(record, WindDir):
+        if not finite(record.angle, record.log_likelihood):
+            return 'wind_not_finite'
+    return None
+
+
+def count_implausible(counters: Dict[str, int], reason: str) -> None:
+    """Count one implausible record in ``counters`` (total and by reason)."""
+    counters['implausible'] = counters.get('implausible', 0) + 1
+    key = f'implausible_{reason}'
+    counters[key] = counters.get(key, 0) + 1
+
 
 DEVICE_RECORDS = {
     'wind': (WindRaw, WindDir),
@@ -54,7 +112,7 @@ class DeviceParser:
         self.accepted = DEVICE_RECORDS[device]
         self.decoder: Union[FrameDecoder, LineDecoder] = (
             FrameDecoder() if protocol == 'binary' else LineDecoder())
-        self.extra = {'records_ok': 0, 'payload': 0, 'unexpected': 0}
+        self.extra = {'records_ok': 0, 'payload': 0, 'unexpected': 0, 'implausible': 0}
         self.status: Optional[Status] = None
 
     @property
@@ -67,7 +125,8 @@ class DeviceParser:
     @property
     def bad_frames(self) -> int:
         """Every rejected frame or line, whatever the reason."""
-        return self.decoder.bad_frames + self.extra['payload'] + self.extra['unexpected']
+        return (self.decoder.bad_frames + self.extra['payload'] + self.extra['unexpected'] +
+                self.extra['implausible'])
 
     def reset_stream(self) -> None:
         """Drop partial input (after a reconnect)."""
@@ -101,6 +160,10 @@ class DeviceParser:
         elif isinstance(record, Ack):
             self.extra['records_ok'] += 1
         elif isinstance(record, self.accepted):
+            reason = record_problem(record)
+            if reason is not None:
+                count_implausible(self.extra, reason)
+                return
             self.extra['records_ok'] += 1
             records.append(record)
         else:
@@ -133,16 +196,16 @@ def _nmea_coordinate(value: str, hemisphere: str, degree_digits: int) -> float:
         raise RecordError(f'coordinate {value!r} too short')
     degrees = int(value[:degree_digits])
     minutes = float(value[degree_digits:])
-    if not (0.0 <= minutes < 60.0):
-        raise RecordError(f'minutes {minutes} outside [0, 60)')
+    if not (0.0 <= minutes < 60.0) or degrees < 0:
+        raise Implausible('gps_coordinate', f'coordinate {value!r} outside the format')
     result = degrees + minutes / 60.0
     if hemisphere in ('S', 'W'):
         result = -result
     elif hemisphere not in ('N', 'E'):
         raise RecordError(f'hemisphere {hemisphere!r}')
     limit = 90.0 if degree_digits == 2 else 180.0
-    if abs(result) > limit:
-        raise RecordError(f'coordinate {result} beyond {limit}')
+    if not abs(result) <= limit:
+        raise Implausible('gps_coordinate', f'coordinate {result} beyond {limit}')
     return result
 
 
@@ -167,7 +230,7 @@ class GpsCompassParser:
 
     def __init__(self) -> None:
         self.decoder = LineDecoder()
-        self.extra = {'records_ok': 0, 'payload': 0, 'ignored': 0}
+        self.extra = {'records_ok': 0, 'payload': 0, 'ignored': 0, 'implausible': 0}
 
     @property
     def counters(self) -> Dict[str, int]:
@@ -179,7 +242,7 @@ class GpsCompassParser:
     @property
     def bad_frames(self) -> int:
         """Every rejected sentence."""
-        return self.decoder.bad_frames + self.extra['payload']
+        return self.decoder.bad_frames + self.extra['payload'] + self.extra['implausible']
 
     def reset_stream(self) -> None:
         """Drop partial input (after a reconnect)."""
@@ -191,7 +254,10 @@ class GpsCompassParser:
         for name, fields in self.decoder.feed(data):
             try:
                 item = self._decode(name, fields)
-            except (RecordError, ValueError, IndexError):
+            except Implausible as error:
+                count_implausible(self.extra, error.reason)
+                continue
+            except (RecordError, ValueError, IndexError, OverflowError):
                 self.extra['payload'] += 1
                 continue
             if item is None:
@@ -208,12 +274,20 @@ class GpsCompassParser:
             if len(fields) < 9:
                 raise RecordError('GGA: too few fields')
             quality = int(fields[5]) if fields[5] else 0
+            if not 0 <= quality <= LIMITS['gps_quality']:
+                raise Implausible('gps_quality', f'GGA: fix quality {quality}')
             if quality == 0 or not fields[1]:
                 return GpsFix(math.nan, math.nan, math.nan, 0, 0, math.nan)
+            satellites = int(fields[6] or 0)
+            if not 0 <= satellites <= LIMITS['gps_satellites']:
+                raise Implausible('gps_satellites', f'GGA: {satellites} satellites')
+            altitude = (_check('gps_altitude', float(fields[8]), LIMITS['gps_altitude'])
+                        if fields[8] else math.nan)
+            hdop = (_check('gps_hdop', float(fields[7]), LIMITS['gps_hdop'])
+                    if fields[7] else math.nan)
             return GpsFix(_nmea_coordinate(fields[1], fields[2], 2),
-                          _nmea_coordinate(fields[3], fields[4], 3),
-                          float(fields[8]) if fields[8] else math.nan,
-                          quality, int(fields[6] or 0), float(fields[7] or 'nan'))
+                          _nmea_coordinate(fields[3], fields[4], 3), altitude, quality,
+                          satellites, hdop)
         if kind == 'RMC':
             if len(fields) < 8:
                 raise RecordError('RMC: too few fields')
@@ -231,7 +305,7 @@ class GpsCompassParser:
                     heading += float(fields[1]) * (1 if fields[2] == 'E' else -1)
                 heading += float(fields[3]) * (1 if fields[4] == 'E' else -1)
             if not math.isfinite(heading) or not (-360.0 <= heading <= 720.0):
-                raise RecordError(f'{kind}: heading {heading}')
+                raise Implausible('heading', f'{kind}: heading {heading}')
             return Heading(heading % 360.0)
         return None
 

@@ -12,6 +12,9 @@ Transports
 - :class:`I2CTransport`: a register device on ``/dev/i2c-N`` (ioctl ``I2C_SLAVE``), with
   ``read_register`` / ``write_register`` as the DISAL boards' i2cal module does (write the
   1-byte register, then read a fixed count).
+
+:class:`ReceiveQueue` is the bounded hand-over of received chunks from a reader thread to
+the executor (oldest dropped and counted, taken in byte-budgeted slices).
 """
 
 from __future__ import annotations
@@ -66,6 +69,7 @@ class SerialTransport:
         self.timeout = float(timeout)
         self.write_timeout = float(write_timeout)
         self.handle = None
+        self._select = False
 
     @property
     def is_open(self) -> bool:
@@ -79,8 +83,22 @@ class SerialTransport:
                       write_timeout=self.write_timeout)
         if '://' not in self.url:
             kwargs['exclusive'] = True
+        # a socket's in_waiting only says "readable or not": open it non-blocking and wait
+        # on its descriptor here, so one read takes everything the kernel holds
+        self._select = self.url.startswith('socket://')
+        if self._select:
+            kwargs['timeout'] = 0
         try:
-            self.handle = serial.serial_for_url(self.url, **kwargs)
+            if self._select:
+                # pyserial flushes a socket on open by reading until it is empty, which
+                # never ends while the far end streams faster than that loop: skip it (the
+                # parsers discard a partial first frame anyway)
+                handle = serial.serial_for_url(self.url, do_not_open=True, **kwargs)
+                handle.reset_input_buffer = lambda: None
+                handle.open()
+                self.handle = handle
+            else:
+                self.handle = serial.serial_for_url(self.url, **kwargs)
         except (serial.SerialException, OSError, ValueError) as error:
             self.handle = None
             raise TransportError(f'cannot open {self.url}: {error}') from error
@@ -94,15 +112,26 @@ class SerialTransport:
                 pass
             self.handle = None
 
-    def read(self, max_bytes: int = 4096) -> bytes:
-        """Read what is available (waits at most ``timeout``)."""
+    def read(self, max_bytes: int = 65536) -> bytes:
+        """Read everything available, up to ``max_bytes`` (waits at most ``timeout``).
+
+        Device files, ptys, ``loop://`` and ``rfc2217://`` report the buffered count in
+        ``in_waiting``; a ``socket://`` port (opened non-blocking) waits on its descriptor and
+        then takes all the kernel holds in one non-blocking read.
+        """
+        import select
+
         import serial
         if self.handle is None:
             raise TransportError(f'{self.url} is not open')
         try:
+            if self._select:
+                ready, _, _ = select.select([self.handle.fileno()], [], [], self.timeout)
+                return self.handle.read(max_bytes) if ready else b''
             waiting = self.handle.in_waiting
             return self.handle.read(min(max(waiting, 1), max_bytes))
-        except (serial.SerialException, OSError, TypeError, AttributeError) as error:
+        except (serial.SerialException, OSError, TypeError, AttributeError,
+                ValueError) as error:
             raise TransportError(f'read from {self.url} failed: {error}') from error
 
     def write(self, data: bytes) -> None:
@@ -243,7 +272,7 @@ class ReconnectingLink:
         self.last_error = ''
         return True
 
-    def read(self, now: float, max_bytes: int = 4096) -> bytes:
+    def read(self, now: float, max_bytes: int = 65536) -> bytes:
         """Return available bytes, or b'' while disconnected (reconnecting when due)."""
         if not self.ensure_open(now):
             return b''
@@ -275,3 +304,89 @@ class ReconnectingLink:
         """Close the transport and stay closed until the next ``ensure_open``."""
         self.transport.close()
         self.connected = False
+
+
+class ReceiveQueue:
+    """Bounded, thread-safe queue of received chunks ``(t, bytes)``: the oldest bytes go first.
+
+    The reader thread :meth:`put` s what the device delivered with its receive time; the
+    executor :meth:`take` s at most a byte budget per poll, so a flood neither grows memory
+    without bound nor holds the executor (timers and diagnostics keep their period). When
+    more than ``max_bytes`` are waiting, whole chunks are dropped from the old end (a partial
+    frame at the cut is then rejected and counted by the parser, which resynchronises).
+
+    Parameters
+    ----------
+    max_bytes : int
+        Bytes kept at most (>= 1).
+
+    Attributes
+    ----------
+    dropped_bytes, dropped_chunks : int
+        What overflow discarded (reported as ``rx_dropped_bytes`` / ``rx_dropped_chunks``).
+    peak_bytes : int
+        Largest fill seen.
+    """
+
+    def __init__(self, max_bytes: int = 1 << 20) -> None:
+        import collections
+        import threading
+        if int(max_bytes) < 1:
+            raise ValueError(f'rx_queue_bytes: must be >= 1, got {max_bytes}')
+        self.max_bytes = int(max_bytes)
+        self._chunks: 'collections.deque' = collections.deque()
+        self._lock = threading.Lock()
+        self._bytes = 0
+        self.dropped_bytes = 0
+        self.dropped_chunks = 0
+        self.peak_bytes = 0
+
+    def put(self, t: float, data: bytes) -> None:
+        """Append one chunk received at ``t``; drop the oldest chunks beyond the bound."""
+        if not data:
+            return
+        data = bytes(data[-self.max_bytes:]) if len(data) > self.max_bytes else bytes(data)
+        with self._lock:
+            self._chunks.append((t, data))
+            self._bytes += len(data)
+            while self._bytes > self.max_bytes:
+                _, old = self._chunks.popleft()
+                self._bytes -= len(old)
+                self.dropped_bytes += len(old)
+                self.dropped_chunks += 1
+            self.peak_bytes = max(self.peak_bytes, self._bytes)
+
+    def take(self, budget: int) -> list:
+        """Remove and return up to ``budget`` bytes as ``[(t, bytes), ...]`` in arrival order.
+
+        A chunk larger than what is left of the budget is split; its rest keeps its time.
+        """
+        out = []
+        with self._lock:
+            while self._chunks and budget > 0:
+                t, data = self._chunks[0]
+                if len(data) <= budget:
+                    self._chunks.popleft()
+                else:
+                    self._chunks[0] = (t, data[budget:])
+                    data = data[:budget]
+                out.append((t, data))
+                self._bytes -= len(data)
+                budget -= len(data)
+        return out
+
+    def clear(self) -> None:
+        """Drop everything waiting (not counted as overflow)."""
+        with self._lock:
+            self._chunks.clear()
+            self._bytes = 0
+
+    def __len__(self) -> int:
+        """Bytes waiting."""
+        return self._bytes
+
+    @property
+    def counters(self) -> Dict[str, int]:
+        """Overflow counters and the queue's fill, for diagnostics."""
+        return {'rx_dropped_bytes': self.dropped_bytes, 'rx_dropped_chunks': self.dropped_chunks,
+                'rx_queued_bytes': self._bytes, 'rx_peak_queued_bytes': self.peak_bytes}

@@ -13,6 +13,15 @@ parameters, runs one reader thread that owns the device (reconnecting with back-
 disappears), hands received bytes to the executor through a queue, and reports connection
 state and frame counters on ``/diagnostics``. The thread stops in :meth:`close` /
 :meth:`destroy_node`.
+
+Flood and staleness rules: the hand-over is a bounded
+:class:`sensor_drivers.core.transport.ReceiveQueue` (``rx_queue_bytes``; the oldest bytes
+are dropped and counted, WARN in the period they are), drained ``poll_byte_budget`` bytes per
+poll so the node's timers and ``/diagnostics`` keep their period whatever the device sends.
+Every chunk carries the node-clock time (sim time under ``use_sim_time``) read by the reader
+thread when it arrived; records are stamped with it, and staleness and rates are judged in
+the node clock. Input rejects (a message on a driver's input topic that fails its checks,
+or a callback that raised) are counted by reason in :attr:`SerialDriverNode.rejects`.
 """
 
 from __future__ import annotations
@@ -21,11 +30,12 @@ import math
 import queue
 import threading
 import time
-from typing import Any, Dict, Optional, Tuple
+from typing import Any, Callable, Dict, Optional, Tuple
 
 from plume_common.angles import yaw_from_quaternion  # noqa: F401 (re-exported)
 from plume_common.diagnostics import (ERROR, OK, STALE, WARN,  # noqa: F401 (re-exported)
-                                      Diagnostics, RateMeter)
+                                      Diagnostics, RateMeter, guarded, reject_task)
+from plume_common.guards import RejectCounter
 from plume_common.node_main import run_node  # noqa: F401 (re-exported)
 from plume_common.qos import (ACOUSTIC_QOS, LATCHED_QOS, RELIABLE_QOS,  # noqa: F401
                               SENSOR_QOS, SNAPSHOT_QOS)
@@ -35,7 +45,13 @@ from rclpy.node import Node
 
 from sensor_drivers.core.i2c_bridge import ADDRESSES, I2CBoardStream, parse_i2c_url
 from sensor_drivers.core.parameters import serial_driver_parameters
-from sensor_drivers.core.transport import I2CTransport, ReconnectingLink, SerialTransport
+from sensor_drivers.core.transport import (I2CTransport, ReceiveQueue, ReconnectingLink,
+                                           SerialTransport)
+
+READ_CHUNK = 65536
+"""Bytes the reader thread asks the transport for per read."""
+DRAIN_SLICE = 512
+"""Bytes handed to the parser at a time; the poll's work limit is checked between slices."""
 
 
 def robot_id_of(node: Node) -> str:
@@ -51,7 +67,9 @@ class SerialDriverNode(Node):
     ``i2c:///dev/i2c-N[?address=0xNN]`` for the boards with an I2C interface),
     ``baud_rate`` (int), ``reconnect_backoff_min`` / ``reconnect_backoff_max`` (s),
     ``diagnostic_period`` (s), ``poll_period`` (s, how often received bytes are processed),
-    ``stale_timeout`` (s, no valid record for this long -> WARN); with them the device's own
+    ``stale_timeout`` (s in the node clock, no valid record for this long -> WARN),
+    ``rx_queue_bytes`` (received bytes held at most; the oldest are dropped and counted),
+    ``poll_byte_budget`` (bytes parsed per poll at most); with them the device's own
     parameters, all from ``sensor_drivers.core.parameters.serial_driver_parameters(sensor_key)``
     (the default ``baud_rate`` is the device's), before :meth:`configure` runs.
     """
@@ -69,6 +87,7 @@ class SerialDriverNode(Node):
             self.declare_parameter(name, default)
         self.robot_id = robot_id_of(self)
         self._parser = None
+        self.rejects = RejectCounter()
         self.configure()
         port = self.setting('port')
         if not port:
@@ -82,17 +101,24 @@ class SerialDriverNode(Node):
                                      float(self.get_parameter('reconnect_backoff_max').value),
                                      on_connect=self._on_connect_thread)
         self.stale_timeout = float(self.get_parameter('stale_timeout').value)
-        self.rx_queue: 'queue.Queue[Tuple[float, bytes]]' = queue.Queue()
+        self.poll_byte_budget = int(self.get_parameter('poll_byte_budget').value)
+        if self.poll_byte_budget < 1:
+            raise ValueError(f'{node_name}: parameter poll_byte_budget must be >= 1, got '
+                             f'{self.poll_byte_budget}')
+        self.rx_queue = ReceiveQueue(int(self.get_parameter('rx_queue_bytes').value))
         self.tx_queue: 'queue.Queue[bytes]' = queue.Queue()
         self.rate = RateMeter()
         self.handler_errors = 0
         self.last_record_t: Optional[float] = None
+        self._reported_drops = 0
         self._stop = threading.Event()
         self._reconnected = threading.Event()
+        self.poll_period = float(self.get_parameter('poll_period').value)
         self.diagnostics = Diagnostics(self, f'{self.robot_id}/{node_name}', port,
                                        float(self.get_parameter('diagnostic_period').value))
         self.diagnostics.add(self._link_status)
-        self.create_timer(float(self.get_parameter('poll_period').value), self._drain)
+        self.diagnostics.add(reject_task(self.rejects))
+        self.create_timer(self.poll_period, self._drain)
         self._thread = threading.Thread(target=self._reader, name=f'{node_name}-reader',
                                         daemon=True)
         self._thread.start()
@@ -156,15 +182,31 @@ class SerialDriverNode(Node):
         if data:
             self.tx_queue.put(bytes(data))
 
-    def record_received(self) -> None:
-        """Note one valid record (rate and staleness)."""
+    def record_received(self, t: Optional[float] = None) -> None:
+        """Note one valid record received at ``t`` (node clock, s; default now)."""
         self.rate.tick()
-        self.last_record_t = time.monotonic()
+        self.last_record_t = self.now() if t is None else t
+
+    def now(self) -> float:
+        """Node clock time (s): sim time under ``use_sim_time``."""
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def guarded(self, callback: Callable, name: Optional[str] = None) -> Callable:
+        """``callback`` with exceptions logged and counted in :attr:`rejects`, never raised."""
+        return guarded(self, self.rejects, callback, name)
 
     # ---- threads ---------------------------------------------------------------------------
     def _on_connect_thread(self, link: ReconnectingLink) -> None:
         self._reconnected.set()
         link.transport.write(self.on_connect())
+
+    def _receive_time(self) -> float:
+        # the node clock read in this thread at receipt (rcl reads it atomically); under
+        # use_sim_time that is the sim time when the bytes arrived, whatever the executor lag
+        try:
+            return self.get_clock().now().nanoseconds * 1e-9
+        except Exception:  # noqa: BLE001 - the clock goes away while the node is destroyed
+            return math.nan
 
     def _reader(self) -> None:
         while not self._stop.is_set():
@@ -172,9 +214,9 @@ class SerialDriverNode(Node):
             while not self.tx_queue.empty():
                 data = self.tx_queue.get_nowait()
                 self.link.write(now, data)
-            data = self.link.read(now)
+            data = self.link.read(now, READ_CHUNK)
             if data:
-                self.rx_queue.put((now, data))
+                self.rx_queue.put(self._receive_time(), data)
             elif not self.link.connected:
                 self._stop.wait(min(max(self.link.seconds_until_retry(now), 0.01), 0.2))
             else:
@@ -187,22 +229,31 @@ class SerialDriverNode(Node):
             reset = getattr(self.parser, 'reset_stream', None)
             if callable(reset):
                 reset()
-        t = self.get_clock().now().nanoseconds * 1e-9
-        while True:
-            try:
-                _, data = self.rx_queue.get_nowait()
-            except queue.Empty:
+        # one slice per poll: a flood is parsed at most poll_byte_budget bytes (and about half
+        # a poll period of work) at a time, so timers and /diagnostics keep their period
+        deadline = time.monotonic() + max(0.5 * self.poll_period, 0.005)
+        budget = self.poll_byte_budget
+        now = None
+        while budget > 0 and time.monotonic() < deadline:
+            chunks = self.rx_queue.take(min(budget, DRAIN_SLICE))
+            if not chunks:
                 break
-            try:
-                self.on_bytes(data, t)
-            except Exception as error:  # noqa: BLE001 - a driver must survive any input
-                self.handler_errors += 1
-                self.get_logger().error(f'input handling failed: {error!r}',
-                                        throttle_duration_sec=5.0)
+            for t, data in chunks:
+                budget -= len(data)
+                if not math.isfinite(t):
+                    now = self.now() if now is None else now
+                    t = now
+                try:
+                    self.on_bytes(data, t)
+                except Exception as error:  # noqa: BLE001 - a driver must survive any input
+                    self.handler_errors += 1
+                    self.get_logger().error(f'input handling failed: {error!r}',
+                                            throttle_duration_sec=5.0)
 
     def _link_status(self) -> Tuple[int, str, Dict[str, object]]:
-        now = time.monotonic()
+        now = self.now()
         counters = dict(self.link.counters)
+        counters.update(self.rx_queue.counters)
         counters.update({f'parser_{k}': v for k, v in self.parser.counters.items()})
         counters.update(getattr(self, 'diagnostics_counters', {}))
         counters['bad_frames'] = self.parser.bad_frames
@@ -211,8 +262,13 @@ class SerialDriverNode(Node):
         counters['connected'] = self.link.connected
         age = math.inf if self.last_record_t is None else now - self.last_record_t
         counters['last_record_age_s'] = f'{age:.2f}'
+        dropped = self.rx_queue.dropped_bytes - self._reported_drops
+        self._reported_drops = self.rx_queue.dropped_bytes
         if not self.link.connected:
             return ERROR, f'disconnected from {self.port}: {self.link.last_error}', counters
+        if dropped:
+            return WARN, (f'receive queue full: {dropped} bytes dropped in the last period '
+                          f'(input faster than it is parsed)'), counters
         if age > self.stale_timeout:
             return WARN, f'no valid record for {age:.1f} s', counters
         return OK, f'streaming from {self.port}', counters

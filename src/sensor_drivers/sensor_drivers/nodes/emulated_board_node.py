@@ -29,6 +29,7 @@ from geometry_msgs.msg import Vector3Stamped
 from plume_msgs.msg import OdourConcentration, WorldInfo
 
 from sensor_drivers.core.parameters import EMULATED_BOARD_PARAMETERS, emulated_board_parameters
+from sensor_drivers.core.sampling import flow_problem, value_problem
 from sensor_drivers.core.sim_models import OdourSensorModel, WindSensorModel, wrap_angle
 from sensor_drivers.core.wind_estimator import ThermistorRingModel, WindCalibrationRecorder
 from sensor_drivers.emulator import OdourBoardEmulator, PtyDevice, WindBoardEmulator
@@ -70,15 +71,19 @@ class EmulatedBoardNode(SimDriverNode):
             output = self.get_parameter('calibration_output').value
             if output:
                 write_ring_calibration(self.ring, output)
-        self.create_subscription(OdourConcentration, 'ground_truth/odour', self._on_odour,
-                                 SNAPSHOT_QOS)
-        self.create_subscription(Vector3Stamped, 'ground_truth/flow', self._on_flow, SENSOR_QOS)
+        self.create_subscription(OdourConcentration, 'ground_truth/odour',
+                                 self.guarded(self._on_odour), SNAPSHOT_QOS)
+        self.create_subscription(Vector3Stamped, 'ground_truth/flow',
+                                 self.guarded(self._on_flow), SENSOR_QOS)
 
     def _on_flow(self, msg: Vector3Stamped) -> None:
-        self.local_flow = (msg.vector.x, msg.vector.y, msg.vector.z)
+        v = msg.vector
+        if self.truth_ok(msg, flow_problem(v.x, v.y, v.z)):
+            self.local_flow = (v.x, v.y, v.z)
 
     def _on_odour(self, msg: OdourConcentration) -> None:
-        self.snapshot = msg
+        if self.truth_ok(msg, value_problem(msg.concentration, 'odour')):
+            self.snapshot = msg
 
     def on_world_ready(self, info: WorldInfo) -> None:
         """Build the board emulator with this node's generator."""

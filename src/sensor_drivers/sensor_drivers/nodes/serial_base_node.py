@@ -6,22 +6,30 @@ and publishes ``wheel_encoders`` (plume_msgs/WheelEncoders, the odometry input o
 ``platform: medusa``: subscribes ``reference`` (plume_msgs/SpeedHeadingReference), writes
 ``$REF`` lines to the vehicle's inner loops, reads ``$NAV`` lines and publishes
 ``navigation/odom`` (nav_msgs/Odometry, map frame). A command older than ``command_timeout``
-s is replaced by a stop. Protocols: ``sensor_drivers.core.base`` and PROTOCOLS.md.
+s (node clock) is replaced by a stop. Protocols: ``sensor_drivers.core.base`` and PROTOCOLS.md.
+
+Input checks: a command with a non-finite or implausible field
+(``sensor_drivers.core.base.twist_problem`` / ``reference_problem``), or a non-zero stamp
+further than 1 s in the future or older than ``command_timeout``, is dropped and counted by
+reason (``rejected_<reason>`` on ``/diagnostics``); the last good command stays in force until
+it times out. No callback lets an exception escape.
 """
 
 from __future__ import annotations
 
 from typing import Any, List, Optional
 import math
-import time
 
 from geometry_msgs.msg import TwistStamped
 from nav_msgs.msg import Odometry
 from plume_common.angles import quaternion_from_yaw
+from plume_common.guards import stamp_problem
 from plume_msgs.msg import SpeedHeadingReference, WheelEncoders
 
-from sensor_drivers.core.base import DifferentialDriveBase, MedusaBase
-from sensor_drivers.nodes.common import run_node, RELIABLE_QOS, SENSOR_QOS, SerialDriverNode
+from sensor_drivers.core.base import (DifferentialDriveBase, MedusaBase, reference_problem,
+                                      twist_problem)
+from sensor_drivers.nodes.common import (run_node, RELIABLE_QOS, SENSOR_QOS, sec_to_stamp,
+                                         SerialDriverNode, stamp_to_sec)
 
 
 class SerialBaseNode(SerialDriverNode):
@@ -51,26 +59,41 @@ class SerialBaseNode(SerialDriverNode):
                     'axle_length', 'ticks_per_metre', 'max_wheel_speed')))
             self.encoder_pub = self.create_publisher(WheelEncoders, 'wheel_encoders',
                                                      SENSOR_QOS)
-            self.create_subscription(TwistStamped, 'cmd_vel', self._on_twist, RELIABLE_QOS)
+            self.create_subscription(TwistStamped, 'cmd_vel', self.guarded(self._on_twist),
+                                     RELIABLE_QOS)
         else:
             self.base = MedusaBase()
             self.odom_pub = self.create_publisher(Odometry, 'navigation/odom', RELIABLE_QOS)
-            self.create_subscription(SpeedHeadingReference, 'reference', self._on_reference,
-                                     RELIABLE_QOS)
+            self.create_subscription(SpeedHeadingReference, 'reference',
+                                     self.guarded(self._on_reference), RELIABLE_QOS)
         self._parser = self.base
-        self.create_timer(float(self.get_parameter('command_period').value), self._command)
+        self.command_timeout = float(self.get_parameter('command_timeout').value)
+        self.create_timer(float(self.get_parameter('command_period').value),
+                          self.guarded(self._command))
+
+    def _stamp_problem(self, msg: Any, now: float) -> Optional[str]:
+        stamp = msg.header.stamp
+        if stamp.sec == 0 and stamp.nanosec == 0:
+            return None  # unstamped: judged by its arrival time
+        return stamp_problem(stamp_to_sec(stamp), now, future_tolerance=1.0,
+                             expiry=self.command_timeout)
 
     def _on_twist(self, msg: TwistStamped) -> None:
+        now = self.now()
         twist = msg.twist
-        self.command, self.command_time = (twist.linear.x, twist.angular.z), time.monotonic()
+        command = (twist.linear.x, twist.angular.z)
+        if self.rejects.check(twist_problem(*command) or self._stamp_problem(msg, now)):
+            self.command, self.command_time = (float(command[0]), float(command[1])), now
 
     def _on_reference(self, msg: SpeedHeadingReference) -> None:
-        self.command = (msg.speed, msg.heading, msg.depth)
-        self.command_time = time.monotonic()
+        now = self.now()
+        command = (msg.speed, msg.heading, msg.depth)
+        if self.rejects.check(reference_problem(*command) or self._stamp_problem(msg, now)):
+            self.command, self.command_time = tuple(float(c) for c in command), now
 
     def _command(self) -> None:
-        fresh = time.monotonic() - self.command_time <= float(
-            self.get_parameter('command_timeout').value)
+        age = self.now() - self.command_time
+        fresh = -1.0 <= age <= self.command_timeout   # a clock reset is not freshness
         self.seq = (self.seq + 1) % 256
         if self.platform == 'khepera':
             v, omega = self.command if (fresh and self.command) else (0.0, 0.0)
@@ -80,8 +103,8 @@ class SerialBaseNode(SerialDriverNode):
             self.send(self.base.reference_line(speed if fresh else 0.0, heading, depth))
 
     def on_bytes(self, data: bytes, t: float) -> None:
-        """Publish encoder increments or navigation states."""
-        stamp = self.get_clock().now().to_msg()
+        """Publish encoder increments or navigation states, stamped at receipt ``t``."""
+        stamp = sec_to_stamp(t)
         for item in self.base.feed(data):
             if self.platform == 'khepera':
                 msg = WheelEncoders()
@@ -101,7 +124,7 @@ class SerialBaseNode(SerialDriverNode):
                 odom.twist.twist.linear.x, odom.twist.twist.linear.y = item.u, item.v
                 odom.twist.twist.angular.z = item.r
                 self.odom_pub.publish(odom)
-            self.record_received()
+            self.record_received(t)
 
 
 def main(args: Optional[List[str]] = None) -> None:

@@ -14,7 +14,7 @@ from sensor_msgs.msg import NavSatFix, NavSatStatus
 
 from sensor_drivers.core.parsers import GpsCompassParser, GpsFix
 from sensor_drivers.core.sim_models import enu_heading_from_compass, wrap_angle
-from sensor_drivers.nodes.common import run_node, SENSOR_QOS, SerialDriverNode
+from sensor_drivers.nodes.common import run_node, sec_to_stamp, SENSOR_QOS, SerialDriverNode
 
 
 class SerialGpsCompassNode(SerialDriverNode):
@@ -35,8 +35,8 @@ class SerialGpsCompassNode(SerialDriverNode):
         self.compass_publisher = self.create_publisher(CompassHeading, 'compass', SENSOR_QOS)
 
     def on_bytes(self, data: bytes, t: float) -> None:
-        """Decode sentences and publish fixes and headings."""
-        stamp = self.get_clock().now().to_msg()
+        """Decode sentences and publish fixes and headings, stamped at receipt ``t``."""
+        stamp = sec_to_stamp(t)
         for item in self.parser.feed(data):
             if isinstance(item, GpsFix):
                 fix = NavSatFix()
@@ -61,7 +61,7 @@ class SerialGpsCompassNode(SerialDriverNode):
                                          float(self.get_parameter('heading_offset').value))
                 msg.heading_variance = float(self.get_parameter('heading_sigma').value) ** 2
                 self.compass_publisher.publish(msg)
-            self.record_received()
+            self.record_received(t)
 
 
 def main(args: Optional[List[str]] = None) -> None:

@@ -6,6 +6,11 @@ Subscribes ``modem/tx`` (plume_msgs/AcousticFrame): on the master (follower) a
 (``auto_reply``) or is written at once; ``KIND_DATA`` is written as blocks (256-byte buffer
 budget enforced). Publishes ``modem/rx`` (every received block), ``modem/range``
 (plume_msgs/AcousticRange) and ``/diagnostics``. Protocol details: PROTOCOLS.md.
+
+A ``modem/tx`` frame of unknown kind, with more than 256 payload bytes or an over-long
+destination is dropped and counted (``rejected_<reason>``); received blocks are stamped with
+their receive time (node clock) and the block stream resynchronises after stray bytes
+(``parser_stray_bytes``, ``parser_resyncs``).
 """
 
 from __future__ import annotations
@@ -13,8 +18,8 @@ from __future__ import annotations
 from typing import Any, List, Optional
 from plume_msgs.msg import AcousticFrame, AcousticRange
 
-from sensor_drivers.core.modem import (KIND_DATA, KIND_RANGE_REPLY, KIND_RANGE_REQUEST,
-                                       MicronModemCore)
+from sensor_drivers.core.modem import (frame_problem, KIND_DATA, KIND_RANGE_REPLY,
+                                       KIND_RANGE_REQUEST, MicronModemCore)
 from sensor_drivers.nodes.common import run_node, RELIABLE_QOS, SerialDriverNode
 from sensor_drivers.nodes.modem_common import range_message, rx_message
 
@@ -26,7 +31,8 @@ class SerialModemNode(SerialDriverNode):
     used as source of received blocks on the master when a request names none),
     ``sound_speed`` (m/s, informative: the modem converts), ``reply_wait`` (s),
     ``range_timeout`` (s), ``auto_reply`` (bool), ``send_mode_command`` (bool: write
-    ``%MS``/``%SL`` on connect).
+    ``%MS``/``%SL`` on connect), ``block_check`` (bool: resynchronise received blocks on
+    their CRC-4).
     """
 
     sensor_key = 'modem'
@@ -40,14 +46,16 @@ class SerialModemNode(SerialDriverNode):
             role=self.get_parameter('role').value,
             reply_wait=float(self.get_parameter('reply_wait').value),
             range_timeout=float(self.get_parameter('range_timeout').value),
-            auto_reply=bool(self.get_parameter('auto_reply').value))
+            auto_reply=bool(self.get_parameter('auto_reply').value),
+            block_check=bool(self.get_parameter('block_check').value))
         self._parser = self.core.parser
         self.peer = self.get_parameter('peer_id').value
         self.last_request_destination = self.peer
         self.rx_pub = self.create_publisher(AcousticFrame, 'modem/rx', RELIABLE_QOS)
         self.range_pub = self.create_publisher(AcousticRange, 'modem/range', RELIABLE_QOS)
-        self.create_subscription(AcousticFrame, 'modem/tx', self._on_tx, RELIABLE_QOS)
-        self.create_timer(0.1, self._poll)
+        self.create_subscription(AcousticFrame, 'modem/tx', self.guarded(self._on_tx),
+                                 RELIABLE_QOS)
+        self.create_timer(0.1, self.guarded(self._poll))
         self.diagnostics_counters = self.core.counters
 
     def on_connect(self) -> bytes:
@@ -62,6 +70,8 @@ class SerialModemNode(SerialDriverNode):
     def _on_tx(self, msg: AcousticFrame) -> None:
         t = self._now()
         payload = bytes(msg.payload)
+        if not self.rejects.check(frame_problem(msg.kind, payload, msg.destination_id)):
+            return
         if msg.kind == KIND_RANGE_REQUEST and self.core.role == 'master':
             self.last_request_destination = msg.destination_id or self.peer
             self.send(self.core.request_range(payload, self.last_request_destination, t) or b'')
@@ -73,8 +83,8 @@ class SerialModemNode(SerialDriverNode):
             self.send(self.core.send_data(payload, t) or b'')
 
     def on_bytes(self, data: bytes, t: float) -> None:
-        """Parse modem output; publish receptions and ranges; send automatic replies."""
-        events, to_write = self.core.on_bytes(data, self._now())
+        """Parse modem output received at ``t``; publish receptions, ranges; auto-reply."""
+        events, to_write = self.core.on_bytes(data, t)
         self.send(to_write)
         self._handle(events)
 
@@ -91,14 +101,14 @@ class SerialModemNode(SerialDriverNode):
                         self.robot_id, KIND_DATA
                 self.rx_pub.publish(rx_message(event.payload, event.t, source, destination,
                                                kind))
-                self.record_received()
+                self.record_received(event.t)
             elif event.kind == 'range':
                 self.range_pub.publish(range_message(
                     event, self.robot_id, float(self.get_parameter('sound_speed').value)))
                 if event.payload:
                     self.rx_pub.publish(rx_message(event.payload, event.t, event.text,
                                                    self.robot_id, KIND_RANGE_REPLY))
-                self.record_received()
+                self.record_received(event.t)
 
 
 def main(args: Optional[List[str]] = None) -> None:

@@ -15,7 +15,7 @@ from plume_msgs.msg import OdourReading
 from sensor_drivers.core.parsers import DeviceParser
 from sensor_drivers.core.records import pump_command, pump_state_byte, stream_command
 from sensor_drivers.core.sim_models import BaselineSubtractor
-from sensor_drivers.nodes.common import run_node, SENSOR_QOS, SerialDriverNode
+from sensor_drivers.nodes.common import run_node, sec_to_stamp, SENSOR_QOS, SerialDriverNode
 
 
 class SerialOdourNode(SerialDriverNode):
@@ -66,7 +66,7 @@ class SerialOdourNode(SerialDriverNode):
         return stream_command(0, True, self.interval_ms) + pump_command(1, *self.pump)
 
     def on_bytes(self, data: bytes, t: float) -> None:
-        """Decode VOC records and publish readings."""
+        """Decode VOC records and publish readings, stamped at receipt ``t``."""
         for record in self.parser.feed(data):
             raw = float(record.voc[self.sensor_index]) / self.counts_per_unit
             if self.invert:
@@ -75,7 +75,7 @@ class SerialOdourNode(SerialDriverNode):
             else:
                 value, raw_air, ready = self.baseline.update(raw, t)
             msg = OdourReading()
-            msg.header.stamp = self.get_clock().now().to_msg()
+            msg.header.stamp = sec_to_stamp(t)
             msg.header.frame_id = f'{self.robot_id}/base_link'
             msg.robot_id = self.robot_id
             msg.technology = OdourReading.TECHNOLOGY_MOX
@@ -85,7 +85,7 @@ class SerialOdourNode(SerialDriverNode):
             msg.raw, msg.raw_air, msg.value, msg.baseline_ready = raw, raw_air, value, ready
             msg.pump_state = pump_state_byte(min(record.pump))
             self.publisher.publish(msg)
-            self.record_received()
+            self.record_received(t)
 
 
 def main(args: Optional[List[str]] = None) -> None:

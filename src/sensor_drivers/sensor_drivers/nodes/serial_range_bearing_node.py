@@ -12,6 +12,7 @@ from __future__ import annotations
 from typing import Any, List, Optional
 import math
 
+from plume_common.guards import finite
 from plume_msgs.msg import RangeBearing, RangeBearingArray
 
 from sensor_drivers.core.ir_board import IrBoardModel
@@ -60,7 +61,7 @@ class SerialRangeBearingNode(SerialDriverNode):
         self._parser = DeviceParser('ir', self.protocol)
         self.latest = {}
         self.publisher = self.create_publisher(RangeBearingArray, 'range_bearing', SENSOR_QOS)
-        self.create_timer(1.0 / rate, self._publish_cycle)
+        self.create_timer(1.0 / rate, self.guarded(self._publish_cycle))
 
     def on_connect(self) -> bytes:
         """Start the stream (binary protocol)."""
@@ -78,8 +79,11 @@ class SerialRangeBearingNode(SerialDriverNode):
             result = self.model.estimate(record.rssi)
             if result is None:
                 continue
+            if not self.rejects.check(None if finite(*result[:2])
+                                      else 'estimate_not_finite'):
+                continue
             self.latest[record.sender_id] = result
-            self.record_received()
+            self.record_received(t)
 
     def _publish_cycle(self) -> None:
         out = RangeBearingArray()

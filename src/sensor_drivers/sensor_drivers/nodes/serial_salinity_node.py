@@ -9,7 +9,7 @@ from typing import Any, List, Optional
 from plume_msgs.msg import SalinityReading
 
 from sensor_drivers.core.parsers import DeviceParser
-from sensor_drivers.nodes.common import run_node, SENSOR_QOS, SerialDriverNode
+from sensor_drivers.nodes.common import run_node, sec_to_stamp, SENSOR_QOS, SerialDriverNode
 
 
 class SerialSalinityNode(SerialDriverNode):
@@ -26,10 +26,10 @@ class SerialSalinityNode(SerialDriverNode):
         self.publisher = self.create_publisher(SalinityReading, 'salinity', SENSOR_QOS)
 
     def on_bytes(self, data: bytes, t: float) -> None:
-        """Decode samples and publish readings."""
+        """Decode samples and publish readings, stamped at receipt ``t``."""
         for record in self.parser.feed(data):
             msg = SalinityReading()
-            msg.header.stamp = self.get_clock().now().to_msg()
+            msg.header.stamp = sec_to_stamp(t)
             msg.header.frame_id = f'{self.robot_id}/salinity_probe'
             msg.robot_id = self.robot_id
             msg.salinity = float(record.salinity)
@@ -38,7 +38,7 @@ class SerialSalinityNode(SerialDriverNode):
             msg.temperature, msg.conductivity = float(record.temperature), \
                 float(record.conductivity)
             self.publisher.publish(msg)
-            self.record_received()
+            self.record_received(t)
 
 
 def main(args: Optional[List[str]] = None) -> None:

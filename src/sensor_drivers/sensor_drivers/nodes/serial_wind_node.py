@@ -13,13 +13,14 @@ from __future__ import annotations
 from typing import Any, List, Optional
 import math
 
+from plume_common.guards import finite
 from plume_msgs.msg import WindReading
 
 from sensor_drivers.core.parsers import DeviceParser
 from sensor_drivers.core.records import WindDir, WindRaw, stream_command
 from sensor_drivers.core.sim_models import wrap_angle
 from sensor_drivers.core.wind_estimator import WindCalibration, WindDirectionEstimator
-from sensor_drivers.nodes.common import run_node, SENSOR_QOS, SerialDriverNode
+from sensor_drivers.nodes.common import run_node, sec_to_stamp, SENSOR_QOS, SerialDriverNode
 
 
 class SerialWindNode(SerialDriverNode):
@@ -55,19 +56,23 @@ class SerialWindNode(SerialDriverNode):
         return b''
 
     def on_bytes(self, data: bytes, t: float) -> None:
-        """Decode records and publish readings."""
+        """Decode records and publish readings, stamped at receipt ``t``."""
         for record in self.parser.feed(data):
             if isinstance(record, WindRaw) and self.estimator is not None:
                 direction, variance, loglik = self.estimator.estimate(record.ntc)
-                self._publish(direction, variance, loglik, record.ntc)
+                if not self.rejects.check(None if finite(direction, variance, loglik)
+                                          else 'estimate_not_finite'):
+                    continue
+                self._publish(direction, variance, loglik, record.ntc, t)
             elif isinstance(record, WindDir) and self.estimator is None:
-                self._publish(record.angle, 0.0, record.log_likelihood, ())
+                self._publish(record.angle, 0.0, record.log_likelihood, (), t)
             elif isinstance(record, WindRaw):
-                self._publish(math.nan, 0.0, 0.0, record.ntc)
+                self._publish(math.nan, 0.0, 0.0, record.ntc, t)
 
-    def _publish(self, direction: float, variance: float, loglik: float, raw) -> None:
+    def _publish(self, direction: float, variance: float, loglik: float, raw,
+                 t: float) -> None:
         msg = WindReading()
-        msg.header.stamp = self.get_clock().now().to_msg()
+        msg.header.stamp = sec_to_stamp(t)
         msg.header.frame_id = f'{self.robot_id}/base_link'
         msg.robot_id = self.robot_id
         msg.direction = wrap_angle(direction + self.offset) if math.isfinite(direction) \
@@ -77,7 +82,7 @@ class SerialWindNode(SerialDriverNode):
         msg.log_likelihood = float(loglik)
         msg.thermistor_raw = [int(v) for v in raw]
         self.publisher.publish(msg)
-        self.record_received()
+        self.record_received(t)
 
 
 def main(args: Optional[List[str]] = None) -> None:

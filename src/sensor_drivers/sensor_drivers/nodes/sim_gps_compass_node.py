@@ -15,7 +15,7 @@ from plume_msgs.msg import CompassHeading
 from sensor_msgs.msg import NavSatFix, NavSatStatus
 
 from sensor_drivers.core.rigs import DRIVER_NODE_NAMES, GpsCompassSample
-from sensor_drivers.nodes.common import run_node, SENSOR_QOS
+from sensor_drivers.nodes.common import run_node, sec_to_stamp, SENSOR_QOS
 from sensor_drivers.nodes.sim_base import SimDriverNode
 
 
@@ -48,9 +48,9 @@ class SimGpsCompassNode(SimDriverNode):
         self.compass_publisher = self.create_publisher(CompassHeading, 'compass', SENSOR_QOS)
 
     def sample(self, t: float) -> None:
-        """Publish one fix and one heading."""
+        """Publish one fix and one heading stamped ``t``."""
         fix, compass = gps_compass_messages(self.rig.sample(self.pose, t), self.robot_id,
-                                            self.get_clock().now().to_msg())
+                                            sec_to_stamp(t))
         self.fix_publisher.publish(fix)
         self.compass_publisher.publish(compass)
         self.published()

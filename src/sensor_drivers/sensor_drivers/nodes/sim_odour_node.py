@@ -21,7 +21,9 @@ from builtin_interfaces.msg import Time as TimeMsg
 from plume_msgs.msg import OdourConcentration, OdourReading
 
 from sensor_drivers.core.rigs import DRIVER_NODE_NAMES, OdourSample
-from sensor_drivers.nodes.common import run_node, SENSOR_QOS, SNAPSHOT_QOS
+from sensor_drivers.core.sampling import TruthHistory, value_problem
+from sensor_drivers.nodes.common import (run_node, sec_to_stamp, SENSOR_QOS, SNAPSHOT_QOS,
+                                         stamp_to_sec)
 from sensor_drivers.nodes.sim_base import SimDriverNode
 
 
@@ -48,22 +50,32 @@ class SimOdourNode(SimDriverNode):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(DRIVER_NODE_NAMES['odour'], **kwargs)
         self.truth: Optional[OdourConcentration] = None
+        self.truths = TruthHistory()
         self.publisher = self.create_publisher(OdourReading, 'odour', SENSOR_QOS)
-        self.create_subscription(OdourConcentration, 'ground_truth/odour', self._on_truth,
-                                 SNAPSHOT_QOS)
+        self.create_subscription(OdourConcentration, 'ground_truth/odour',
+                                 self.guarded(self._on_truth), SNAPSHOT_QOS)
 
     def _on_truth(self, msg: OdourConcentration) -> None:
-        self.truth = msg
+        if self.truth_ok(msg, value_problem(msg.concentration, 'odour')):
+            self.truths.add(stamp_to_sec(msg.header.stamp), msg)
+            self.truth = self.truths.latest()
+
+    def truth_histories(self) -> list:
+        """The pose and the odour truth."""
+        return [self.poses, self.truths]
+
+    def select_truth(self, t: float) -> None:
+        """The odour truth in force at ``t``."""
+        self.truth = self.truths.at(t)
 
     def ready(self) -> bool:
         """Also wait for the first odour truth."""
-        return super().ready() and self.truth is not None
+        return super().ready() and bool(self.truths)
 
     def sample(self, t: float) -> None:
-        """Publish one odour reading."""
+        """Publish one odour reading stamped ``t``."""
         sample = self.rig.sample(self.truth.concentration, t)
-        self.publisher.publish(odour_message(sample, self.robot_id,
-                                             self.get_clock().now().to_msg()))
+        self.publisher.publish(odour_message(sample, self.robot_id, sec_to_stamp(t)))
         self.published()
 
 

@@ -20,7 +20,8 @@ from nav_msgs.msg import Odometry
 from plume_msgs.msg import LineOfSight, RangeBearing, RangeBearingArray, WorldInfo
 
 from sensor_drivers.core.rigs import DRIVER_NODE_NAMES, RangeBearingSample
-from sensor_drivers.nodes.common import run_node, RELIABLE_QOS, SENSOR_QOS
+from sensor_drivers.core.sampling import pose_problem
+from sensor_drivers.nodes.common import run_node, RELIABLE_QOS, sec_to_stamp, SENSOR_QOS
 from sensor_drivers.nodes.sim_base import pose_of, SimDriverNode
 
 
@@ -55,8 +56,8 @@ class SimRangeBearingNode(SimDriverNode):
         self.neighbours: Dict[str, tuple] = {}
         self.visible: Optional[Dict[str, bool]] = None
         self.publisher = self.create_publisher(RangeBearingArray, 'range_bearing', SENSOR_QOS)
-        self.create_subscription(LineOfSight, 'ground_truth/line_of_sight', self._on_sight,
-                                 RELIABLE_QOS)
+        self.create_subscription(LineOfSight, 'ground_truth/line_of_sight',
+                                 self.guarded(self._on_sight), RELIABLE_QOS)
 
     def on_world_ready(self, info: WorldInfo) -> None:
         """Create the rig and subscribe to the other robots' ground truth."""
@@ -65,25 +66,28 @@ class SimRangeBearingNode(SimDriverNode):
             if other == self.robot_id:
                 continue
             self.create_subscription(
-                Odometry, f'/{other}/ground_truth/odom',
-                lambda msg, name=other, n=number: self._on_neighbour(name, n, msg),
-                RELIABLE_QOS)
+                Odometry, f'/{other}/ground_truth/odom', self.guarded(
+                    lambda msg, name=other, n=number: self._on_neighbour(name, n, msg),
+                    'neighbour_odom'), RELIABLE_QOS)
 
     def _on_neighbour(self, name: str, number: int, msg: Odometry) -> None:
-        self.neighbours[name] = (number, pose_of(msg))
+        p, q = msg.pose.pose.position, msg.pose.pose.orientation
+        if self.truth_ok(msg, pose_problem(p.x, p.y, p.z, (q.x, q.y, q.z, q.w))):
+            self.neighbours[name] = (number, pose_of(msg))
 
     def _on_sight(self, msg: LineOfSight) -> None:
-        self.visible = visibility(msg)
+        problem = None if len(msg.robot_ids) == len(msg.visible) else 'sight_lengths'
+        if self.truth_ok(msg, problem):
+            self.visible = visibility(msg)
 
     def ready(self) -> bool:
         """Also wait for the first line-of-sight truth."""
         return super().ready() and self.visible is not None
 
     def sample(self, t: float) -> None:
-        """Publish one board cycle."""
+        """Publish one board cycle stamped ``t``."""
         samples = self.rig.sample(self.pose, self.neighbours, self.visible, t)
-        self.publisher.publish(range_bearing_message(samples, self.robot_id,
-                                                     self.get_clock().now().to_msg()))
+        self.publisher.publish(range_bearing_message(samples, self.robot_id, sec_to_stamp(t)))
         self.published()
 
 

@@ -15,7 +15,9 @@ from builtin_interfaces.msg import Time as TimeMsg
 from plume_msgs.msg import SalinityReading
 
 from sensor_drivers.core.rigs import DRIVER_NODE_NAMES, SalinitySample
-from sensor_drivers.nodes.common import run_node, RELIABLE_QOS, SENSOR_QOS
+from sensor_drivers.core.sampling import SALINITY_RANGE, TruthHistory, value_problem
+from sensor_drivers.nodes.common import (run_node, RELIABLE_QOS, sec_to_stamp, SENSOR_QOS,
+                                         stamp_to_sec)
 from sensor_drivers.nodes.sim_base import SimDriverNode
 
 
@@ -41,24 +43,38 @@ class SimSalinityNode(SimDriverNode):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(DRIVER_NODE_NAMES['salinity'], **kwargs)
         self.truth: Optional[SalinityReading] = None
+        self.truths = TruthHistory()
         self.publisher = self.create_publisher(SalinityReading, 'salinity', SENSOR_QOS)
-        self.create_subscription(SalinityReading, 'ground_truth/salinity', self._on_truth,
-                                 RELIABLE_QOS)
+        self.create_subscription(SalinityReading, 'ground_truth/salinity',
+                                 self.guarded(self._on_truth), RELIABLE_QOS)
 
     def _on_truth(self, msg: SalinityReading) -> None:
-        self.truth = msg
+        problem = value_problem(msg.salinity, 'salinity', *SALINITY_RANGE)
+        if problem is None and math.isinf(msg.temperature):
+            problem = 'temperature_not_finite'   # NaN: unknown, allowed
+        if self.truth_ok(msg, problem):
+            self.truths.add(stamp_to_sec(msg.header.stamp), msg)
+            self.truth = self.truths.latest()
+
+    def truth_histories(self) -> list:
+        """The pose and the salinity truth."""
+        return [self.poses, self.truths]
+
+    def select_truth(self, t: float) -> None:
+        """The salinity truth in force at ``t``."""
+        self.truth = self.truths.at(t)
 
     def ready(self) -> bool:
         """Also wait for the first salinity truth."""
-        return super().ready() and self.truth is not None
+        return super().ready() and bool(self.truths)
 
     def sample(self, t: float) -> None:
-        """Publish one probe reading."""
+        """Publish one probe reading stamped ``t``."""
         sample = self.rig.sample(self.truth.salinity, t)
         temperature = self.truth.temperature if self.truth.temperature else math.nan
         self.publisher.publish(salinity_message(sample, self.robot_id,
                                                 max(-float(self.pose[2]), 0.0), temperature,
-                                                self.get_clock().now().to_msg()))
+                                                sec_to_stamp(t)))
         self.published()
 
 

@@ -16,7 +16,8 @@ from geometry_msgs.msg import Vector3Stamped
 from plume_msgs.msg import WindReading
 
 from sensor_drivers.core.rigs import DRIVER_NODE_NAMES, WindSample
-from sensor_drivers.nodes.common import run_node, SENSOR_QOS
+from sensor_drivers.core.sampling import flow_problem, TruthHistory
+from sensor_drivers.nodes.common import run_node, sec_to_stamp, SENSOR_QOS, stamp_to_sec
 from sensor_drivers.nodes.sim_base import SimDriverNode
 
 
@@ -42,12 +43,25 @@ class SimWindNode(SimDriverNode):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(DRIVER_NODE_NAMES['wind'], **kwargs)
         self.local_flow: Optional[np.ndarray] = None
+        self.flows = TruthHistory()
         self.publisher = self.create_publisher(WindReading, 'wind', SENSOR_QOS)
-        self.create_subscription(Vector3Stamped, 'ground_truth/flow', self._on_flow,
-                                 SENSOR_QOS)
+        self.create_subscription(Vector3Stamped, 'ground_truth/flow',
+                                 self.guarded(self._on_flow), SENSOR_QOS)
 
     def _on_flow(self, msg: Vector3Stamped) -> None:
-        self.local_flow = np.array([msg.vector.x, msg.vector.y, msg.vector.z])
+        v = msg.vector
+        if self.truth_ok(msg, flow_problem(v.x, v.y, v.z)):
+            self.flows.add(stamp_to_sec(msg.header.stamp), np.array([v.x, v.y, v.z]))
+            self.local_flow = self.flows.latest()
+
+    def truth_histories(self) -> list:
+        """The pose and the local flow."""
+        return [self.poses, self.flows]
+
+    def select_truth(self, t: float) -> None:
+        """The local flow in force at ``t``."""
+        if self.flows:
+            self.local_flow = self.flows.at(t)
 
     def flow(self) -> np.ndarray:
         """The latest true flow at the robot (m/s, map frame): local, else the mean flow."""
@@ -57,10 +71,9 @@ class SimWindNode(SimDriverNode):
         return np.array([f.x, f.y, f.z])
 
     def sample(self, t: float) -> None:
-        """Publish one noisy wind reading."""
+        """Publish one noisy wind reading stamped ``t``."""
         sample = self.rig.sample(self.flow(), float(self.pose[3]), t)
-        self.publisher.publish(wind_message(sample, self.robot_id,
-                                            self.get_clock().now().to_msg()))
+        self.publisher.publish(wind_message(sample, self.robot_id, sec_to_stamp(t)))
         self.published()
 
 
