@@ -53,7 +53,11 @@ class Diagnostics:
         """Build the current status from every task."""
         level, messages, values = OK, [], []
         for task in self.tasks:
-            task_level, message, items = task()
+            try:
+                task_level, message, items = task()
+            except Exception as error:  # noqa: BLE001 - a broken task must not stop the rest
+                task_level, message = ERROR, f'diagnostics task failed: {error!r}'
+                items = {'task_errors': 1}
             level = max(level, task_level)
             if message:
                 messages.append(message)
