@@ -73,6 +73,13 @@ def namespaces():
         yield a, b, ip_a, ip_b, veth_a
     finally:
         for ns in (a, b):
+            # processes left inside (a failed test) would keep the namespace alive
+            pids = _run('ip', 'netns', 'pids', ns, check=False).stdout.split()
+            for pid in pids:
+                try:
+                    os.kill(int(pid), 9)
+                except (ProcessLookupError, ValueError):
+                    pass
             _run('ip', 'netns', 'del', ns, check=False)    # also removes the veth pair
 
 
@@ -96,6 +103,29 @@ def _capture(args, path):
     return proc, log
 
 
+def _stop(proc):
+    """End a child: SIGINT (its process group when it leads one), then SIGKILL after 30 s."""
+    import signal
+
+    def send(number):
+        try:
+            if os.getpgid(proc.pid) == proc.pid:
+                os.killpg(proc.pid, number)
+            else:
+                proc.send_signal(number)
+        except ProcessLookupError:
+            pass
+
+    if proc.poll() is not None:
+        return
+    send(signal.SIGINT)
+    try:
+        proc.wait(timeout=30)
+    except subprocess.TimeoutExpired:
+        send(signal.SIGKILL)
+        proc.wait(timeout=10)
+
+
 def _count(path):
     result = _run('tcpdump', '-n', '-r', str(path), check=False)
     return len([line for line in result.stdout.splitlines() if line.strip()])
@@ -109,37 +139,43 @@ def test_three_robots_across_a_veth_pair(namespaces, ros_env, tmp_path):
     mission['mission']['record']['segment_duration'] = 5.0
     path = tmp_path / 'fleet.yaml'
     path.write_text(yaml.safe_dump(mission))
-    # packets of the test anywhere on the host outside the namespaces (the subnet, or DDS
-    # ports on a non-loopback address), and DDS on the veth inside A
+    # packets of the test anywhere on the host outside the namespaces: the test subnet, or
+    # this domain's DDS ports (7400 + 250 D ... + 249) on a non-loopback address
     host_pcap, veth_pcap = tmp_path / 'host.pcap', tmp_path / 'veth.pcap'
     subnet = '.'.join(ip_a.split('.')[:3]) + '.0/24'
-    host, host_log = _capture(['-i', 'any', f'net {subnet} or (udp portrange 7400-7700 and '
-                                            'not net 127.0.0.0/8)'], host_pcap)
-    veth = subprocess.Popen(
-        ['ip', 'netns', 'exec', a, 'tcpdump', '-n', '-U', '-i', veth_a, '-w', str(veth_pcap),
-         'udp'], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    low = 7400 + 250 * int(env['ROS_DOMAIN_ID'])
     summary = tmp_path / 'summary.json'
     launcher = [sys.executable, '-m', 'plume_bringup.launcher', str(path),
                 '--discovery-range', 'SUBNET', '--progress-period', '0']
-    world = subprocess.Popen(['ip', 'netns', 'exec', a, *launcher, '--remote', 'k3',
-                              '--bag-dir', str(tmp_path / 'a'), '--json', str(summary)],
-                             env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                             text=True, start_new_session=True)
-    vehicle = subprocess.Popen(['ip', 'netns', 'exec', b, *launcher, '--robot', 'k3',
-                                '--sim-time', '--bag-dir', str(tmp_path / 'b'), '--no-record'],
-                               env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                               text=True, start_new_session=True)
+    procs, logs = [], []
+    out = vehicle_out = ''
     try:
+        host, host_log = _capture(['-i', 'any', f'net {subnet} or (udp portrange '
+                                   f'{low}-{low + 249} and not net 127.0.0.0/8)'], host_pcap)
+        procs.append(host)
+        logs.append(host_log)
+        procs.append(subprocess.Popen(
+            ['ip', 'netns', 'exec', a, 'tcpdump', '-n', '-U', '-i', veth_a, '-w',
+             str(veth_pcap), 'udp'], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        world = subprocess.Popen(['ip', 'netns', 'exec', a, *launcher, '--remote', 'k3',
+                                  '--bag-dir', str(tmp_path / 'a'), '--json', str(summary)],
+                                 env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                 text=True, start_new_session=True)
+        procs.append(world)
+        vehicle = subprocess.Popen(['ip', 'netns', 'exec', b, *launcher, '--robot', 'k3',
+                                    '--sim-time', '--bag-dir', str(tmp_path / 'b'),
+                                    '--no-record'],
+                                   env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                   text=True, start_new_session=True)
+        procs.append(vehicle)
         out, _ = world.communicate(timeout=300)
-    finally:
-        for proc in (vehicle, world):
-            if proc.poll() is None:
-                proc.send_signal(2)
+        vehicle.send_signal(2)         # a vehicle on sim time waits for Ctrl-C
         vehicle_out, _ = vehicle.communicate(timeout=60)
-        for proc in (host, veth):
-            proc.terminate()
-            proc.wait(timeout=10)
-        host_log.close()
+    finally:
+        for proc in reversed(procs):
+            _stop(proc)
+        for log in logs:
+            log.close()
     assert world.returncode == 0, f'{out}\n--- vehicle:\n{vehicle_out}'
     result = json.loads(summary.read_text())
     assert result['reason'].startswith(('timeout', 'centroid reached')), result

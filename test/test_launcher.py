@@ -237,14 +237,14 @@ def test_foxglove_client_receives_and_decodes_a_running_mission(ros_env, tmp_pat
     from mcap_ros2._dynamic import generate_dynamic
     from websockets.sync.client import connect
     port = _free_port()
-    proc = launch([str(short_mission(tmp_path, duration=60.0)), '--bag-dir',
+    proc = launch([str(short_mission(tmp_path, duration=200.0)), '--bag-dir',
                    str(tmp_path / 'bags'), '--foxglove', str(port), '--real-time-factor', '1',
                    '--progress-period', '0'], ros_env)
     wanted = {'/k1/odour': 'plume_msgs/msg/OdourReading',
               '/k1/tracer/status': 'plume_msgs/msg/TracerStatus'}
     channels, decoded = {}, {}
     try:
-        deadline = time.monotonic() + 120
+        deadline = time.monotonic() + 180
         while True:                       # the bridge starts with the mission: retry connecting
             try:
                 ws = connect(f'ws://127.0.0.1:{port}', subprotocols=['foxglove.sdk.v1'],
@@ -255,8 +255,11 @@ def test_foxglove_client_receives_and_decodes_a_running_mission(ros_env, tmp_pat
                 time.sleep(0.2)
         with ws:
             subscribed = {}
-            while len(decoded) < len(wanted) and time.monotonic() < deadline:
-                frame = ws.recv(timeout=30)
+            while len(decoded) < len(wanted):
+                left = deadline - time.monotonic()
+                assert left > 0, (f'decoded {sorted(decoded)} of {sorted(wanted)}; advertised '
+                                  f'{len(channels)} channels, subscribed {sorted(subscribed)}')
+                frame = ws.recv(timeout=left)
                 if isinstance(frame, str):
                     message = json.loads(frame)
                     for channel in message.get('channels', []):

@@ -24,13 +24,14 @@ import sys
 from typing import Any, Dict
 
 import rclpy
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from plume_bringup.topics import TopicDiscovery, parse_throttle
 
 BRIDGE_PARAMETERS: Dict[str, Any] = {
     'host': '127.0.0.1',            # address the WebSocket server binds to
-    'port': 8765,                   # its port (0: any free port, printed and in /diagnostics)
+    'port': 8765,                   # its port (0: any free port, printed on stderr)
     'discovery_period': 0.5,        # s between topic discoveries
     'throttle_topics': [''],        # 'topic:period_s': at most one message per period
     'server_name': 'plume_tracing',
@@ -59,7 +60,9 @@ class FoxgloveBridge(Node):
         self.forwarded = 0
         self.discovery = TopicDiscovery(self, self._on_message, self._add_topic)
         self.discovery.discover()
-        self.create_timer(float(g('discovery_period').value), self.discovery.discover)
+        # steady clock: under sim time the world holds /clock until this node has subscribed
+        self.create_timer(float(g('discovery_period').value), self.discovery.discover,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f'Foxglove WebSocket server on ws://{g("host").value}:'
                                f'{self.port}')
 

@@ -326,11 +326,14 @@ def start_children(mission: Mission, args, env: Dict[str, str], run_dir: pathlib
     # The world holds at t = 0 until every sim-time node subscribes to /clock: one per robot
     # node, two for the recorder (its clock and the recorded topic), two for the monitor.
     # Robots whose nodes run on another machine (--remote) count too: the world starts when
-    # they have joined.
+    # they have joined; so does the monitor of each remote robot's launcher (two; a remote
+    # launcher should run with --no-record, the recorder here records its topics), and the
+    # bridge (its clock and its discovery's subscription).
     simulated = sim_time(args)
+    remote = len(mission.robots) - len(robots) if not args.robot else 0
     clock_subscribers = sum(len(nodes_for_robot(r)) for r in
                             (mission.robots if not args.robot else robots)) + 2 + \
-        (2 if recording else 0)
+        (2 if recording else 0) + 2 * remote + (2 if args.foxglove is not None else 0)
     if not args.robot:
         periods = [f'{r.name}:{controller_period(mission, r, seed)}' for r in mission.robots
                    if controller_period(mission, r, seed) is not None]
@@ -519,6 +522,13 @@ def main(argv=None) -> int:
                     if child.name == f'robot_{name}':
                         child.interrupt()
             dead = [c for c in children if not c.alive() and c.name not in silenced]
+            for child in [c for c in dead if c.name == 'foxglove']:
+                # the live view is optional: its failure (e.g. the port is taken) is reported
+                print(f'plume-launch: warning: the Foxglove bridge exited with '
+                      f'{child.proc.returncode}; the mission goes on. Last lines of '
+                      f'{child.log_path}:\n{child.tail()}', file=sys.stderr, flush=True)
+                silenced.add(child.name)
+                dead.remove(child)
             if dead:
                 child = dead[0]
                 reason, code = f'child {child.name} exited with {child.proc.returncode}', \

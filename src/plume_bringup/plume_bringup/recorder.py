@@ -57,7 +57,8 @@ from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, W
 from plume_bringup.bagfiles import (ClockSteps, clock_stamp_ns, narrowed_qos, OverlapFilter,
                                     RECORDER_PARAMETERS, STATS_KEY, TopicCounts, write_stats)
 from plume_bringup.bagfiles import segment_paths  # noqa: F401 - the recorder's layout
-from plume_bringup.topics import message_class, parse_throttle, SKIPPED_TOPICS, typestore
+from plume_bringup.topics import (message_class, parse_throttle, publisher_offer,
+                                  SKIPPED_TOPICS, typestore)
 
 DRAIN_QUIET = 0.3     # s of wall time without a message that ends the drain after a stop
 DRAIN_LIMIT = 5.0     # s of wall time the drain may take at most
@@ -111,13 +112,6 @@ def salvage_segment(segment_dir) -> Optional[pathlib.Path]:
     finally:
         writer.close()
     return out
-
-
-def _offer(info) -> Tuple[bool, bool]:
-    """Return a publisher's (reliable, transient_local) offer."""
-    qos = info.qos_profile
-    return (qos.reliability == ReliabilityPolicy.RELIABLE,
-            qos.durability == DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 def _subscription_qos(profile: Tuple[bool, bool]) -> QoSProfile:
@@ -338,7 +332,7 @@ class Recorder(Node):
             self._types[topic] = type_name
             self.counts[topic] = TopicCounts()
             self._message_classes[topic] = cls
-            self._subscribe(topic, narrowed_qos(None, [_offer(p) for p in publishers]),
+            self._subscribe(topic, narrowed_qos(None, [publisher_offer(p) for p in publishers]),
                             len(publishers))
         for topic in list(self._recheck):
             self._recheck.discard(topic)
@@ -371,13 +365,14 @@ class Recorder(Node):
         record.publishers = len(publishers)
         if not publishers:
             return
-        profile = narrowed_qos(record.profile, [_offer(p) for p in publishers])
+        profile = narrowed_qos(record.profile, [publisher_offer(p) for p in publishers])
         if profile == record.profile:
             return
         if topic in self._overlaps:
             self._end_overlap(topic)
+        offers = sorted(set(publisher_offer(p) for p in publishers))
         self.get_logger().info(
-            f'{topic}: publishers now offer {sorted(set(_offer(p) for p in publishers))}; '
+            f'{topic}: publishers now offer {offers}; '
             f're-subscribing {"reliable" if profile[0] else "best effort"}, '
             f'{"transient local" if profile[1] else "volatile"}')
         self.rematches += 1
@@ -472,7 +467,11 @@ class Recorder(Node):
         if self._closed:
             return
         self._closed = True
-        self._queue.put(_STOP)
+        try:
+            # behind a full queue (a slow disk) or a dead writer, do not wait for ever
+            self._queue.put(_STOP, timeout=CLOSE_LIMIT)
+        except queue.Full:
+            self.get_logger().error(f'the writer queue stayed full for {CLOSE_LIMIT} s')
         self._thread.join(timeout=CLOSE_LIMIT)
         if self._thread.is_alive():
             self.get_logger().error(f'the writer did not finish within {CLOSE_LIMIT} s')

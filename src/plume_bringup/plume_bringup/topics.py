@@ -2,9 +2,10 @@
 
 :class:`TopicDiscovery` lists the graph's topics on every call of :meth:`TopicDiscovery.discover`
 and subscribes to each new one with raw CDR (no deserialisation) and a QoS matched to its
-publishers: best effort when any publisher is best effort, transient local when all are
-(so latched messages are delivered). When the set of publisher QoS changes (e.g. a best-effort
-publisher joins a reliable topic), the subscription is re-created with the new match.
+publishers, by the recorder's rule (:func:`plume_bringup.bagfiles.narrowed_qos`): best effort
+when any publisher is best effort, transient local when all are (so latched messages are
+delivered). When a publisher with a looser QoS joins (e.g. best effort on a reliable topic),
+the subscription is re-created with the new match.
 :func:`parse_throttle` reads the ``'topic:period_s'`` entries that the recorder and the bridge
 share; :func:`schema_text` gives the ``ros2msg`` definition text the bags embed.
 """
@@ -45,19 +46,20 @@ def message_class(type_name: str):
     return getattr(module, name)
 
 
-def matched_qos(publishers) -> QoSProfile:
-    """Return the subscription QoS that receives from every publisher in ``publishers``."""
-    reliable = all(p.qos_profile.reliability == ReliabilityPolicy.RELIABLE for p in publishers)
-    latched = bool(publishers) and all(
-        p.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in publishers)
+def publisher_offer(info) -> Tuple[bool, bool]:
+    """Return a publisher's (reliable, transient_local) offer (from its endpoint info)."""
+    qos = info.qos_profile
+    return (qos.reliability == ReliabilityPolicy.RELIABLE,
+            qos.durability == DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def live_qos(profile: Tuple[bool, bool]) -> QoSProfile:
+    """Return a keep-last QoS (depth 100) for a (reliable, transient_local) profile."""
+    reliable, latched = profile
     return QoSProfile(
         history=HistoryPolicy.KEEP_LAST, depth=100,
         reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
         durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
-
-
-def _qos_key(qos: QoSProfile) -> Tuple[int, int]:
-    return int(qos.reliability), int(qos.durability)
 
 
 @functools.lru_cache(maxsize=1)
@@ -119,7 +121,14 @@ class TopicDiscovery:
     schema_text = staticmethod(schema_text)
 
     def discover(self) -> None:
-        """Subscribe to new topics, and re-match a topic whose publishers' QoS changed."""
+        """Subscribe to new topics, and re-match a topic whose publishers' QoS changed.
+
+        The profile is :func:`plume_bringup.bagfiles.narrowed_qos` of the publishers' offers
+        (the recorder's rule: it only ever loosens). At a re-match the new subscription is
+        created before the old one goes, so the live view has no gap (it may repeat a few
+        messages).
+        """
+        from plume_bringup.bagfiles import narrowed_qos
         for topic, types in self.node.get_topic_names_and_types():
             if topic in self.skip or topic in self.skipped or not types:
                 continue
@@ -127,12 +136,13 @@ class TopicDiscovery:
             publishers = self.node.get_publishers_info_by_topic(topic)
             if not publishers:
                 continue            # known only from a subscriber so far: match QoS later
-            qos = matched_qos(publishers)
-            if topic in self.subscriptions and self._qos[topic] == _qos_key(qos):
+            profile = narrowed_qos(self._qos.get(topic),
+                                   [publisher_offer(p) for p in publishers])
+            if topic in self.subscriptions and self._qos[topic] == profile:
                 continue
             if topic not in self.types:
                 try:
-                    cls = message_class(type_name)
+                    message_class(type_name)
                 except (ImportError, AttributeError, ValueError):
                     self.node.get_logger().warning(
                         f'cannot import {type_name}; not subscribing to {topic}')
@@ -142,10 +152,11 @@ class TopicDiscovery:
                     self.skipped[topic] = type_name
                     continue
                 self.types[topic] = type_name
-            else:
-                cls = message_class(type_name)
-                self.node.destroy_subscription(self.subscriptions.pop(topic))
-                self.rematched += 1
-            self._qos[topic] = _qos_key(qos)
+            old = self.subscriptions.get(topic)
+            self._qos[topic] = profile
             self.subscriptions[topic] = self.node.create_subscription(
-                cls, topic, functools.partial(self.on_message, topic), qos, raw=True)
+                message_class(self.types[topic]), topic,
+                functools.partial(self.on_message, topic), live_qos(profile), raw=True)
+            if old is not None:
+                self.node.destroy_subscription(old)
+                self.rematched += 1

@@ -10,7 +10,9 @@ rate over the last diagnostics period exceeds a threshold).
 - :func:`finite`, :func:`finite_sequence`: every value a finite float;
 - :func:`in_range`: finite and within closed bounds;
 - :func:`stamp_problem`: the reason a stamp is unusable (future beyond a tolerance, older than
-  an expiry, not finite), or ``None``;
+  an expiry, not finite), or ``None``; :func:`message_stamp_problem` the same for a received
+  message, where a zero stamp means "unstamped";
+- :data:`SALINITY_BOUNDS`: the plausible salinity of any probe;
 - :func:`guard`: wrap a callback so that an exception is logged, counted and swallowed.
 """
 
@@ -68,6 +70,23 @@ def stamp_problem(stamp: float, now: float, future_tolerance: float = 1.0,
     if expiry is not None and now - stamp > expiry:
         return 'stamp_stale'
     return None
+
+
+def message_stamp_problem(stamp: float, now: float, future_tolerance: float = 1.0,
+                          expiry: Optional[float] = None) -> Optional[str]:
+    """Return why a received message's stamp is unusable, or ``None`` (see :func:`stamp_problem`).
+
+    A zero stamp is an unstamped message (a test publisher, a hand-written command): the
+    receiver uses its own reception time, and the stamp is not judged.
+    """
+    if stamp == 0.0:
+        return None
+    return stamp_problem(stamp, now, future_tolerance, expiry)
+
+
+#: ppt, the salinity any probe could report (fresh water near 0, sea water 30-40, brine < 100;
+#: a little below 0 for a calibration offset)
+SALINITY_BOUNDS = (-10.0, 100.0)
 
 
 class RejectCounter:

@@ -85,6 +85,7 @@ from plume_sim.node_parameters import WORLD_NODE_PARAMETERS
 MAX_SYNC_LEAD = 5.0          # s, cap of the adaptive lockstep lead
 STAMP_TOLERANCE = 1e-6       # s beyond one step a command stamp may lie ahead of the world
 COMMAND_BOUND = 1.0e3        # |value| of a command (m/s, rad/s, rad, m) beyond this is corrupt
+TIMER_FAILURE_LIMIT = 50     # consecutive failed timer calls after which the world exits
 
 
 class CommandRejected(ValueError):
@@ -163,7 +164,8 @@ class WorldNode(Node):
         self._started = self.start_clock_subscribers <= 0
         self._behind_logged = 0.0
         self._guarded_timer = guarded(self, self.rejects, self._on_timer, 'timer')
-        self.timer = self.create_timer(min(period, 0.01), self._guarded_timer,
+        self._timer_failures = 0
+        self.timer = self.create_timer(min(period, 0.01), self._timer_tick,
                                        clock=self._steady)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.diagnostics = Diagnostics(self, 'world', 'sim')
@@ -282,7 +284,7 @@ class WorldNode(Node):
                 self.timer.cancel()
                 period = self.world.dt / self.real_time_factor if self.real_time_factor > 0 \
                     else 0.001
-                self.timer = self.create_timer(min(period, 0.01), self._guarded_timer,
+                self.timer = self.create_timer(min(period, 0.01), self._timer_tick,
                                                clock=self._steady)
                 self.get_logger().info(f'real-time factor now {self.real_time_factor:g}')
         return SetParametersResult(successful=True)
@@ -305,7 +307,9 @@ class WorldNode(Node):
             self.get_logger().warn(f'{topic} rejected: {problem} ({stamp:.6g} s at world '
                                    f'{self.world.t:.3f} s)', throttle_duration_sec=5.0)
             return
-        if self.command_timeout > 0 and stamp > 0.0 and \
+        # Expiry is a wall-paced rule: under the lockstep (real-time factor 0) a controller
+        # without a known period may trail the world by its lead, by design.
+        if self.command_timeout > 0 and stamp > 0.0 and self.real_time_factor > 0 and \
                 self.world.t - stamp > self.command_timeout:
             self.rejects.reject('command_expired')
         else:
@@ -335,6 +339,25 @@ class WorldNode(Node):
         except ValueError as exc:
             self.rejects.reject('frame_rejected')
             self.get_logger().warn(f'acoustic frame rejected: {exc}', throttle_duration_sec=5.0)
+
+    def _timer_tick(self) -> None:
+        """Run one guarded timer call; end the process after repeated failures.
+
+        One exception is logged and counted (``exception_timer``) and the world goes on; after
+        :data:`TIMER_FAILURE_LIMIT` in a row the world cannot be stepping any more, so it exits
+        non-zero (the launcher then ends the mission as a dead child instead of waiting on a
+        clock that never moves).
+        """
+        before = self.rejects.rejected.get('exception_timer', 0)
+        self._guarded_timer()
+        if self.rejects.rejected.get('exception_timer', 0) == before:
+            self._timer_failures = 0
+            return
+        self._timer_failures += 1
+        if self._timer_failures >= TIMER_FAILURE_LIMIT:
+            self.get_logger().fatal(f'the world step failed {self._timer_failures} times in a '
+                                    'row; exiting')
+            raise SystemExit(1)
 
     def _on_timer(self) -> None:
         start = time.monotonic()

@@ -17,7 +17,8 @@ from __future__ import annotations
 import math
 from typing import AbstractSet, Any, Optional
 
-from plume_common.guards import finite, finite_sequence, in_range, stamp_problem
+from plume_common import guards
+from plume_common.guards import finite, finite_sequence, in_range, SALINITY_BOUNDS
 
 #: sensor units: |odour| above this is no reading of any board (12-bit ADC counts, ppm, the
 #: simulated concentration of 7.17 stay orders of magnitude below)
@@ -35,7 +36,6 @@ SPEED_BOUND = 100.0
 #: m: wheel travel of one encoder message (a Khepera drives < 1 m/s)
 WHEEL_INCREMENT_BOUND = 1.0
 #: ppt: salinity (sea water ~35 ppt)
-SALINITY_BOUNDS = (-10.0, 100.0)
 #: dimensionless: a shared scale factor s_cw
 SCALE_BOUND = 1.0e3
 #: neighbour entries a share may carry (a formation has a handful of robots)
@@ -48,14 +48,11 @@ SENSOR_EXPIRY = 5.0
 
 def message_stamp_problem(stamp: float, now: float, expiry: Optional[float] = SENSOR_EXPIRY,
                           future_tolerance: float = FUTURE_TOLERANCE) -> Optional[str]:
-    """Return why a message stamp (s) is unusable at ``now`` (s), or None.
+    """Return why a message stamp (s) is unusable at ``now`` (s), or None (0 = unstamped).
 
-    A zero stamp is an unstamped message (test publishers, hand-written commands): the
-    receiver uses its own reception time and the stamp is not judged.
+    :func:`plume_common.guards.message_stamp_problem` with the controllers' limits.
     """
-    if stamp == 0.0:
-        return None
-    return stamp_problem(stamp, now, future_tolerance, expiry)
+    return guards.message_stamp_problem(stamp, now, future_tolerance, expiry)
 
 
 def wind_problem(direction: Any, speed: Any = math.nan, variance: Any = 0.0) -> Optional[str]:

@@ -25,7 +25,7 @@ import collections
 import math
 from typing import Any, List, Optional, Sequence
 
-from plume_common.guards import finite, finite_sequence, stamp_problem
+from plume_common.guards import finite, finite_sequence, message_stamp_problem, SALINITY_BOUNDS
 
 POSITION_LIMIT = 1.0e7
 """m, largest plausible |coordinate| of a pose in the map frame."""
@@ -33,7 +33,7 @@ FLOW_LIMIT = 100.0
 """m/s, largest plausible |flow component|."""
 VALUE_LIMIT = 1.0e12
 """Largest plausible |odour concentration| (world units)."""
-SALINITY_RANGE = (-1.0, 100.0)
+SALINITY_RANGE = SALINITY_BOUNDS       # ppt (plume_common.guards)
 """ppt, plausible salinity truth."""
 TRUTH_FUTURE_TOLERANCE = 1.0
 """s a truth's stamp may lead the node's clock (the world stamps before ``/clock``)."""
@@ -148,9 +148,7 @@ class TruthHistory:
 
 def truth_stamp_problem(stamp: float, now: float) -> Optional[str]:
     """Why a truth stamped ``stamp`` is unusable at ``now`` (0 = unstamped: fine), or None."""
-    if stamp == 0.0:
-        return None
-    return stamp_problem(stamp, now, TRUTH_FUTURE_TOLERANCE, TRUTH_EXPIRY)
+    return message_stamp_problem(stamp, now, TRUTH_FUTURE_TOLERANCE, TRUTH_EXPIRY)
 
 
 def pose_problem(x: float, y: float, z: float, quaternion: Sequence[float]) -> Optional[str]:

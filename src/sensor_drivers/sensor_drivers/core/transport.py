@@ -345,8 +345,12 @@ class ReceiveQueue:
         """Append one chunk received at ``t``; drop the oldest chunks beyond the bound."""
         if not data:
             return
-        data = bytes(data[-self.max_bytes:]) if len(data) > self.max_bytes else bytes(data)
+        cut = max(len(data) - self.max_bytes, 0)
+        data = bytes(data[cut:])
         with self._lock:
+            if cut:                      # the head of a chunk larger than the whole bound
+                self.dropped_bytes += cut
+                self.dropped_chunks += 1
             self._chunks.append((t, data))
             self._bytes += len(data)
             while self._bytes > self.max_bytes:
