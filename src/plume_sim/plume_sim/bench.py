@@ -9,6 +9,14 @@ Prints and merges into ``results/bench.json``:
 * ``conc_queries_per_s_<n>filaments``: concentration point queries per second (batches of
   ``--batch`` points near the plume) against ``n`` filaments;
   ``conc_calls_per_s_5points_<n>filaments``: calls per second for five points (one robot team).
+* ``world_speedup_vs_reference``: the headless 5-robot step (commands, odour and flow at every
+  robot, ``World.step``) with the fast plume kernel against the same world with the frozen
+  plain-numpy kernel of :mod:`plume_sim.core.plume_reference`, timed in one run in
+  interleaved blocks (median of the block ratios); ``world_step_us_fast`` and
+  ``world_step_us_reference`` are the median per-step times of those blocks.
+* ``world_step_us_<n>filaments`` (n = 500, 2000, 8000; 5 robots, release rate and storage set
+  so the plume holds n filaments) and ``world_step_us_<n>robots`` (n = 3, 5, 10, 20; the
+  default plume): the same headless step, median over blocks, in microseconds.
 * ``world_node_rtf_5robots``: the world node in-process with 5 Kheperas at real-time factor 0
   (as fast as possible), sim seconds per wall second, every topic published.
 * ``world_node_rtf1_achieved_5robots``: the same at real-time factor 1 (should be ~1.0).
@@ -22,11 +30,12 @@ import argparse
 import json
 import pathlib
 import time
-from typing import Dict
+from typing import Dict, List, Optional, Sequence
 
 import numpy as np
 
 from plume_sim.core.plume import FilamentIndex
+from plume_sim.core.plume_reference import use_reference_plume
 from plume_sim.core.world import World
 
 FIVE_ROBOTS = [{'name': f'k{i + 1}', 'platform': 'khepera4',
@@ -44,21 +53,86 @@ def bench_headless(seconds: float = 20.0, repeats: int = 3) -> Dict[str, float]:
     return max(runs, key=lambda r: r['world_headless_rtf'])
 
 
-def _headless_once(seconds: float) -> Dict[str, float]:
-    world = World.from_config({'scenario': 'wind_tunnel'}, FIVE_ROBOTS, seed=1)
-    for _ in range(int(20.0 / world.dt)):            # fill the plume first
+def robots(n: int) -> List[dict]:
+    """Return ``n`` Kheperas in a staggered column ~13 m downwind of the tunnel source."""
+    return [{'name': f'k{i + 1}', 'platform': 'khepera4',
+             'start': {'x': 0.7 + 0.3 * (i % 2) + 0.6 * (i // 10),
+                       'y': 0.3 + (1.0 + 0.3 * (i % 10)) % 3.0, 'z': 0.0, 'yaw': 0.0}}
+            for i in range(n)]
+
+
+def _filled_world(robot_list: Sequence[dict], overrides: Optional[dict] = None,
+                  reference: bool = False, fill: float = 20.0) -> World:
+    """Build the wind-tunnel world (seed 1) and run ``fill`` s so the plume is established."""
+    world = World.from_config({'scenario': 'wind_tunnel', 'overrides': dict(overrides or {})},
+                              robot_list, seed=1)
+    if reference:
+        use_reference_plume(world)
+    for _ in range(int(fill / world.dt)):
         world.step()
-    steps = int(seconds / world.dt)
-    points = np.zeros((5, 3))
-    start = time.perf_counter()
-    cpu_start = time.process_time()
-    for k in range(steps):
-        for i, name in enumerate(world.robot_names):
+    return world
+
+
+def _drive(world: World, steps: int, k0: int = 0) -> None:
+    """Run ``steps`` headless steps: twist every robot, ask odour and flow at each, step."""
+    names = world.robot_names
+    points = np.zeros((len(names), 3))
+    for k in range(k0, k0 + steps):
+        for i, name in enumerate(names):
             world.command_twist(name, 0.07, 0.05 * np.sin(0.01 * k + i))
             points[i] = world.pose(name)[:3] + (0.0, 0.0, 0.05)
         world.concentration(points)                  # what the odour sensors ask each step
         world.flow(points)
         world.step()
+
+
+def bench_speedup(blocks: int = 15, steps: int = 60) -> Dict[str, float]:
+    """Fast against reference plume kernel, same 5-robot world, interleaved blocks."""
+    fast = _filled_world(FIVE_ROBOTS)
+    ref = _filled_world(FIVE_ROBOTS, reference=True)
+    t_fast, t_ref = [], []
+    for b in range(blocks):
+        for world, times in ((fast, t_fast), (ref, t_ref)) if b % 2 else \
+                ((ref, t_ref), (fast, t_fast)):
+            start = time.perf_counter()
+            _drive(world, steps, b * steps)
+            times.append((time.perf_counter() - start) / steps * 1e6)
+    ratios = np.array(t_ref) / np.array(t_fast)
+    return {'world_speedup_vs_reference': float(np.median(ratios)),
+            'world_step_us_fast': float(np.median(t_fast)),
+            'world_step_us_reference': float(np.median(t_ref))}
+
+
+def bench_scaling(filament_counts=(500, 2000, 8000), robot_counts=(3, 5, 10, 20),
+                  blocks: int = 9, steps: int = 50) -> Dict[str, float]:
+    """Headless step cost against the filament count and the robot count.
+
+    All the worlds are built first and timed in interleaved blocks (median per world), so a
+    burst of load on the shared machine does not land on one of them only.
+    """
+    worlds = {}
+    # filaments live ~13.7 s in the tunnel (source 13.7 m from the outlet, 1 m/s): release
+    # 20% more than the storage holds, so the ring buffer keeps it at n
+    for n in filament_counts:
+        worlds[f'world_step_us_{n}filaments'] = _filled_world(
+            FIVE_ROBOTS, {'max_filaments': n, 'release_rate': 1.2 * n / 13.7}, fill=16.0)
+    for n in robot_counts:
+        worlds[f'world_step_us_{n}robots'] = _filled_world(robots(n))
+    times = {key: [] for key in worlds}
+    for b in range(blocks):
+        for key, world in worlds.items():
+            start = time.perf_counter()
+            _drive(world, steps, b * steps)
+            times[key].append((time.perf_counter() - start) / steps * 1e6)
+    return {key: float(np.median(t)) for key, t in times.items()}
+
+
+def _headless_once(seconds: float) -> Dict[str, float]:
+    world = _filled_world(FIVE_ROBOTS)
+    steps = int(seconds / world.dt)
+    start = time.perf_counter()
+    cpu_start = time.process_time()
+    _drive(world, steps)
     wall = time.perf_counter() - start
     cpu = time.process_time() - cpu_start
     return {'world_headless_steps_per_s': steps / wall,
@@ -156,6 +230,8 @@ def main(argv=None) -> None:
     args = parser.parse_args(argv)
     results = {}
     results.update(bench_headless(args.headless_seconds))
+    results.update(bench_speedup())
+    results.update(bench_scaling())
     results.update(bench_concentration(batch=args.batch))
     if not args.no_node:
         results['world_node_rtf_5robots'] = bench_node(0.0, args.node_seconds)

@@ -50,7 +50,7 @@ class UniformFlow:
     def velocity(self, points: np.ndarray, t: float) -> np.ndarray:
         """Return the flow velocity (N, 3) m/s at points (N, 3)."""
         n = np.asarray(points).reshape(-1, 3).shape[0]
-        return np.broadcast_to(self.mean_velocity, (n, 3)).copy()
+        return np.repeat(self.mean_velocity[None, :], n, axis=0)
 
 
 class FrozenSeries:

@@ -23,6 +23,7 @@ so the cost grows with the number of filaments near the query points, not the to
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, fields
 from typing import Callable, Optional, Tuple
 
@@ -149,14 +150,21 @@ class FilamentIndex:
         if self.positions.shape[0] != self.widths.shape[0]:
             raise ValueError('filament positions and widths must have the same length')
         self.cutoff_widths = float(cutoff_widths)
-        w = self.widths
-        self._inv_w2 = 1.0 / (w * w)
-        self._inv_w3 = self._inv_w2 / w
-        self._r2_cut = (self.cutoff_widths * w) ** 2
+        # The per-filament kernel constants (1/w^2, 1/w^3, cut-off radius^2) are computed
+        # when needed: a few-point query only needs them for the filaments near its points.
+        self._reach: Optional[float] = None
         self._grid_built = False
 
     #: below this many point-filament pairs a dense evaluation beats building the hash
     DENSE_PAIRS = 40000
+    #: from this many points the dense sum's matrix product is taken over every filament
+    FULL_PRODUCT_POINTS = 12
+
+    def _kernel_constants(self, w: np.ndarray, cut: bool = True
+                          ) -> Tuple[np.ndarray, np.ndarray, Optional[np.ndarray]]:
+        # 1/w^2, 1/w^3 and the squared cut-off radius of filaments of widths w
+        inv_w2 = 1.0 / (w * w)
+        return inv_w2, inv_w2 / w, (self.cutoff_widths * w) ** 2 if cut else None
 
     def _build_grid(self) -> None:
         """Sort the filaments by x-y cell (done once, on the first large query)."""
@@ -175,20 +183,50 @@ class FilamentIndex:
         self._sorted_keys = keys[self._order]
         # Per-filament kernel constants in hash order.
         self._p = self.positions[self._order]
-        self._g_inv_w2 = self._inv_w2[self._order]
-        self._g_inv_w3 = self._inv_w3[self._order]
-        self._g_r2_cut = self._r2_cut[self._order]
+        self._g_inv_w2, self._g_inv_w3, self._g_r2_cut = \
+            self._kernel_constants(self.widths[self._order])
 
     def _kernel_sum_dense(self, pts: np.ndarray) -> np.ndarray:
-        # |p - q|^2 = |p|^2 + |q|^2 - 2 p.q as one small matrix product (centred on the first
-        # point to keep the cancellation error far below w^2); exp only inside the cut-off.
+        # Kernel sum of (7.17). |p - q|^2 = |p|^2 + |q|^2 - 2 p.q, p.q a matrix product (centred on
+        # the first point to keep the cancellation error far below w^2); exp only inside the
+        # cut-off. Only the filaments in the x band of the points, grown by the largest
+        # cut-off radius, can contribute: the work is done on those columns only, with the
+        # same operations in the same order as the all-pairs sum, so the values are the same.
+        # From a dozen points on, OpenBLAS picks the kernel of the product by its shape (and
+        # so its last bits): there the product is taken over every filament, as the all-pairs
+        # sum did, and its band columns are used.
+        if self._reach is None:
+            # a hair wider than the largest cut-off radius (1e-6 of it: far above the rounding
+            # of |p - q|^2 below), so the band drops no filament the all-pairs sum would keep
+            self._reach = self.cutoff_widths * float(self.widths.max()) * (1.0 + 1e-6) + 1e-9
+        px = pts[:, 0]
+        lo, hi = float(px.min()), float(px.max())
+        m = self.widths.shape[0]
+        cols = None                     # every filament
+        if math.isfinite(hi - lo):      # (a non-finite point: no band, each point on its own)
+            # |x - centre| <= half width (its rounding is far below the band's margin)
+            offset = np.subtract(self.positions[:, 0], 0.5 * (lo + hi))
+            near = np.flatnonzero(np.abs(offset, out=offset) <= 0.5 * (hi - lo) + self._reach)
+            if near.size == 0:
+                return np.zeros(pts.shape[0])
+            if 2 * near.size <= m:      # else keeping them all is cheaper than gathering
+                cols = near
         origin = pts[0]
         p = pts - origin
-        q = self.positions - origin
-        r2 = (p * p).sum(1)[:, None] + (q * q).sum(1)[None, :] - 2.0 * (p @ q.T)
-        rows, cols = np.nonzero(r2 < self._r2_cut)
-        contrib = self._inv_w3[cols] * np.exp(-np.maximum(r2[rows, cols], 0.0) *
-                                              self._inv_w2[cols])
+        if cols is not None and pts.shape[0] < self.FULL_PRODUCT_POINTS:
+            q = self.positions[cols] - origin
+            w = self.widths[cols]
+            pq = p @ q.T
+        else:
+            q = self.positions - origin
+            w = self.widths
+            pq = p @ q.T
+            if cols is not None:
+                pq, q, w = pq[:, cols], q[cols], w[cols]
+        r2 = (p * p).sum(1)[:, None] + (q * q).sum(1)[None, :] - 2.0 * pq
+        rows, near_cols = np.nonzero(r2 < (self.cutoff_widths * w) ** 2)
+        inv_w2, inv_w3, _ = self._kernel_constants(w[near_cols], cut=False)
+        contrib = inv_w3 * np.exp(-np.maximum(r2[rows, near_cols], 0.0) * inv_w2)
         return np.bincount(rows, weights=contrib, minlength=pts.shape[0])
 
     def kernel_sum(self, points: np.ndarray) -> np.ndarray:
@@ -206,11 +244,11 @@ class FilamentIndex:
         """
         pts = np.asarray(points, dtype=float).reshape(-1, 3)
         n = pts.shape[0]
-        out = np.zeros(n)
         if n == 0 or self.widths.shape[0] == 0:
-            return out
+            return np.zeros(n)
         if n * self.widths.shape[0] <= self.DENSE_PAIRS:
             return self._kernel_sum_dense(pts)
+        out = np.zeros(n)
         if not self._grid_built:
             self._build_grid()
         ij = np.floor(pts[:, :2] / self.cell).astype(np.int64) - self._origin
@@ -273,6 +311,12 @@ def concentration_from_filaments(positions: np.ndarray, widths: np.ndarray,
 class FilamentPlume:
     """Bounded ring buffer of odour filaments advected by a flow field (7.15-7.16).
 
+    The active filaments, oldest first, are the rows ``[start, start + count)`` of
+    preallocated buffers: a step works in place on views (no per-step concatenation), and
+    recycling moves only the rows on the cheaper side of the recycled filaments. The random
+    draws are those of the plain-numpy kernel kept in :mod:`plume_sim.core.plume_reference`,
+    in the same order from the same generator, so a seed gives the same plume.
+
     Parameters
     ----------
     params : FilamentPlumeParams
@@ -292,16 +336,63 @@ class FilamentPlume:
         self.arena_min = np.asarray(arena[0], dtype=float)
         self.arena_max = np.asarray(arena[1], dtype=float)
         self.capacity = int(params.max_filaments)
-        # Compact storage of the active filaments, oldest first (no holes, no gathers).
-        self._pos = np.zeros((0, 3))
-        self._w2 = np.zeros(0)
-        self._birth = np.zeros(0)
+        self._source = np.asarray(params.source_position, dtype=float)
+        self._xy_bounds = tuple(float(v) for v in (self.arena_min[0], self.arena_max[0],
+                                                   self.arena_min[1], self.arena_max[1]))
+        self._z_bounds = float(self.arena_min[2]), float(self.arena_max[2])
+        self._start = 0
+        self._m = 0
+        self._allocate(min(2 * self.capacity + 64, 4096))       # grown on demand
         self._release_accumulator = 0.0
         self.released = 0
         self.overwritten = 0
         self._index: Optional[FilamentIndex] = None
 
+    def _allocate(self, rows: int) -> None:
+        """(Re)allocate the buffers with ``rows`` rows, keeping the active filaments first."""
+        s, m = self._start, self._m
+        old = getattr(self, '_buf_pos', None)
+        self._rows = int(rows)
+        pos, w2, birth = np.empty((rows, 3)), np.empty(rows), np.empty(rows)
+        if old is not None and m:
+            pos[:m] = self._buf_pos[s:s + m]
+            w2[:m] = self._buf_w2[s:s + m]
+            birth[:m] = self._buf_birth[s:s + m]
+        self._buf_pos, self._buf_w2, self._buf_birth = pos, w2, birth
+        self._start = 0
+        # scratch for one step: the random walk draws, z reflection, inside-arena masks
+        self._noise = np.empty((rows, 3))
+        self._ztmp = np.empty(rows)
+        self._keep = np.empty(rows, dtype=bool)
+        self._mask = np.empty(rows, dtype=bool)
+
+    def _reserve(self, total: int) -> None:
+        """Make room for ``total`` rows from the window start (slide to the front or grow)."""
+        if self._start + total <= self._rows:
+            return
+        if total > self._rows // 2:
+            self._allocate(2 * total + 64)
+            return
+        s, m = self._start, self._m
+        # the window moves to the front; it cannot overlap itself (m < total <= rows/2 < s)
+        self._buf_pos[:m] = self._buf_pos[s:s + m]
+        self._buf_w2[:m] = self._buf_w2[s:s + m]
+        self._buf_birth[:m] = self._buf_birth[s:s + m]
+        self._start = 0
+
     # -- state -------------------------------------------------------------------------
+    @property
+    def _pos(self) -> np.ndarray:
+        return self._buf_pos[self._start:self._start + self._m]
+
+    @property
+    def _w2(self) -> np.ndarray:
+        return self._buf_w2[self._start:self._start + self._m]
+
+    @property
+    def _birth(self) -> np.ndarray:
+        return self._buf_birth[self._start:self._start + self._m]
+
     @property
     def source_position(self) -> np.ndarray:
         """m, source centre (3,)."""
@@ -310,7 +401,7 @@ class FilamentPlume:
     @property
     def count(self) -> int:
         """Number of active filaments."""
-        return int(self._w2.shape[0])
+        return self._m
 
     def filaments(self) -> Tuple[np.ndarray, np.ndarray]:
         """Return (positions (M, 3) m, widths (M,) m) of the active filaments, oldest first."""
@@ -330,23 +421,37 @@ class FilamentPlume:
         self._release_accumulator -= n
         return n
 
-    def _source_samples(self, n: int) -> np.ndarray:
-        """Uniform points in the source sphere, reflected into the arena vertically."""
-        r = self.params.source_radius
+    def _source_samples(self, out: np.ndarray) -> None:
+        """Fill ``out`` (n, 3) with uniform points in the source sphere, reflected vertically."""
+        n = out.shape[0]
         direction = self.rng.normal(size=(n, 3))
-        norm = np.linalg.norm(direction, axis=1, keepdims=True)
-        norm[norm == 0] = 1.0
-        radius = r * self.rng.random((n, 1)) ** (1.0 / 3.0)
-        pts = self.source_position + direction / norm * radius
-        return self._reflect_vertical(pts)
+        norm = np.sqrt(np.square(direction).sum(axis=1, keepdims=True))
+        if not norm.all():
+            norm[norm == 0] = 1.0
+        radius = self.params.source_radius * self.rng.random((n, 1)) ** (1.0 / 3.0)
+        direction /= norm
+        direction *= radius
+        np.add(direction, self._source, out=out)
+        self._reflect_vertical(out[:, 2], norm[:, 0])
 
-    def _reflect_vertical(self, pts: np.ndarray) -> np.ndarray:
-        lo, hi = self.arena_min[2], self.arena_max[2]
-        z = pts[:, 2]
-        np.copyto(z, 2 * lo - z, where=z < lo)
-        np.copyto(z, 2 * hi - z, where=z > hi)
-        np.clip(z, lo, hi, out=z)
-        return pts
+    def _reflect_vertical(self, z: np.ndarray, tmp: np.ndarray) -> None:
+        """Reflect heights ``z`` (a view, changed in place) off the floor and the ceiling.
+
+        ``max(z, 2 lo - z)`` is ``2 lo - z`` exactly when ``z < lo`` (and ``z`` otherwise),
+        likewise ``min(z, 2 hi - z)`` at the ceiling; then clip, as the reference does. After
+        the floor reflection every ``z >= lo``, so with nothing above the ceiling the rest is
+        the identity and is skipped.
+        """
+        lo, hi = self._z_bounds
+        column = z.copy()                     # contiguous: ufuncs on it are faster
+        np.subtract(2 * lo, column, out=tmp)
+        np.maximum(column, tmp, out=column)
+        if column.size and not column.max() <= hi:          # (a NaN takes this path too)
+            np.subtract(2 * hi, column, out=tmp)
+            np.minimum(column, tmp, out=column)
+            np.maximum(column, lo, out=column)
+            np.minimum(column, hi, out=column)
+        z[...] = column
 
     def step(self, t: float, dt: float, flow: FlowFunction) -> None:
         """Advance the plume from ``t`` to ``t + dt``.
@@ -361,42 +466,90 @@ class FilamentPlume:
             ``flow(points (N, 3), t) -> (N, 3)`` velocity (m/s, direction the flow blows to).
         """
         self._index = None
-        m = self._w2.shape[0]
+        m = self._m
         # Release new filaments with a uniform sub-step age (no clumping at large dt); they
-        # are moved together with the old ones, each by its own age.
+        # are moved together with the old ones, each by its own age. Draw order (as in the
+        # reference): Poisson count, ages, directions, radii, then the random walk.
         n = self._release_count(dt)
+        total = m + n
+        self._reserve(total)
+        s = self._start
+        pos = self._buf_pos[s:s + total]
+        w2 = self._buf_w2[s:s + total]
         if n:
             age = self.rng.random(n) * dt
-            self._pos = np.concatenate([self._pos, self._source_samples(n)])
-            self._w2 = np.concatenate([self._w2, np.full(n, self.params.initial_width ** 2)])
-            self._birth = np.concatenate([self._birth, t + dt - age])
+            self._source_samples(pos[m:])
+            w2[m:] = self.params.initial_width ** 2
+            self._buf_birth[s + m:s + total] = t + dt - age
             self.released += n
-            step_dt = np.concatenate([np.full(m, dt), age])
-        else:
-            step_dt = np.full(m, dt)
-        if self._w2.shape[0]:
-            p = self._pos
-            dt_col = step_dt[:, None]
-            noise = self.rng.normal(size=p.shape)
+        self._m = total
+        if total:
+            noise = self._noise[:total]
+            self.rng.standard_normal(out=noise)      # the draws of rng.normal(size=(M, 3))
             # (7.15) advection by the local flow plus a Wiener random walk scaled by sqrt(dt)
-            p += flow(p, t) * dt_col
-            p += (self.params.random_walk_std * np.sqrt(dt_col)) * noise
-            self._reflect_vertical(p)
+            v = np.asarray(flow(pos, t), dtype=float)
+            if v.shape != pos.shape or not v.flags.writeable:
+                v = np.broadcast_to(v, pos.shape).copy()
+            v[:m] *= dt
+            noise[:m] *= self.params.random_walk_std * math.sqrt(dt)
+            if n:
+                v[m:] *= age[:, None]
+                noise[m:] *= (self.params.random_walk_std * np.sqrt(age))[:, None]
+            pos += v
+            pos += noise
+            self._reflect_vertical(pos[:, 2], self._ztmp[:total])
             # (7.16) dw/dt = gamma / (2 w)  <=>  w^2 += gamma dt (exact step, see module doc)
-            self._w2 += self.params.growth_rate * step_dt
-        # Recycle filaments that left the arena horizontally; bound the storage (ring buffer:
-        # the oldest filaments are overwritten first, as in the DISAL plug-in).
-        xy = self._pos[:, :2]
-        keep = np.all((xy >= self.arena_min[:2]) & (xy <= self.arena_max[:2]), axis=1)
-        extra = int(keep.sum()) - self.capacity
+            w2[:m] += self.params.growth_rate * dt
+            if n:
+                w2[m:] += self.params.growth_rate * age
+        self._recycle()
+
+    def _recycle(self) -> None:
+        """Drop filaments that left the arena horizontally; bound the storage.
+
+        Ring buffer: when more than ``capacity`` filaments are inside, the oldest are
+        overwritten first, as in the DISAL plug-in.
+        """
+        total = self._m
+        if not total:
+            return
+        pos = self._pos
+        keep, mask = self._keep[:total], self._mask[:total]
+        # (contiguous copies of the columns: ufuncs on them are faster than on the views)
+        x, y = pos[:, 0].copy(), pos[:, 1].copy()
+        x_lo, x_hi, y_lo, y_hi = self._xy_bounds
+        np.greater_equal(x, x_lo, out=keep)
+        keep &= np.less_equal(x, x_hi, out=mask)
+        keep &= np.greater_equal(y, y_lo, out=mask)
+        keep &= np.less_equal(y, y_hi, out=mask)
+        kept = int(np.count_nonzero(keep))
+        extra = kept - self.capacity
         if extra > 0:
-            oldest = np.flatnonzero(keep)[:extra]
-            keep[oldest] = False
+            keep[np.flatnonzero(keep)[:extra]] = False
             self.overwritten += extra
-        if not keep.all():
-            self._pos = self._pos[keep]
-            self._w2 = self._w2[keep]
-            self._birth = self._birth[keep]
+            kept = self.capacity
+        if kept == total:
+            return
+        gone = np.flatnonzero(~keep)
+        first, last = int(gone[0]), int(gone[-1])
+        s = self._start
+        buffers = (self._buf_pos, self._buf_w2, self._buf_birth)
+        if last + 1 == gone.size:
+            # only the oldest left: the window just starts later
+            self._start = s + gone.size
+        elif last + 1 - gone.size <= total - first - gone.size:
+            # move the survivors older than the last dropped one forward (order kept)
+            rows = s + np.flatnonzero(keep[:last])
+            new_start = s + gone.size
+            for buf in buffers:
+                buf[new_start:s + last + 1] = buf[rows]
+            self._start = new_start
+        else:
+            # move the survivors younger than the first dropped one back
+            rows = s + first + np.flatnonzero(keep[first:])
+            for buf in buffers:
+                buf[s + first:s + first + rows.size] = buf[rows]
+        self._m = kept
 
     # -- sensing -----------------------------------------------------------------------
     def index(self) -> FilamentIndex:
