@@ -91,6 +91,8 @@ BENCH_UNITS: List[Tuple[str, str, str]] = [
     (r'world_speedup_vs_reference', 'ratio',
      'world step: the reference (plain numpy) kernel time / the fast kernel time, one run'),
     (r'world_step_us_(\d+)filaments', 'µs', 'one world step with {0} filaments'),
+    (r'world_step_us_(fast|reference)', 'µs',
+     'one 5-robot tunnel world step with the {0} plume kernel (interleaved, one run)'),
     (r'world_step_us_(\d+)robots', 'µs', 'one world step with {0} robots'),
     (r'world_to_driver_latency_ms_(p\d+)', 'ms (wall)',
      'world clock reaching a sample time to the odour reading in another process ({0})'),
