@@ -237,7 +237,8 @@ def test_foxglove_client_receives_and_decodes_a_running_mission(ros_env, tmp_pat
     from mcap_ros2._dynamic import generate_dynamic
     from websockets.sync.client import connect
     port = _free_port()
-    proc = launch([str(short_mission(tmp_path, duration=200.0)), '--bag-dir',
+    mission = short_mission(tmp_path, duration=200.0)
+    proc = launch([str(mission), '--bag-dir',
                    str(tmp_path / 'bags'), '--foxglove', str(port), '--real-time-factor', '1',
                    '--progress-period', '0'], ros_env)
     wanted = {'/k1/odour': 'plume_msgs/msg/OdourReading',
@@ -255,7 +256,11 @@ def test_foxglove_client_receives_and_decodes_a_running_mission(ros_env, tmp_pat
                 time.sleep(0.2)
         with ws:
             subscribed = {}
-            while len(decoded) < len(wanted):
+            from plume_bringup.foxglove_layout import layout_paths
+            from plume_bringup.mission import load_mission
+            shown = {topic for topic, _ in layout_paths(load_mission(mission))}
+            # until both are decoded and every topic the layout shows has been advertised
+            while len(decoded) < len(wanted) or not shown <= set(channels):
                 left = deadline - time.monotonic()
                 assert left > 0, (f'decoded {sorted(decoded)} of {sorted(wanted)}; advertised '
                                   f'{len(channels)} channels, subscribed {sorted(subscribed)}')
@@ -291,10 +296,8 @@ def test_foxglove_client_receives_and_decodes_a_running_mission(ros_env, tmp_pat
     assert decoded['/k1/odour'][0] > 0                  # sim-time log times, as in the bags
     assert proc.returncode == 130, out
     # every topic and field the mission's Foxglove layout plots is one the bridge advertised
-    from plume_bringup.foxglove_layout import layout_paths
-    from plume_bringup.mission import load_mission
     from plume_bringup.topics import message_class
-    for topic, field in layout_paths(load_mission(short_mission(tmp_path, duration=60.0))):
+    for topic, field in layout_paths(load_mission(mission)):
         assert topic in channels, f'layout topic {topic} not advertised'
         if field:
             cls = message_class(channels[topic]['schemaName'])
