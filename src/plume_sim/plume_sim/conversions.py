@@ -47,7 +47,8 @@ def odometry_msg(world: World, name: str, stamp: TimeMsg) -> Odometry:
     return msg
 
 
-def _transform(parent: str, child: str, xyz, quaternion, stamp: TimeMsg) -> TransformStamped:
+def transform_msg(parent: str, child: str, xyz, quaternion, stamp: TimeMsg) -> TransformStamped:
+    """Build one TransformStamped ``parent -> child`` (translation m, quaternion xyzw)."""
     out = TransformStamped()
     out.header.stamp, out.header.frame_id, out.child_frame_id = stamp, parent, child
     t = out.transform.translation
@@ -65,7 +66,7 @@ def tf_static_msg(world: World, stamp: TimeMsg) -> TFMessage:
     raised by its platform's height).
     """
     return TFMessage(transforms=[
-        _transform(parent, child, xyz, q, stamp)
+        transform_msg(parent, child, xyz, q, stamp)
         for name in world.robot_names
         for parent, child, xyz, q in frames.static_transforms(
             name, world.odour_sensor_heights.get(name, 0.0))])
@@ -76,8 +77,8 @@ def tf_msg(world: World, stamp: TimeMsg) -> TFMessage:
     out = TFMessage()
     for name in world.robot_names:
         pose = world.pose(name)
-        out.transforms.append(_transform(frames.odom(name), frames.base_link(name), pose[:3],
-                                         yaw_quaternion(float(pose[3])), stamp))
+        out.transforms.append(transform_msg(frames.odom(name), frames.base_link(name),
+                                            pose[:3], yaw_quaternion(float(pose[3])), stamp))
     return out
 
 
@@ -286,4 +287,5 @@ def acoustic_frame_dict(msg: AcousticFrame) -> Dict:
 __all__ = ['acoustic_frame_dict', 'acoustic_frame_msg', 'filament_msg', 'float64_array',
            'flow_msg', 'from_time_msg', 'line_of_sight_msg', 'marker_msg', 'odometry_msg',
            'odour_truth_msgs', 'salinity_msg', 'tf_msg', 'tf_static_msg', 'to_time_msg',
+           'transform_msg',
            'wheel_encoders_msg', 'world_info_msg', 'yaw_quaternion']

@@ -468,3 +468,42 @@ def test_ir_emitter_names_from_the_launchers_team(rclpy_context, tmp_path):
         assert driver.name_of(7) == 'robot7'
     finally:
         driver.destroy_node()
+
+
+def test_serial_base_khepera_publishes_its_odometry_frame(rclpy_context, tmp_path):
+    """REP 105 on hardware: the base's dead reckoning as <robot>/odom -> <robot>/base_link on
+    /tf, the sensor frames on /tf_static (no map -> odom: a Khepera does not know where it
+    started), and the frames of every transform connected."""
+    import struct
+
+    from plume_common import frames
+    from plume_common.qos import LATCHED_QOS
+    from tf2_msgs.msg import TFMessage
+
+    from sensor_drivers.core.base import BASE_ENCODERS
+    from sensor_drivers.core.framing import encode_frame
+    from sensor_drivers.nodes.serial_base_node import SerialBaseNode
+    device = PtyDevice(tmp_path / 'ttyBASE')
+    driver = SerialBaseNode(context=rclpy_context, parameter_overrides=_overrides(
+        port=str(tmp_path / 'ttyBASE'), robot_id='k7'))
+    harness = _Harness(rclpy_context, driver)
+    moving = harness.listen(TFMessage, '/tf', RELIABLE_QOS)
+    static = harness.listen(TFMessage, '/tf_static', LATCHED_QOS)
+    try:
+        assert harness.until(lambda: driver.link.connected and static)
+        # equal wheel travel: straight ahead along the start heading (odometry x)
+        for k in range(1, 11):
+            device.write(encode_frame(BASE_ENCODERS, k, struct.pack('<Iii', 100 * k, 1478 * k,
+                                                                    1478 * k)))
+        assert harness.until(lambda: len(moving) >= 9)
+        last = moving[-1].transforms[0]
+        assert (last.header.frame_id, last.child_frame_id) == ('k7/odom', 'k7/base_link')
+        assert last.transform.translation.x == pytest.approx(0.09, abs=0.011)
+        assert abs(last.transform.translation.y) < 1e-9
+        parents = {t.child_frame_id: t.header.frame_id for t in static[0].transforms}
+        assert 'k7/odom' not in parents and parents['k7/gps'] == 'k7/base_link'
+        parents['k7/base_link'] = 'k7/odom'
+        assert frames.frame_problems(parents, ['k7/modem'], root='k7/odom') == []
+    finally:
+        harness.close()
+        device.close()

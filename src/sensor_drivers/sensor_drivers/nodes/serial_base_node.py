@@ -22,9 +22,14 @@ import math
 
 from geometry_msgs.msg import TwistStamped
 from nav_msgs.msg import Odometry
+from plume_common import frames
 from plume_common.angles import quaternion_from_yaw
-from plume_common.guards import stamp_problem
+from plume_common.guards import message_stamp_problem
+from plume_common.odometry import DeadReckoning
+from plume_common.qos import LATCHED_QOS, reliable
 from plume_msgs.msg import SpeedHeadingReference, WheelEncoders
+from plume_sim.conversions import transform_msg
+from tf2_msgs.msg import TFMessage
 
 from sensor_drivers.core.base import (DifferentialDriveBase, MedusaBase, reference_problem,
                                       twist_problem)
@@ -61,22 +66,36 @@ class SerialBaseNode(SerialDriverNode):
                                                      SENSOR_QOS)
             self.create_subscription(TwistStamped, 'cmd_vel', self.guarded(self._on_twist),
                                      RELIABLE_QOS)
+            # REP 105 on hardware: the base's own odometry frame, by dead reckoning
+            self.odometry = DeadReckoning(float(self.get_parameter('axle_length').value))
         else:
             self.base = MedusaBase()
             self.odom_pub = self.create_publisher(Odometry, 'navigation/odom', RELIABLE_QOS)
             self.create_subscription(SpeedHeadingReference, 'reference',
                                      self.guarded(self._on_reference), RELIABLE_QOS)
+        # /tf: <robot>/odom -> <robot>/base_link; /tf_static: the sensor frames on the body,
+        # and for MEDUSA (navigation in map) map -> <robot>/odom as the identity. A Khepera's
+        # odom sits wherever it started: placing it in map is an external tracker's job.
+        self.tf_pub = self.create_publisher(TFMessage, '/tf', reliable(100))
+        self.tf_static_pub = self.create_publisher(TFMessage, '/tf_static', LATCHED_QOS)
+        self.tf_static_pub.publish(TFMessage(transforms=[
+            transform_msg(parent, child, xyz, q, sec_to_stamp(self.now()))
+            for parent, child, xyz, q in frames.static_transforms(
+                self.robot_id, odom_in_map=self.platform != 'khepera')]))
         self._parser = self.base
         self.command_timeout = float(self.get_parameter('command_timeout').value)
         self.create_timer(float(self.get_parameter('command_period').value),
                           self.guarded(self._command))
 
     def _stamp_problem(self, msg: Any, now: float) -> Optional[str]:
-        stamp = msg.header.stamp
-        if stamp.sec == 0 and stamp.nanosec == 0:
-            return None  # unstamped: judged by its arrival time
-        return stamp_problem(stamp_to_sec(stamp), now, future_tolerance=1.0,
-                             expiry=self.command_timeout)
+        # a zero stamp is unstamped: judged by its arrival time
+        return message_stamp_problem(stamp_to_sec(msg.header.stamp), now, future_tolerance=1.0,
+                                     expiry=self.command_timeout)
+
+    def _publish_tf(self, stamp, xyz, yaw: float) -> None:
+        self.tf_pub.publish(TFMessage(transforms=[transform_msg(
+            frames.odom(self.robot_id), frames.base_link(self.robot_id), xyz,
+            quaternion_from_yaw(float(yaw)), stamp)]))
 
     def _on_twist(self, msg: TwistStamped) -> None:
         now = self.now()
@@ -113,6 +132,8 @@ class SerialBaseNode(SerialDriverNode):
                 msg.interval = item.interval
                 msg.left_ticks, msg.right_ticks = item.left_ticks, item.right_ticks
                 self.encoder_pub.publish(msg)
+                x, y, yaw = self.odometry.update(item.left, item.right)
+                self._publish_tf(stamp, (x, y, 0.0), yaw)
             else:
                 odom = Odometry()
                 odom.header.stamp, odom.header.frame_id = stamp, 'map'
@@ -124,6 +145,7 @@ class SerialBaseNode(SerialDriverNode):
                 odom.twist.twist.linear.x, odom.twist.twist.linear.y = item.u, item.v
                 odom.twist.twist.angular.z = item.r
                 self.odom_pub.publish(odom)
+                self._publish_tf(stamp, (item.x, item.y, -item.depth), item.yaw)
             self.record_received(t)
 
 
