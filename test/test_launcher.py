@@ -123,6 +123,42 @@ def test_sigint_mid_mission_leaves_complete_bag_and_no_process(ros_env, tmp_path
     assert not descendants_alive(run_dir)
 
 
+def test_robot_killed_mid_mission_the_rest_reach_the_source(ros_env, tmp_path):
+    """SIGKILL of one robot's host after 20 s of sim time (on_robot_exit: continue, the
+    default): the launcher reports it, the others drop its edges and still reach the source,
+    and the summary and the analysis name the lost robot."""
+    from plume_bringup.analyze import analyse
+    summary_path = tmp_path / 'summary.json'
+    proc = launch(['tunnel_rectangle5', '--bag-dir', str(tmp_path / 'bags'), '--json',
+                   str(summary_path), '--progress-period', '0.5'], ros_env)
+    lines, killed = [], None
+    for line in proc.stdout:
+        lines.append(line)
+        match = re.match(r'\[plume-launch\] t_sim=\s*([0-9.]+)', line)
+        if match and float(match.group(1)) > 20.0:
+            run_dir = next((tmp_path / 'bags').iterdir())
+            hosts = [pid for pid in descendants_alive(run_dir)
+                     if b'__ns:=/k5' in pathlib.Path(f'/proc/{pid}/cmdline').read_bytes()]
+            assert hosts, 'no process of k5 found'
+            for pid in hosts:
+                os.kill(pid, signal.SIGKILL)
+            killed = hosts
+            break
+    else:
+        pytest.fail('launcher ended before 20 s of sim time:\n' + ''.join(lines))
+    out, _ = proc.communicate(timeout=600)
+    out = ''.join(lines) + out
+    assert killed and proc.returncode == 0, out
+    assert 'robot k5 exited' in out and 'goes on without it' in out
+    summary = json.loads(summary_path.read_text())
+    assert summary['reason'] == 'centroid reached the source', summary
+    assert [lost['robot'] for lost in summary['robots_lost']] == ['k5']
+    assert summary['robots_lost'][0]['sim_time'] > 20.0
+    result = analyse(pathlib.Path(summary['bag']), plots=False)
+    assert result['success'], result
+    assert not descendants_alive(pathlib.Path(summary['run_dir']))
+
+
 def test_dead_child_is_reported_and_the_rest_stopped(ros_env, tmp_path):
     """A robot whose node cannot start makes the launcher print its log and exit 3."""
     mission = short_mission(tmp_path, duration=600.0)

@@ -184,13 +184,25 @@ def analyse(bag: pathlib.Path, out: Optional[pathlib.Path] = None, plots: bool =
 
 
 def silenced_robots(run_dir: pathlib.Path) -> List[str]:
-    """Return the robots a ``silence`` event of the recorded mission switched off."""
+    """Return the robots a ``silence`` event switched off, and those whose host died.
+
+    The lost ones are the launcher's ``robots_lost`` in the run's ``summary.json``
+    (``on_robot_exit: continue``); like the silenced, they leave the team's metrics.
+    """
+    import json
+    out: List[str] = []
     try:
         mission = load_mission(run_dir / 'mission.yaml', check_ports=False)
+        out += [e.params['silence'] for e in getattr(mission, 'events', None) or []
+                if e.action == 'silence']
     except MissionError:
-        return []
-    return [e.params['silence'] for e in getattr(mission, 'events', None) or []
-            if e.action == 'silence']
+        pass
+    try:
+        summary = json.loads((run_dir / 'summary.json').read_text())
+    except (OSError, ValueError):
+        summary = {}
+    out += [lost['robot'] for lost in summary.get('robots_lost', []) if lost['robot'] not in out]
+    return out
 
 
 def _formation_edges(run_dir: pathlib.Path) -> List[tuple]:

@@ -529,6 +529,19 @@ def main(argv=None) -> int:
                       f'{child.log_path}:\n{child.tail()}', file=sys.stderr, flush=True)
                 silenced.add(child.name)
                 dead.remove(child)
+            for child in [c for c in dead if c.name.startswith('robot_')]:
+                if mission.on_robot_exit != 'continue' or args.robot or monitor.sim_time <= 0:
+                    break              # (before the start a dead host is a configuration error)
+                # a fleet carries on without a lost robot: its neighbours drop its stale
+                # edges (17.2.3) and the end rule forgets it (mission.on_robot_exit)
+                name = child.name[len('robot_'):]
+                print(f'plume-launch: warning: robot {name} exited with '
+                      f'{child.proc.returncode} at t_sim={monitor.sim_time:.1f} s; the mission '
+                      f'goes on without it (on_robot_exit: continue). Last lines of '
+                      f'{child.log_path}:\n{child.tail()}', file=sys.stderr, flush=True)
+                monitor.robot_lost(name, child.proc.returncode)
+                silenced.add(child.name)
+                dead.remove(child)
             if dead:
                 child = dead[0]
                 reason, code = f'child {child.name} exited with {child.proc.returncode}', \

@@ -67,7 +67,10 @@ SENSORS = ('wind', 'odour', 'range_bearing', 'salinity', 'modem', 'gps_compass',
 NAME_PATTERN = re.compile(r'[a-z][a-z0-9_]*')     # whole names only: fullmatch
 
 MISSION_KEYS = {'name', 'description', 'seed', 'duration', 'world', 'formation', 'params',
-                'end', 'record', 'robots', 'leaders', 'thesis', 'start', 'events'}
+                'end', 'record', 'robots', 'leaders', 'thesis', 'start', 'events',
+                'on_robot_exit'}
+#: what the launcher does when a robot's host process dies (mission.on_robot_exit)
+ROBOT_EXIT_POLICIES = ('continue', 'abort')
 WORLD_KEYS = {'scenario', 'time_step', 'real_time_factor', 'overrides'}
 END_KEYS = set(END_DEFAULTS)     # the end rule's keys (plume_bringup.end_rule)
 RECORD_KEYS = {'enabled', 'segment_duration', 'storage', 'topics'}
@@ -114,6 +117,9 @@ class Mission:
     start: Optional[Dict[str, Any]] = None
     #: timed mission events (plume_bringup.events), validated, in file order
     events: List[Any] = dataclasses.field(default_factory=list)
+    #: ``continue``: a robot host that dies is reported and dropped, the others go on (its
+    #: neighbours drop its stale edges, 17.2.3); ``abort``: the mission ends (exit 3)
+    on_robot_exit: str = 'continue'
 
     def formation_edges(self) -> List[Tuple[str, str]]:
         """Return the formation graph's edges as robot-name pairs (none without a formation)."""
@@ -386,6 +392,10 @@ def load_mission(path, config_dir: Optional[pathlib.Path] = None,
         events = validate_events(raw.get('events'), {r.name: r.role for r in robots})
     except ValueError as error:
         raise MissionError(f'{path}: {error}') from None
+    on_robot_exit = raw.get('on_robot_exit', 'continue')
+    if on_robot_exit not in ROBOT_EXIT_POLICIES:
+        _fail(path, 'mission.on_robot_exit',
+              f'expected one of {", ".join(ROBOT_EXIT_POLICIES)}, got {on_robot_exit!r}')
     start = None
     if raw.get('start') is not None:
         try:
@@ -395,7 +405,7 @@ def load_mission(path, config_dir: Optional[pathlib.Path] = None,
     return Mission(path=path, name=name, description=str(raw.get('description', '')),
                    seed=seed, duration=duration, world=dict(world), formation=formation,
                    params=params, end=end, record=record, robots=robots, raw=dict(raw),
-                   start=start, events=events)
+                   start=start, events=events, on_robot_exit=on_robot_exit)
 
 
 def _resolve_file(path, field: str, value: Any, config_dir: pathlib.Path) -> pathlib.Path:

@@ -91,6 +91,11 @@ class MissionMonitor:
             if robot.role == 'follower':
                 self.node.create_subscription(
                     FollowerStatus, f'/{robot.name}/follower/status', lambda msg: None, 10)
+        # a robot lost mid-mission is silenced in the world too (its IR emitter, modem and
+        # shares go quiet, as for a silence event), so its neighbours drop it (17.2.3)
+        from std_msgs.msg import String
+        self._silence_msg = String
+        self.silence_pub = self.node.create_publisher(String, '/world/silence', 10)
         self.diagnostics = Diagnostics(self.node, 'launcher/monitor', 'launcher')
         self.diagnostics.add(reject_task(self.rejects))
         self.executor = SingleThreadedExecutor(context=self.context)
@@ -113,6 +118,7 @@ class MissionMonitor:
         self.tracers = [r.name for r in robots if r.role in TRACER_ROLES]
         self.events = EventSchedule(controller_events(list(getattr(mission, 'events', []))))
         self.silenced: set = set()
+        self.lost: List[Dict] = []          # robots whose host died (on_robot_exit: continue)
         self.events_applied: List[str] = []
         self.mode_clients: Dict[str, object] = {}
         self._requests: List[tuple] = []        # (robot, mode name, event, wall deadline)
@@ -174,6 +180,16 @@ class MissionMonitor:
                     self._requests.append((name, event.params['set_mode'], event, deadline))
         self._send_requests()
         return silenced_now
+
+    def robot_lost(self, name: str, code: Optional[int]) -> None:
+        """Note that robot ``name``'s host died (exit ``code``): it leaves the end rule."""
+        self.silenced.add(name)
+        self.lost.append({'robot': name, 'exit_code': code, 'sim_time': self.sim_time})
+        if self.rule is not None:
+            self.rule.drop(name)
+        silence = getattr(self, 'silence_pub', None)
+        if silence is not None:
+            silence.publish(self._silence_msg(data=name))
 
     def _send_requests(self) -> None:
         waiting = []
@@ -244,6 +260,7 @@ class MissionMonitor:
             'modes': {n: MODE_NAMES.get(m, str(m)) for n, m in self.modes.items()},
             'source_declared': any(self.declared.values()),
             'silenced': sorted(self.silenced),
+            'robots_lost': list(self.lost),
             'events': list(self.events_applied),
         }
 

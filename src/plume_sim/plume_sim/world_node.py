@@ -67,6 +67,7 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 from rosgraph_msgs.msg import Clock as ClockMsg
+from std_msgs.msg import String
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import MarkerArray
 
@@ -206,6 +207,9 @@ class WorldNode(Node):
                                                   reliable(50))
         self.create_subscription(AcousticFrame, 'world/acoustic_tx', guarded(
             self, self.rejects, self._on_acoustic_tx, 'on_acoustic_tx'), reliable(50))
+        # a robot lost at run time (its host died): silenced as by a mission's silence event
+        self.create_subscription(String, 'world/silence', guarded(
+            self, self.rejects, self._on_silence, 'on_silence'), reliable(10))
         self.odom_pubs, self.nav_pubs, self.wheel_pubs, self.flow_pubs = {}, {}, {}, {}
         self.salinity_pubs, self.odour_truth_pubs, self.sight_pubs = {}, {}, {}
         for robot in self.world.robot_names:
@@ -467,6 +471,16 @@ class WorldNode(Node):
             text = apply_world_event(self.world, event)
             self.get_logger().info(f'event mission.events[{event.index}] at '
                                    f'{self.world.t:.3f} s: {text}')
+
+    def _on_silence(self, msg: String) -> None:
+        name = msg.data
+        if name not in self.world.vehicles:
+            self.rejects.reject('silence_unknown_robot')
+            return
+        self.rejects.accept()
+        if name not in self.world.silenced:
+            self.world.silence(name)
+            self.get_logger().info(f'{name} silenced at {self.world.t:.3f} s (lost)')
 
     def _stop_robot(self, robot: str) -> None:
         self.world.stop_vehicle(robot)
