@@ -24,6 +24,8 @@ Schema (units: m, rad, s)::
                                        # stop_distance, arrival_radius, success_radius (m)
       events: [{t: 30.0, set_mode: windless}, {t: 60.0, silence: k5}]   # plume_bringup.events
       record: {enabled: true, segment_duration: 30.0, storage: mcap}
+      on_robot_exit: continue          # a robot host dying after the start: the rest go on
+                                       # without it (continue), or the mission ends (abort)
       robots:
         - name: k1                     # ROS namespace, [a-z][a-z0-9_]*
           platform: khepera4           # khepera3 | khepera4 | flyer | medusa | unicycle
