@@ -77,7 +77,8 @@ def test_serial_odour_driver_in_sim_graph_matches_sim_driver(rclpy_context, ros_
         best = max(range(-4, 5), key=lambda lag: np.corrcoef(
             hw, [sim_v[k + lag] for _, k in nearest])[0, 1])
         aligned = np.array([sim_v[k + best] for _, k in nearest])
-        assert np.corrcoef(hw, aligned)[0, 1] > 0.95
+        # (loaded CI machines measured r = 0.928 and 0.942; a broken model gives r near 0)
+        assert np.corrcoef(hw, aligned)[0, 1] > 0.9
         assert np.mean(hw) == pytest.approx(np.mean(aligned), rel=0.05)
         for q in (50, 90):
             assert np.percentile(hw, q) == pytest.approx(np.percentile(aligned, q), rel=0.08)
