@@ -16,8 +16,11 @@ the launcher even if the launcher itself is killed: ``PR_SET_PDEATHSIG``):
 While running it prints progress (sim time, real-time factor, formation centroid's distance to
 the source, tracer modes) and ends when the mission ends (source declared, timeout in sim time,
 centroid past the source), on Ctrl-C/SIGTERM, or when a child dies (its log tail is printed and
-the exit code is 3). DDS defaults to loopback (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``)
-unless ``--discovery-range SUBNET`` is given for a real fleet.
+the exit code is 3). A robot host that dies after its controller was heard is instead reported
+and dropped, and the others go on (``mission.on_robot_exit: continue``, the default; ``abort``
+keeps the old rule); when every robot is lost the mission ends with exit 3. DDS defaults to
+loopback (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``) unless ``--discovery-range SUBNET`` is
+given for a real fleet.
 """
 
 from __future__ import annotations
@@ -530,11 +533,14 @@ def main(argv=None) -> int:
                 silenced.add(child.name)
                 dead.remove(child)
             for child in [c for c in dead if c.name.startswith('robot_')]:
-                if mission.on_robot_exit != 'continue' or args.robot or monitor.sim_time <= 0:
-                    break              # (before the start a dead host is a configuration error)
+                name = child.name[len('robot_'):]
+                # only a robot seen working is lost; a host that dies before its controller
+                # was heard (a configuration error, a crash at start-up) ends the mission
+                if mission.on_robot_exit != 'continue' or args.robot or \
+                        name not in monitor.heard:
+                    break
                 # a fleet carries on without a lost robot: its neighbours drop its stale
                 # edges (17.2.3) and the end rule forgets it (mission.on_robot_exit)
-                name = child.name[len('robot_'):]
                 print(f'plume-launch: warning: robot {name} exited with '
                       f'{child.proc.returncode} at t_sim={monitor.sim_time:.1f} s; the mission '
                       f'goes on without it (on_robot_exit: continue). Last lines of '
@@ -542,6 +548,10 @@ def main(argv=None) -> int:
                 monitor.robot_lost(name, child.proc.returncode)
                 silenced.add(child.name)
                 dead.remove(child)
+            if not dead and monitor.lost and \
+                    {r.name for r in robots} <= {lost['robot'] for lost in monitor.lost}:
+                reason, code = 'every robot lost', EXIT_CHILD_DIED
+                break
             if dead:
                 child = dead[0]
                 reason, code = f'child {child.name} exited with {child.proc.returncode}', \
@@ -585,7 +595,9 @@ def main(argv=None) -> int:
         if key in summary:
             print(f'  {key}: {summary[key]}')
     print(f'  bag: {run_dir / "bag"}')
-    bad = {k: v for k, v in codes.items() if v not in (0, None, -2, 130, -signal.SIGINT)}
+    lost = {f"robot_{entry['robot']}" for entry in monitor.lost}
+    bad = {k: v for k, v in codes.items()
+           if v not in (0, None, -2, 130, -signal.SIGINT) and k not in lost}
     if bad and code == EXIT_OK:
         print(f'plume-launch: children exited with errors: {bad}', file=sys.stderr)
     return code

@@ -90,9 +90,11 @@ class MissionMonitor:
                     SetMode, f'/{robot.name}/tracer/set_mode')
             if robot.role == 'follower':
                 self.node.create_subscription(
-                    FollowerStatus, f'/{robot.name}/follower/status', lambda msg: None, 10)
-        # a robot lost mid-mission is silenced in the world too (its IR emitter, modem and
-        # shares go quiet, as for a silence event), so its neighbours drop it (17.2.3)
+                    FollowerStatus, f'/{robot.name}/follower/status',
+                    lambda msg, name=robot.name: self.heard.add(name), 10)
+        # a robot lost mid-mission is silenced in the world too (its IR emitter and modem go
+        # quiet, as for a silence event; its shares stopped with its host), so its neighbours
+        # drop it (17.2.3)
         from std_msgs.msg import String
         self._silence_msg = String
         self.silence_pub = self.node.create_publisher(String, '/world/silence', 10)
@@ -119,6 +121,7 @@ class MissionMonitor:
         self.events = EventSchedule(controller_events(list(getattr(mission, 'events', []))))
         self.silenced: set = set()
         self.lost: List[Dict] = []          # robots whose host died (on_robot_exit: continue)
+        self.heard: set = set()             # robots whose controller has published status
         self.events_applied: List[str] = []
         self.mode_clients: Dict[str, object] = {}
         self._requests: List[tuple] = []        # (robot, mode name, event, wall deadline)
@@ -150,6 +153,7 @@ class MissionMonitor:
             self.positions[name] = np.array([p.x, p.y, p.z])
 
     def _on_status(self, name: str, msg) -> None:
+        self.heard.add(name)
         self.modes[name] = msg.mode
         self.declared[name] = bool(msg.source_declared)
 
@@ -259,7 +263,7 @@ class MissionMonitor:
             'arrival_time': None if self.rule is None else self.rule.arrival_time,
             'modes': {n: MODE_NAMES.get(m, str(m)) for n, m in self.modes.items()},
             'source_declared': any(self.declared.values()),
-            'silenced': sorted(self.silenced),
+            'silenced': sorted(self.silenced - {lost['robot'] for lost in self.lost}),
             'robots_lost': list(self.lost),
             'events': list(self.events_applied),
         }

@@ -82,6 +82,7 @@ def test_good_mission_loads(config_dir):
     (lambda m: m.update(formation='formations/none.yaml'), 'mission.formation', 'not found'),
     (lambda m: m['world'].pop('scenario'), 'mission.world.scenario', 'missing'),
     (lambda m: m.update(seed=1.5), 'mission.seed', 'integer'),
+    (lambda m: m.update(on_robot_exit='ignore'), 'mission.on_robot_exit', 'continue, abort'),
     (lambda m: m.update(end={'stop_distance': -1.0}), 'mission.end.stop_distance', '>= 0'),
     (lambda m: m.update(end={'arrival_radus': 5.0}), 'mission.end.arrival_radus',
      'did you mean'),
