@@ -124,7 +124,7 @@ def test_sigint_mid_mission_leaves_complete_bag_and_no_process(ros_env, tmp_path
 
 
 def test_robot_killed_mid_mission_the_rest_reach_the_source(ros_env, tmp_path):
-    """SIGKILL of one robot's host after 20 s of sim time (on_robot_exit: continue, the
+    """SIGKILL of one robot's host after 30 s of sim time (on_robot_exit: continue, the
     default): the launcher reports it, the others drop its edges and still reach the source,
     and the summary and the analysis name the lost robot."""
     from plume_bringup.analyze import analyse
@@ -135,7 +135,8 @@ def test_robot_killed_mid_mission_the_rest_reach_the_source(ros_env, tmp_path):
     for line in proc.stdout:
         lines.append(line)
         match = re.match(r'\[plume-launch\] t_sim=\s*([0-9.]+)', line)
-        if match and float(match.group(1)) > 20.0:
+        # 30 s of sim time (about 15 s of wall time): the monitor has heard k5's controller
+        if match and float(match.group(1)) > 30.0 and 'mode=tracing' in line:
             run_dir = next((tmp_path / 'bags').iterdir())
             hosts = [pid for pid in descendants_alive(run_dir)
                      if b'__ns:=/k5' in pathlib.Path(f'/proc/{pid}/cmdline').read_bytes()]
@@ -145,7 +146,7 @@ def test_robot_killed_mid_mission_the_rest_reach_the_source(ros_env, tmp_path):
             killed = hosts
             break
     else:
-        pytest.fail('launcher ended before 20 s of sim time:\n' + ''.join(lines))
+        pytest.fail('launcher ended before 30 s of sim time:\n' + ''.join(lines))
     out, _ = proc.communicate(timeout=600)
     out = ''.join(lines) + out
     assert killed and proc.returncode == 0, out
@@ -153,7 +154,7 @@ def test_robot_killed_mid_mission_the_rest_reach_the_source(ros_env, tmp_path):
     summary = json.loads(summary_path.read_text())
     assert summary['reason'] == 'centroid reached the source', summary
     assert [lost['robot'] for lost in summary['robots_lost']] == ['k5']
-    assert summary['robots_lost'][0]['sim_time'] > 20.0
+    assert summary['robots_lost'][0]['sim_time'] > 30.0
     result = analyse(pathlib.Path(summary['bag']), plots=False)
     assert result['success'], result
     assert not descendants_alive(pathlib.Path(summary['run_dir']))

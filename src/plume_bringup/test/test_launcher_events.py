@@ -20,8 +20,9 @@ pytest.importorskip('plume_msgs.msg', reason='needs the colcon install (tools/wi
 def test_set_mode_and_silence_events_in_the_graph(ros_env, tmp_path):
     document = yaml.safe_load((ROOT / 'config' / 'missions' / 'tunnel_line3.yaml').read_text())
     # long enough for the launcher's monitor to have heard every tracer's status on a slow
-    # machine (its discovery runs while the mission does)
-    document['mission']['duration'] = 20.0
+    # machine (its discovery runs while the mission does; 20 s of sim time, about 10 s of
+    # wall time at real-time factor 0, once missed k2 on a loaded CI machine)
+    document['mission']['duration'] = 60.0
     document['mission']['events'] = [{'t': 2.0, 'set_mode': 'stopped', 'robot': 'k1'},
                                      {'t': 3.0, 'silence': 'k3'}]
     mission = tmp_path / 'events.yaml'
@@ -33,7 +34,7 @@ def test_set_mode_and_silence_events_in_the_graph(ros_env, tmp_path):
                             capture_output=True, text=True, timeout=240)
     assert result.returncode == 0, result.stdout + result.stderr
     summary = json.loads(summary_path.read_text())
-    assert summary['reason'] == 'timeout (20 s sim time)', summary
+    assert summary['reason'] == 'timeout (60 s sim time)', summary
     assert summary['silenced'] == ['k3']
     assert summary['modes']['k1'] == 'stopped' and summary['modes']['k2'] != 'stopped'
     assert any('mission.events[0]' in e and 'k1 set to stopped' in e
