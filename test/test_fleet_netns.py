@@ -18,7 +18,6 @@ import pathlib
 import shutil
 import subprocess
 import sys
-import time
 import uuid
 
 import pytest
@@ -95,11 +94,10 @@ def _capture(args, path):
     log = open(path.with_suffix('.log'), 'w')
     proc = subprocess.Popen(['tcpdump', '-n', '-U', '-w', str(path), *args], stdout=log,
                             stderr=subprocess.STDOUT)
-    deadline = time.monotonic() + 15
-    while 'listening on' not in path.with_suffix('.log').read_text():
-        assert proc.poll() is None and time.monotonic() < deadline, \
-            path.with_suffix('.log').read_text()
-        time.sleep(0.05)               # waiting for a condition with a deadline
+    from plume_bringup.testing import wait_until
+    wait_until(lambda: proc.poll() is not None or
+               'listening on' in path.with_suffix('.log').read_text(), 15, 'tcpdump to listen')
+    assert proc.poll() is None, path.with_suffix('.log').read_text()
     return proc, log
 
 

@@ -46,6 +46,20 @@ def spin_until(executor, predicate: Callable[[], bool], timeout: float,
     return bool(predicate())
 
 
+def wait_until(predicate: Callable[[], bool], timeout: float, what: str,
+               step: float = 0.05) -> None:
+    """Poll ``predicate()`` until it holds; AssertionError naming ``what`` after ``timeout`` s.
+
+    For conditions outside an executor (a file appearing, a process printing a line): a
+    condition wait with a deadline, returning as soon as it holds.
+    """
+    deadline = time.monotonic() + timeout
+    while not predicate():
+        if time.monotonic() > deadline:
+            raise AssertionError(f'timed out after {timeout} s waiting for {what}')
+        time.sleep(step)
+
+
 def start_process(args: Iterable[str], env: dict, log_path: str) -> subprocess.Popen:
     """Start a child Python process in its own session, output to ``log_path``."""
     log = open(log_path, 'wb')

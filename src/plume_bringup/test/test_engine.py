@@ -11,13 +11,13 @@ import os
 import signal
 import subprocess
 import sys
-import time
 
 import pytest
 
 from plume_bringup import sweep
 from plume_bringup.engine import dask_engine, failed_row
 from plume_bringup.sweep import Cell, run_sweep
+from plume_bringup.testing import wait_until
 
 #: 2 s of sim time in the tunnel: a run costs well under a second
 SHORT = {'duration': 2.0}
@@ -36,15 +36,6 @@ def _rows(path):
             for rid, row in sweep.latest_rows(path).items()}
 
 
-def _wait_for(predicate, timeout, what):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if predicate():
-            return
-        time.sleep(0.1)        # polling a condition with a deadline, not a fixed wait
-    raise AssertionError(f'timed out after {timeout} s waiting for {what}')
-
-
 @pytest.fixture
 def cluster(tmp_path, ros_env):
     """A scheduler and two workers on loopback; yields (address, worker processes)."""
@@ -58,7 +49,7 @@ def cluster(tmp_path, ros_env):
                               env=env, stdout=logs[0], stderr=subprocess.STDOUT,
                               start_new_session=True)]
     try:
-        _wait_for(scheduler_file.exists, 60, 'the scheduler file')
+        wait_until(scheduler_file.exists, 60, 'the scheduler file')
         address = json.loads(scheduler_file.read_text())['address']
         assert address.startswith('tcp://127.0.0.1:'), address
         for log in logs[1:]:
