@@ -49,6 +49,7 @@ from plume_common.diagnostics import Diagnostics, OK, WARN
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -544,19 +545,14 @@ def main(args=None) -> int:
 
 
 def make_executor():
-    """Return rclpy's events executor (C++ dispatch), else a single-threaded executor.
+    """Return rclpy's events executor (C++ dispatch), or the single-threaded one on request.
 
     Measured here: the events executor took 10 kHz of small messages without a loss where the
     wait-set executor lost 4 % at 5 kHz (docs/recording.md); ``PLUME_RECORDER_EXECUTOR=single``
     selects the latter.
     """
     if os.environ.get('PLUME_RECORDER_EXECUTOR', 'events') == 'events':
-        try:
-            from rclpy.experimental import EventsExecutor
-        except ImportError:
-            pass
-        else:
-            return EventsExecutor()
+        return EventsExecutor()
     return SingleThreadedExecutor()
 
 

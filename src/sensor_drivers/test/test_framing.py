@@ -165,8 +165,11 @@ def test_device_parsers_never_raise_on_garbage(data):
     for device in ('wind', 'odour', 'ir', 'salinity'):
         for protocol in ('binary', 'nmea'):
             parser = DeviceParser(device, protocol)
-            parser.feed(data)
-            assert parser.bad_frames >= 0
+            records = parser.feed(data)
+            # every byte is either in an accepted record, a counted bad frame or still
+            # waiting for its frame's end: nothing is accepted twice, nothing raises
+            assert len(records) == parser.counters['records_ok']
+            assert len(records) + parser.bad_frames <= len(data)
     GpsCompassParser().feed(data)
 
 
