@@ -1,6 +1,7 @@
 """Statistics of the evaluation against hand-computed values."""
 
 import math
+import pathlib
 
 import numpy as np
 import pytest
@@ -78,3 +79,29 @@ def test_describe_and_crosswind_error():
     assert d['q1'] == pytest.approx(1.75) and d['q3'] == pytest.approx(3.25)
     assert math.isnan(em.describe([])['mean'])
     assert em.crosswind_error(1.85, 1.9) == pytest.approx(0.05)
+
+
+def test_silenced_robots_reads_the_missions_events_and_the_launchers_lost_hosts(tmp_path):
+    """A run directory's silenced robots: those of the mission's silence events, then those
+    whose host died (summary.json robots_lost), each once; a run without either has none."""
+    import json
+    import shutil
+
+    import yaml
+    from plume_bringup.analyze import silenced_robots
+    config = pathlib.Path(__file__).resolve().parents[3] / 'config'
+    (tmp_path / 'config').mkdir()
+    for sub in ('formations', 'params'):
+        shutil.copytree(config / sub, tmp_path / 'config' / sub)
+    doc = yaml.safe_load((config / 'missions' / 'tunnel_line3.yaml').read_text())
+    run = tmp_path / 'config' / 'run'
+    run.mkdir()
+    (run / 'mission.yaml').write_text(yaml.safe_dump(doc))
+    assert silenced_robots(run) == []
+    doc['mission']['events'] = [{'t': 30.0, 'silence': 'k3'}]
+    (run / 'mission.yaml').write_text(yaml.safe_dump(doc))
+    assert silenced_robots(run) == ['k3']
+    (run / 'summary.json').write_text(json.dumps({'robots_lost': [
+        {'robot': 'k1', 'exit_code': -9, 't_sim': 41.0},
+        {'robot': 'k3', 'exit_code': -9, 't_sim': 50.0}]}))
+    assert silenced_robots(run) == ['k3', 'k1']

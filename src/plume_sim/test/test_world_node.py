@@ -340,3 +340,47 @@ def test_commands_are_the_only_witnesses_and_applied_first(rclpy_context):
         executor.shutdown()
         probe.destroy_node()
         world.destroy_node()
+
+
+def test_world_silence_topic_mutes_a_lost_robot_and_rejects_unknown_names(rclpy_context):
+    """/world/silence (the launcher's monitor, for a robot whose host died) silences that
+    robot in the world once; an unknown name is rejected and counted, not raised."""
+    import rclpy
+    from plume_bringup.testing import spin_until
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.parameter import Parameter
+    from std_msgs.msg import String
+
+    from plume_sim.world_node import WorldNode
+    world = WorldNode(context=rclpy_context, parameter_overrides=[
+        Parameter('scenario', value='webots'),
+        Parameter('robots', value=['k1 khepera3 5 2 0 0', 'k2 khepera3 5 1 0 0']),
+        Parameter('real_time_factor', value=0.0)])
+    probe = rclpy.create_node('monitor_probe', context=rclpy_context)
+    executor = SingleThreadedExecutor(context=rclpy_context)
+    executor.add_node(world)
+    executor.add_node(probe)
+    try:
+        calls = []
+        silence = world.world.silence
+
+        def counting(name):
+            calls.append(name)
+            silence(name)
+        world.world.silence = counting
+        pub = probe.create_publisher(String, '/world/silence', 10)
+        assert spin_until(executor, lambda: pub.get_subscription_count() > 0, 10.0)
+        assert not world.world.silenced
+        pub.publish(String(data='k9'))
+        assert spin_until(executor,
+                          lambda: world.rejects.rejected['silence_unknown_robot'] == 1, 10.0)
+        assert not world.world.silenced and calls == []
+        pub.publish(String(data='k2'))
+        pub.publish(String(data='k2'))                      # a repeat changes nothing
+        pub.publish(String(data='k9'))                      # sent after both: all arrived
+        assert spin_until(executor,
+                          lambda: world.rejects.rejected['silence_unknown_robot'] == 2, 10.0)
+        assert world.world.silenced == {'k2'} and calls == ['k2']
+        assert not world.world.line_of_sight('k1', 'k2')   # its IR board is off
+    finally:
+        executor.shutdown()
