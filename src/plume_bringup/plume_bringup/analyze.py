@@ -30,7 +30,7 @@ from formation_control import metrics
 from plume_common.angles import yaw_from_quaternion
 
 from plume_bringup.bagfiles import segment_paths
-from plume_bringup.mission import MissionError, load_mission
+from plume_bringup.mission import load_mission, Mission, MissionError
 from plume_bringup.robot_config import make_controller, robot_parameter_sources
 from plume_bringup.sweep import follower_truth
 
@@ -173,9 +173,11 @@ def analyse(bag: pathlib.Path, out: Optional[pathlib.Path] = None, plots: bool =
                                              for r in tracers))
     if data['follower']:
         stacks = recorded_stacks(run_dir, int(result.get('seed', 0)))
+        quiet = silence_times(run_dir)
         for robot, status in data['follower'].items():
-            result.setdefault('followers', {})[robot] = follower_result(
-                stacks, robot, data['odom'], status)
+            entry = follower_entry(stacks, robot, data['odom'], status,
+                                   quiet.get(robot, math.inf))
+            result.setdefault('followers', {})[robot] = entry
     (out / 'analysis.json').write_text(json.dumps(result, indent=2, default=_jsonable))
     if plots:
         from plume_bringup import plots as plotting
@@ -189,20 +191,50 @@ def silenced_robots(run_dir: pathlib.Path) -> List[str]:
     The lost ones are the launcher's ``robots_lost`` in the run's ``summary.json``
     (``on_robot_exit: continue``); like the silenced, they leave the team's metrics.
     """
+    return list(silence_times(run_dir))
+
+
+def mission_silence_times(mission: Mission) -> Dict[str, float]:
+    """Return robot -> sim time (s) of the mission's first ``silence`` event for it."""
+    out: Dict[str, float] = {}
+    for event in getattr(mission, 'events', None) or []:
+        if event.action == 'silence':
+            out.setdefault(event.params['silence'], float(event.t))
+    return out
+
+
+def silence_times(run_dir: pathlib.Path) -> Dict[str, float]:
+    """Return robot -> sim time (s) it went silent: silence events first, then lost hosts."""
     import json
-    out: List[str] = []
     try:
-        mission = load_mission(run_dir / 'mission.yaml', check_ports=False)
-        out += [e.params['silence'] for e in getattr(mission, 'events', None) or []
-                if e.action == 'silence']
+        out = mission_silence_times(load_mission(run_dir / 'mission.yaml', check_ports=False))
     except MissionError:
-        pass
+        out = {}
     try:
         summary = json.loads((run_dir / 'summary.json').read_text())
     except (OSError, ValueError):
         summary = {}
-    out += [lost['robot'] for lost in summary.get('robots_lost', []) if lost['robot'] not in out]
+    for lost in summary.get('robots_lost', []):
+        out.setdefault(lost['robot'], float(lost.get('sim_time', 0.0)))
     return out
+
+
+def follower_entry(stacks: Dict, follower: str, tracks: Dict[str, np.ndarray],
+                   status: np.ndarray, silent_at: float = math.inf) -> Dict:
+    """Return a follower's result (:func:`follower_result`) up to the time it fell silent.
+
+    A follower silenced by an event or lost with its host is measured only while it ran
+    (``statistics_until_s`` says until when); one silent before two status rows has none.
+    """
+    kept = status[status[:, 0] < silent_at]
+    cut = {r: track[track[:, 0] < silent_at] for r, track in tracks.items()}
+    if len(kept) < 2 or len(cut.get(follower, ())) < 2:
+        entry: Dict = {'est_samples': 0}
+    else:
+        entry = follower_result(stacks, follower, cut, kept)
+    if math.isfinite(silent_at):
+        entry['statistics_until_s'] = float(silent_at)
+    return entry
 
 
 def _formation_edges(run_dir: pathlib.Path) -> List[tuple]:

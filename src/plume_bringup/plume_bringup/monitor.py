@@ -55,7 +55,9 @@ class MissionMonitor:
 
     def __init__(self, mission: Mission, robots: List[RobotSpec], env: Dict[str, str],
                  duration: float, simulated: bool = True) -> None:
-        from plume_msgs.msg import FollowerStatus, TracerStatus, WorldInfo
+        from plume_msgs.msg import (FollowerStatus, SpeedHeadingReference, TracerStatus,
+                                    WorldInfo)
+        from std_msgs.msg import String
         from plume_msgs.srv import SetMode
         from nav_msgs.msg import Odometry
         from rosgraph_msgs.msg import Clock
@@ -89,13 +91,14 @@ class MissionMonitor:
                 self.mode_clients[robot.name] = self.node.create_client(
                     SetMode, f'/{robot.name}/tracer/set_mode')
             if robot.role == 'follower':
-                self.node.create_subscription(
-                    FollowerStatus, f'/{robot.name}/follower/status',
-                    lambda msg, name=robot.name: self.heard.add(name), 10)
+                subscribe(FollowerStatus, f'/{robot.name}/follower/status',
+                          lambda msg, name=robot.name: self.heard.add(name), 10, 'on_follower')
+            if robot.role == 'leader':               # a leader's controller: its references
+                subscribe(SpeedHeadingReference, f'/{robot.name}/reference',
+                          lambda msg, name=robot.name: self.heard.add(name), 10, 'on_leader')
         # a robot lost mid-mission is silenced in the world too (its IR emitter and modem go
         # quiet, as for a silence event; its shares stopped with its host), so its neighbours
         # drop it (17.2.3)
-        from std_msgs.msg import String
         self._silence_msg = String
         self.silence_pub = self.node.create_publisher(String, '/world/silence', 10)
         self.diagnostics = Diagnostics(self.node, 'launcher/monitor', 'launcher')

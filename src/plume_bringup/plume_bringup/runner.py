@@ -34,7 +34,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence
 
 import numpy as np
 
-from plume_bringup.analyze import follower_result, tracer_metrics
+from plume_bringup.analyze import follower_entry, mission_silence_times, tracer_metrics
 from plume_bringup.end_rule import EndRule
 from plume_bringup.events import apply_event, check_world_events, EventSchedule
 from plume_bringup.robot_config import (make_controller, node_values, robot_parameter_sources,
@@ -351,11 +351,13 @@ class HeadlessMission:
                                for s in self.stacks if s.name in tracers}
             result['source_declared'] = any(getattr(s.controller, 'declared', False)
                                             for s in self.stacks)
+        quiet = mission_silence_times(mission)
         for stack in self.stacks:
             log = getattr(stack.controller, 'status_log', None)
             if stack.spec.role == 'follower' and log:
-                result.setdefault('followers', {})[stack.name] = follower_result(
-                    self.by_name, stack.name, tracks, np.asarray(log, dtype=float))
+                result.setdefault('followers', {})[stack.name] = follower_entry(
+                    self.by_name, stack.name, tracks, np.asarray(log, dtype=float),
+                    quiet.get(stack.name, math.inf))
         return result
 
     def tracks(self) -> Dict[str, np.ndarray]:

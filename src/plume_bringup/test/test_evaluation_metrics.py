@@ -88,7 +88,7 @@ def test_silenced_robots_reads_the_missions_events_and_the_launchers_lost_hosts(
     import shutil
 
     import yaml
-    from plume_bringup.analyze import silenced_robots
+    from plume_bringup.analyze import silence_times, silenced_robots
     config = pathlib.Path(__file__).resolve().parents[3] / 'config'
     (tmp_path / 'config').mkdir()
     for sub in ('formations', 'params'):
@@ -102,6 +102,22 @@ def test_silenced_robots_reads_the_missions_events_and_the_launchers_lost_hosts(
     (run / 'mission.yaml').write_text(yaml.safe_dump(doc))
     assert silenced_robots(run) == ['k3']
     (run / 'summary.json').write_text(json.dumps({'robots_lost': [
-        {'robot': 'k1', 'exit_code': -9, 't_sim': 41.0},
-        {'robot': 'k3', 'exit_code': -9, 't_sim': 50.0}]}))
+        {'robot': 'k1', 'exit_code': -9, 'sim_time': 41.0},
+        {'robot': 'k3', 'exit_code': -9, 'sim_time': 50.0}]}))
     assert silenced_robots(run) == ['k3', 'k1']
+    assert silence_times(run) == {'k3': 30.0, 'k1': 41.0}    # the event came first for k3
+
+
+def test_a_silenced_follower_is_measured_only_while_it_ran():
+    """Headless, the follower silenced at 150 s has its statistics up to then; the same
+    mission without the event measures the whole run (the graph's analysis shares this)."""
+    from plume_bringup.runner import run_mission
+    overrides = {'duration': 200.0}
+    full = run_mission('lawnmower_simple', seed=2, overrides=overrides)
+    cut = run_mission('lawnmower_simple', seed=2, overrides={
+        **overrides, 'events': [{'t': 150.0, 'silence': 'auv'}]})
+    (name, whole), = full['followers'].items()
+    part = cut['followers'][name]
+    assert 'statistics_until_s' not in whole
+    assert part['statistics_until_s'] == 150.0
+    assert part['est_samples'] < whole['est_samples']
