@@ -80,10 +80,22 @@ FORMATION_METHODS = {'formation_rectangle5': 'table18_1_rectangle5',
 BASELINE_METHODS = ('surge_cast', 'casting', 'upwind')
 BASELINE_MISSION = 'tunnel_surge_cast'
 COMPARE_METHODS = tuple(FORMATION_METHODS) + BASELINE_METHODS
-#: meandering wind of the harder condition (plume_sim MeanderingFlow)
-MEANDER_FLOW = {'model': 'meandering', 'velocity': [-1.0, 0.0, 0.0], 'direction_std': 0.15,
-                'speed_std': 0.05, 'correlation_time': 5.0}
-CONDITIONS = {'tunnel': {}, 'meander': {'world.overrides.flow': MEANDER_FLOW}}
+#: meandering wind of the harder condition: the flow of the committed scenario
+#: config/scenarios/wind_tunnel_meandering.yaml (plume_sim MeanderingFlow), put on each cell's own
+#: scenario, so the two conditions differ only in the wind
+MEANDER_SCENARIO = 'wind_tunnel_meandering.yaml'
+CONDITIONS = ('tunnel', 'meander')
+
+
+def condition_overrides(condition: str) -> Dict[str, Any]:
+    """Return the mission overrides of a comparison condition (``tunnel``: none)."""
+    if condition == 'meander':
+        return {'world.overrides.flow': build(MEANDER_SCENARIO)['flow']}
+    if condition != 'tunnel':
+        raise ValueError(f'unknown condition {condition!r}; known: {CONDITIONS}')
+    return {}
+
+
 COMPARE_OFFSET = 0.5                         #: m, start line off the plume axis (18.2.1 a/b)
 OFFSET_METHODS = ('formation_rectangle5', 'formation_line3') + BASELINE_METHODS
 OFFSETS = (0.0, 0.25, 0.5, 0.75, 1.0, 1.25)  #: m, to the right of the plume axis
@@ -223,7 +235,7 @@ def table20_cells(seeds: Sequence[int], heights: Sequence[float] = TABLE20_HEIGH
 
 
 def compare_cells(seeds: Sequence[int], methods: Sequence[str] = COMPARE_METHODS,
-                  conditions: Sequence[str] = tuple(CONDITIONS)) -> List[Cell]:
+                  conditions: Sequence[str] = CONDITIONS) -> List[Cell]:
     """Return the method comparison cells.
 
     The start recipe cycles with the seed (``right``, ``left``, ``scattered`` for seed % 3 =
@@ -239,7 +251,7 @@ def compare_cells(seeds: Sequence[int], methods: Sequence[str] = COMPARE_METHODS
                     continue
                 cells.append(_timed(Cell(
                     f'compare/{condition}/{method}/{recipe}', mission,
-                    {**overrides, **CONDITIONS[condition], 'start.recipe': recipe,
+                    {**overrides, **condition_overrides(condition), 'start.recipe': recipe,
                      'start.offset': COMPARE_OFFSET}, mine,
                     {'experiment': 'compare', 'method': method, 'condition': condition,
                      'recipe': recipe, 'offset_m': COMPARE_OFFSET})))
