@@ -6,6 +6,8 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
 # ROS_DOMAIN_ID: left to the caller; the launcher and the test session reserve a free one.
 export PATH="$ROOT/.venv/bin:$PATH" VIRTUAL_ENV="$ROOT/.venv"
+# numba's on-disk cache of the compiled plume kernels, shared by every process of the project
+export NUMBA_CACHE_DIR="${NUMBA_CACHE_DIR:-$ROOT/build/numba_cache}"
 set +u
 # shellcheck disable=SC1091
 source "$ROOT/install/setup.bash"

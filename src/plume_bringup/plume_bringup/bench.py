@@ -3,7 +3,10 @@
 Prints and merges into ``results/bench.json``:
 
 * ``mission_headless_rtf``: the 5-robot wind-tunnel mission (rectangle of five) in the
-  headless runner — world, sensor models and five tracer cores, no DDS — sim s per wall s;
+  headless runner — world, sensor models and five tracer cores, no DDS — sim s per wall s,
+  set-up and analysis included, in a process whose compiled plume kernels are loaded (a sweep
+  worker loads them once); ``mission_headless_rtf_per_cpu_s`` divides by the CPU time the
+  process got instead (the machine is shared);
 * ``controller_step_us_mean`` / ``controller_step_us_p95``: one ``TracerCore.step`` call;
 * ``mission_graph_rtf``: the same mission in the ROS graph through the launcher, world node,
   5 robot hosts (drivers + tracer) and the recorder, real-time factor 0 (lockstep, as fast as
@@ -55,18 +58,28 @@ def bench_headless_mission(duration: float = 120.0) -> Dict[str, float]:
         finally:
             samples.append(time.perf_counter() - start)
 
+    _load_plume_kernels()
     TracerCore.step = timed
     try:
-        start = time.perf_counter()
+        start, cpu_start = time.perf_counter(), time.process_time()
         result = run_mission('table18_1_rectangle5', 1, {'duration': duration,
                                                          'end.reach_source_x': False})
-        wall = time.perf_counter() - start
+        wall, cpu = time.perf_counter() - start, time.process_time() - cpu_start
     finally:
         TracerCore.step = original
     steps = np.array(samples) * 1e6
     return {'mission_headless_rtf': round(result['sim_time'] / wall, 2),
+            'mission_headless_rtf_per_cpu_s': round(result['sim_time'] / cpu, 2),
             'controller_step_us_mean': round(float(steps.mean()), 1),
             'controller_step_us_p95': round(float(np.percentile(steps, 95)), 1)}
+
+
+def _load_plume_kernels() -> None:
+    """Load (or compile, on a cold cache) the plume's compiled kernels: one short step."""
+    from plume_sim.core.world import World
+    world = World.from_config({'scenario': 'wind_tunnel'}, seed=0)
+    world.step()
+    world.concentration(np.zeros((1, 3)))
 
 
 def bench_graph_mission() -> Dict[str, float]:
@@ -332,10 +345,13 @@ def main(argv=None) -> int:
                         help='only the sweep throughput and the standard sweep estimate')
     parser.add_argument('--only-bridge', action='store_true',
                         help='only the graph RTF without and with the Foxglove bridge')
+    parser.add_argument('--only-headless', action='store_true',
+                        help='only the headless mission and the controller step')
     args = parser.parse_args(argv)
     results: Dict[str, float] = {}
-    if args.only_sweep or args.only_bridge:
-        results.update(bench_sweep() if args.only_sweep else bench_bridge())
+    if args.only_sweep or args.only_bridge or args.only_headless:
+        results.update(bench_sweep() if args.only_sweep else
+                       bench_bridge() if args.only_bridge else bench_headless_mission())
         for key, value in sorted(results.items()):
             print(f'{key}: {value}')
         merge(pathlib.Path(args.output), results)

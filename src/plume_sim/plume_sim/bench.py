@@ -10,13 +10,16 @@ Prints and merges into ``results/bench.json``:
   ``--batch`` points near the plume) against ``n`` filaments;
   ``conc_calls_per_s_5points_<n>filaments``: calls per second for five points (one robot team).
 * ``world_speedup_vs_reference``: the headless 5-robot step (commands, odour and flow at every
-  robot, ``World.step``) with the fast plume kernel against the same world with the frozen
-  plain-numpy kernel of :mod:`plume_sim.core.plume_reference`, timed in one run in
+  robot, ``World.step``) with the compiled plume kernel against the same world with the
+  frozen plain-numpy kernel of :mod:`plume_sim.core.plume_reference`, timed in one run in
   interleaved blocks (median of the block ratios); ``world_step_us_fast`` and
   ``world_step_us_reference`` are the median per-step times of those blocks.
 * ``world_step_us_<n>filaments`` (n = 500, 2000, 8000; 5 robots, release rate and storage set
   so the plume holds n filaments) and ``world_step_us_<n>robots`` (n = 3, 5, 10, 20; the
   default plume): the same headless step, median over blocks, in microseconds.
+* The per-step times (``world_step_us_*``, and so the speedup) are CPU time of the benchmark's
+  thread (``time.thread_time``): on a quiet machine the same as wall time, on a shared one
+  not inflated by the other processes. The RTFs are wall time (and per CPU second).
 * ``world_node_rtf_5robots``: the world node in-process with 5 Kheperas at real-time factor 0
   (as fast as possible), sim seconds per wall second, every topic published.
 * ``world_node_rtf1_achieved_5robots``: the same at real-time factor 1 (should be ~1.0).
@@ -86,6 +89,10 @@ def _drive(world: World, steps: int, k0: int = 0) -> None:
         world.step()
 
 
+#: clock of the per-step timings: CPU time of this thread (see the module docstring)
+step_clock = time.thread_time
+
+
 def bench_speedup(blocks: int = 15, steps: int = 60) -> Dict[str, float]:
     """Fast against reference plume kernel, same 5-robot world, interleaved blocks."""
     fast = _filled_world(FIVE_ROBOTS)
@@ -94,9 +101,9 @@ def bench_speedup(blocks: int = 15, steps: int = 60) -> Dict[str, float]:
     for b in range(blocks):
         for world, times in ((fast, t_fast), (ref, t_ref)) if b % 2 else \
                 ((ref, t_ref), (fast, t_fast)):
-            start = time.perf_counter()
+            start = step_clock()
             _drive(world, steps, b * steps)
-            times.append((time.perf_counter() - start) / steps * 1e6)
+            times.append((step_clock() - start) / steps * 1e6)
     ratios = np.array(t_ref) / np.array(t_fast)
     return {'world_speedup_vs_reference': float(np.median(ratios)),
             'world_step_us_fast': float(np.median(t_fast)),
@@ -121,9 +128,9 @@ def bench_scaling(filament_counts=(500, 2000, 8000), robot_counts=(3, 5, 10, 20)
     times = {key: [] for key in worlds}
     for b in range(blocks):
         for key, world in worlds.items():
-            start = time.perf_counter()
+            start = step_clock()
             _drive(world, steps, b * steps)
-            times[key].append((time.perf_counter() - start) / steps * 1e6)
+            times[key].append((step_clock() - start) / steps * 1e6)
     return {key: float(np.median(t)) for key, t in times.items()}
 
 

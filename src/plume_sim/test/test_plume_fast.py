@@ -1,15 +1,19 @@
-"""The fast filament kernel against the frozen plain-numpy reference (7.15-7.17).
+"""The compiled filament kernel against the frozen plain-numpy reference (7.15-7.17).
 
 Same seed -> same random draws in the same order (the generator states agree exactly), the
 same filaments (positions, widths, ages, count) and the same concentrations, to
 floating-point tolerance, over many steps and through every branch of the step: release,
 advection, random walk, floor and ceiling reflection, recycling at the walls, ring-buffer
-overwrites and storage growth.
+overwrites and storage growth. The filament state is compared at 1e-12; the concentrations
+at 1e-10 relative, because the reference's few-point sum expands |p - q|^2 and loses up to
+~1e-11 to cancellation (the compiled sum uses direct differences; both are held to the
+direct O(N M) sum as well).
 """
 
 import numpy as np
 import pytest
 
+from plume_sim.core import plume_kernels
 from plume_sim.core.flow import MeanderingFlow, UniformFlow
 from plume_sim.core.plume import FilamentIndex, FilamentPlume, FilamentPlumeParams
 from plume_sim.core.plume_reference import (ReferenceFilamentIndex, ReferenceFilamentPlume,
@@ -17,6 +21,16 @@ from plume_sim.core.plume_reference import (ReferenceFilamentIndex, ReferenceFil
 from plume_sim.core.world import World
 
 TOL = dict(rtol=1e-12, atol=1e-12)
+CONC_TOL = dict(rtol=1e-10, atol=1e-12)
+
+
+def same_generator_state(a, b):
+    """Return True if generators ``a`` and ``b`` are in the same state (any bit generator)."""
+    def flat(value):
+        if isinstance(value, dict):
+            return {k: flat(v) for k, v in value.items()}
+        return np.asarray(value).tolist() if isinstance(value, np.ndarray) else value
+    return flat(a.bit_generator.state) == flat(b.bit_generator.state)
 
 
 def assert_same_state(fast, ref, t):
@@ -24,7 +38,7 @@ def assert_same_state(fast, ref, t):
     assert fast.count == ref.count
     assert fast.released == ref.released
     assert fast.overwritten == ref.overwritten
-    assert fast.rng.bit_generator.state == ref.rng.bit_generator.state
+    assert same_generator_state(fast.rng, ref.rng)
     p_fast, w_fast = fast.filaments()
     p_ref, w_ref = ref.filaments()
     np.testing.assert_allclose(p_fast, p_ref, **TOL)
@@ -57,10 +71,10 @@ def test_world_with_fast_kernel_matches_the_reference_world():
             for n in (1, 5, 400):                     # dense and grid-hash query paths
                 pts = query_points(rng, *fast.arena, n)
                 np.testing.assert_allclose(fast.concentration(pts), ref.concentration(pts),
-                                           **TOL)
+                                           **CONC_TOL)
             names = fast.robot_names
             np.testing.assert_allclose(fast.odour_concentration(names),
-                                       ref.odour_concentration(names), **TOL)
+                                       ref.odour_concentration(names), **CONC_TOL)
     assert fast.plume.count > 1000 and fast.plume.released > fast.plume.count
 
 
@@ -98,7 +112,7 @@ def test_plume_branches_match_the_reference(case):
             assert_same_state(fast, ref, t + dt)
             pts = query_points(rng, lo, hi, 7)
             np.testing.assert_allclose(fast.concentration(pts), ref.concentration(pts),
-                                       **TOL)
+                                       **CONC_TOL)
     if case == 'poisson_overwrite':
         assert fast.overwritten > 0
     if case == 'ceiling_meander':
@@ -119,12 +133,12 @@ def test_index_matches_the_reference_kernel_sum(seed):
         pts[0] = pos[0]                                   # a point on a filament
         fast = FilamentIndex(pos, widths).kernel_sum(pts)
         np.testing.assert_allclose(fast, ReferenceFilamentIndex(pos, widths).kernel_sum(pts),
-                                   **TOL)
-        # and the direct O(N M) sum (the few-point sums lose ~1e-12 to cancellation)
+                                   **CONC_TOL)
+        # and the direct O(N M) sum (the reference's few-point sum loses ~1e-11 to cancellation)
         d2 = np.einsum('ijk,ijk->ij', pts[:, None] - pos[None], pts[:, None] - pos[None])
         brute = np.where(d2 < (3.0 * widths) ** 2, np.exp(-d2 / widths ** 2) / widths ** 3,
                          0.0).sum(1)
-        np.testing.assert_allclose(fast, brute, rtol=1e-10, atol=1e-12)
+        np.testing.assert_allclose(fast, brute, rtol=1e-12, atol=1e-12)
 
 
 def test_use_reference_plume_needs_a_fresh_world():
@@ -187,5 +201,39 @@ def test_a_non_finite_query_point_leaves_the_others_as_in_the_reference():
         with np.errstate(invalid='ignore'):         # inf - inf, in both kernels
             fast = FilamentIndex(pos, widths).kernel_sum(pts)
             ref = ReferenceFilamentIndex(pos, widths).kernel_sum(pts)
-        np.testing.assert_allclose(fast, ref, **TOL)
+        np.testing.assert_allclose(fast, ref, **CONC_TOL)
         assert np.isfinite(fast[[0, 1, 3, 4]]).all() and fast[[0, 1, 3, 4]].max() > 0
+
+
+def test_compiled_draws_are_numpys_draws():
+    """The kernels' PCG64 and ziggurat give numpy's uniforms and normals, tails included,
+    and leave the generator in numpy's state (later numpy calls go on from there)."""
+    ours, theirs = np.random.default_rng(21), np.random.default_rng(21)
+    words = plume_kernels.pcg64_words(ours)
+    assert words is not None
+    n, total = 50, 200000                # 600150 normals: ~1500 take the ziggurat's slow paths
+    ages, directions, uniforms = np.empty(n), np.empty((n, 3)), np.empty(n)
+    noise = np.empty((total, 3))
+    plume_kernels.draw(words, n, total, 0.032, ages, directions, uniforms, noise)
+    np.testing.assert_array_equal(ages, theirs.random(n) * 0.032)
+    np.testing.assert_array_equal(directions, theirs.normal(size=(n, 3)))
+    np.testing.assert_array_equal(uniforms, theirs.random((n, 1))[:, 0])
+    np.testing.assert_array_equal(noise, theirs.normal(size=(total, 3)))
+    assert abs(noise).max() > 3.7        # values from the tail beyond the ziggurat's base
+    assert ours.bit_generator.state == theirs.bit_generator.state
+    assert ours.random() == theirs.random()
+
+
+def test_another_bit_generator_draws_with_numpy_and_matches_the_reference():
+    """A plume given a non-PCG64 generator draws with numpy's own calls: same plume."""
+    assert plume_kernels.pcg64_words(np.random.Generator(np.random.MT19937(3))) is None
+    arena = (np.zeros(3), np.array([6.0, 3.0, 0.6]))
+    params = FilamentPlumeParams(source_position=(5.5, 1.5, 0.05), max_filaments=300)
+    fast = FilamentPlume(params, arena, np.random.Generator(np.random.MT19937(3)))
+    ref = ReferenceFilamentPlume(params, arena, np.random.Generator(np.random.MT19937(3)))
+    assert fast._words is None
+    flow = UniformFlow((-0.6, 0.1, 0.0)).velocity
+    for k in range(400):
+        fast.step(0.032 * k, 0.032, flow)
+        ref.step(0.032 * k, 0.032, flow)
+    assert_same_state(fast, ref, 12.8)

@@ -17,17 +17,20 @@ Deviations from the thesis text, all deliberate and for physical consistency:
   clump them at the source (the release is as smooth as with an 8 ms step).
 
 The concentration is the kernel sum times ``concentration_scale`` (sensor-independent units),
-evaluated with a cut-off at ``cutoff_widths`` filament widths and a uniform grid hash in x-y,
-so the cost grows with the number of filaments near the query points, not the total.
+evaluated with a cut-off at ``cutoff_widths`` filament widths; a large query uses a uniform
+grid hash in x-y, so its cost grows with the number of filaments near the query points, not
+the total. The step and the few-point sum are compiled (:mod:`plume_sim.core.plume_kernels`).
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, fields
 from typing import Callable, Optional, Tuple
 
 import numpy as np
+
+from plume_sim.core import plume_kernels as kernels
+from plume_sim.core.flow import UniformFlow
 
 FlowFunction = Callable[[np.ndarray, float], np.ndarray]
 
@@ -150,15 +153,10 @@ class FilamentIndex:
         if self.positions.shape[0] != self.widths.shape[0]:
             raise ValueError('filament positions and widths must have the same length')
         self.cutoff_widths = float(cutoff_widths)
-        # The per-filament kernel constants (1/w^2, 1/w^3, cut-off radius^2) are computed
-        # when needed: a few-point query only needs them for the filaments near its points.
-        self._reach: Optional[float] = None
         self._grid_built = False
 
     #: below this many point-filament pairs a dense evaluation beats building the hash
     DENSE_PAIRS = 40000
-    #: from this many points the dense sum's matrix product is taken over every filament
-    FULL_PRODUCT_POINTS = 12
 
     def _kernel_constants(self, w: np.ndarray, cut: bool = True
                           ) -> Tuple[np.ndarray, np.ndarray, Optional[np.ndarray]]:
@@ -187,47 +185,11 @@ class FilamentIndex:
             self._kernel_constants(self.widths[self._order])
 
     def _kernel_sum_dense(self, pts: np.ndarray) -> np.ndarray:
-        # Kernel sum of (7.17). |p - q|^2 = |p|^2 + |q|^2 - 2 p.q, p.q a matrix product (centred on
-        # the first point to keep the cancellation error far below w^2); exp only inside the
-        # cut-off. Only the filaments in the x band of the points, grown by the largest
-        # cut-off radius, can contribute: the work is done on those columns only, with the
-        # same operations in the same order as the all-pairs sum, so the values are the same.
-        # From a dozen points on, OpenBLAS picks the kernel of the product by its shape (and
-        # so its last bits): there the product is taken over every filament, as the all-pairs
-        # sum did, and its band columns are used.
-        if self._reach is None:
-            # a hair wider than the largest cut-off radius (1e-6 of it: far above the rounding
-            # of |p - q|^2 below), so the band drops no filament the all-pairs sum would keep
-            self._reach = self.cutoff_widths * float(self.widths.max()) * (1.0 + 1e-6) + 1e-9
-        px = pts[:, 0]
-        lo, hi = float(px.min()), float(px.max())
-        m = self.widths.shape[0]
-        cols = None                     # every filament
-        if math.isfinite(hi - lo):      # (a non-finite point: no band, each point on its own)
-            # |x - centre| <= half width (its rounding is far below the band's margin)
-            offset = np.subtract(self.positions[:, 0], 0.5 * (lo + hi))
-            near = np.flatnonzero(np.abs(offset, out=offset) <= 0.5 * (hi - lo) + self._reach)
-            if near.size == 0:
-                return np.zeros(pts.shape[0])
-            if 2 * near.size <= m:      # else keeping them all is cheaper than gathering
-                cols = near
-        origin = pts[0]
-        p = pts - origin
-        if cols is not None and pts.shape[0] < self.FULL_PRODUCT_POINTS:
-            q = self.positions[cols] - origin
-            w = self.widths[cols]
-            pq = p @ q.T
-        else:
-            q = self.positions - origin
-            w = self.widths
-            pq = p @ q.T
-            if cols is not None:
-                pq, q, w = pq[:, cols], q[cols], w[cols]
-        r2 = (p * p).sum(1)[:, None] + (q * q).sum(1)[None, :] - 2.0 * pq
-        rows, near_cols = np.nonzero(r2 < (self.cutoff_widths * w) ** 2)
-        inv_w2, inv_w3, _ = self._kernel_constants(w[near_cols], cut=False)
-        contrib = inv_w3 * np.exp(-np.maximum(r2[rows, near_cols], 0.0) * inv_w2)
-        return np.bincount(rows, weights=contrib, minlength=pts.shape[0])
+        # Kernel sum of (7.17) over every filament within the cut-off of each point (compiled)
+        out = np.empty(pts.shape[0])
+        kernels.kernel_sum(_c(self.positions), _c(self.widths), 0, self.widths.shape[0],
+                           _c(pts), self.cutoff_widths, out)
+        return out
 
     def kernel_sum(self, points: np.ndarray) -> np.ndarray:
         """Return ``sum_i w_i^-3 exp(-|p - p_i|^2 / w_i^2)`` at each point (7.17, squared).
@@ -308,14 +270,22 @@ def concentration_from_filaments(positions: np.ndarray, widths: np.ndarray,
     return concentration_scale * molecules * index.kernel_sum(points)
 
 
+def _c(array: np.ndarray) -> np.ndarray:
+    """Return ``array`` as a C-contiguous, writeable float64 array (the compiled kernels' type)."""
+    if array.dtype == np.float64 and array.flags.c_contiguous and array.flags.writeable:
+        return array
+    return np.array(array, dtype=np.float64, order='C')
+
+
 class FilamentPlume:
     """Bounded ring buffer of odour filaments advected by a flow field (7.15-7.16).
 
     The active filaments, oldest first, are the rows ``[start, start + count)`` of
-    preallocated buffers: a step works in place on views (no per-step concatenation), and
-    recycling moves only the rows on the cheaper side of the recycled filaments. The random
-    draws are those of the plain-numpy kernel kept in :mod:`plume_sim.core.plume_reference`,
-    in the same order from the same generator, so a seed gives the same plume.
+    preallocated buffers, stepped in place by the compiled kernels of
+    :mod:`plume_sim.core.plume_kernels` (release, advection, the random walk, reflection,
+    growth, recycling). The random draws are those of the plain-numpy kernel kept in
+    :mod:`plume_sim.core.plume_reference`, in the same order from the same generator (its
+    PCG64 state advanced in place), so a seed gives the same plume.
 
     Parameters
     ----------
@@ -333,16 +303,19 @@ class FilamentPlume:
         params.validate()
         self.params = params
         self.rng = rng
+        # the generator's state words, advanced by the kernels (None: numpy draws instead)
+        self._words = kernels.pcg64_words(rng)
         self.arena_min = np.asarray(arena[0], dtype=float)
         self.arena_max = np.asarray(arena[1], dtype=float)
         self.capacity = int(params.max_filaments)
-        self._source = np.asarray(params.source_position, dtype=float)
-        self._xy_bounds = tuple(float(v) for v in (self.arena_min[0], self.arena_max[0],
-                                                   self.arena_min[1], self.arena_max[1]))
-        self._z_bounds = float(self.arena_min[2]), float(self.arena_max[2])
+        self._source = np.array(params.source_position, dtype=float)
+        self._bounds = np.array([self.arena_min[0], self.arena_max[0], self.arena_min[1],
+                                 self.arena_max[1], self.arena_min[2], self.arena_max[2]],
+                                dtype=float)
         self._start = 0
         self._m = 0
         self._allocate(min(2 * self.capacity + 64, 4096))       # grown on demand
+        self._release_scratch(8)
         self._release_accumulator = 0.0
         self.released = 0
         self.overwritten = 0
@@ -353,18 +326,23 @@ class FilamentPlume:
         s, m = self._start, self._m
         old = getattr(self, '_buf_pos', None)
         self._rows = int(rows)
-        pos, w2, birth = np.empty((rows, 3)), np.empty(rows), np.empty(rows)
+        pos, w2, width, birth = np.empty((rows, 3)), np.empty(rows), np.empty(rows), \
+            np.empty(rows)
         if old is not None and m:
             pos[:m] = self._buf_pos[s:s + m]
             w2[:m] = self._buf_w2[s:s + m]
+            width[:m] = self._buf_width[s:s + m]
             birth[:m] = self._buf_birth[s:s + m]
-        self._buf_pos, self._buf_w2, self._buf_birth = pos, w2, birth
+        self._buf_pos, self._buf_w2, self._buf_width, self._buf_birth = pos, w2, width, birth
         self._start = 0
-        # scratch for one step: the random walk draws, z reflection, inside-arena masks
+        # scratch for one step: the random walk draws, the kept mask
         self._noise = np.empty((rows, 3))
-        self._ztmp = np.empty(rows)
-        self._keep = np.empty(rows, dtype=bool)
-        self._mask = np.empty(rows, dtype=bool)
+        self._keep = np.empty(rows, dtype=np.bool_)
+
+    def _release_scratch(self, n: int) -> None:
+        """(Re)allocate the release draws' scratch for ``n`` filaments."""
+        self._ages, self._directions = np.empty(n), np.empty((n, 3))
+        self._uniforms = np.empty(n)
 
     def _reserve(self, total: int) -> None:
         """Make room for ``total`` rows from the window start (slide to the front or grow)."""
@@ -375,9 +353,8 @@ class FilamentPlume:
             return
         s, m = self._start, self._m
         # the window moves to the front; it cannot overlap itself (m < total <= rows/2 < s)
-        self._buf_pos[:m] = self._buf_pos[s:s + m]
-        self._buf_w2[:m] = self._buf_w2[s:s + m]
-        self._buf_birth[:m] = self._buf_birth[s:s + m]
+        for buf in (self._buf_pos, self._buf_w2, self._buf_width, self._buf_birth):
+            buf[:m] = buf[s:s + m]
         self._start = 0
 
     # -- state -------------------------------------------------------------------------
@@ -405,7 +382,8 @@ class FilamentPlume:
 
     def filaments(self) -> Tuple[np.ndarray, np.ndarray]:
         """Return (positions (M, 3) m, widths (M,) m) of the active filaments, oldest first."""
-        return self._pos.copy(), np.sqrt(self._w2)
+        s, m = self._start, self._m
+        return self._buf_pos[s:s + m].copy(), self._buf_width[s:s + m].copy()
 
     def ages(self, t: float) -> np.ndarray:
         """Return the ages (s) of the active filaments at time ``t``, oldest first."""
@@ -421,37 +399,20 @@ class FilamentPlume:
         self._release_accumulator -= n
         return n
 
-    def _source_samples(self, out: np.ndarray) -> None:
-        """Fill ``out`` (n, 3) with uniform points in the source sphere, reflected vertically."""
-        n = out.shape[0]
-        direction = self.rng.normal(size=(n, 3))
-        norm = np.sqrt(np.square(direction).sum(axis=1, keepdims=True))
-        if not norm.all():
-            norm[norm == 0] = 1.0
-        radius = self.params.source_radius * self.rng.random((n, 1)) ** (1.0 / 3.0)
-        direction /= norm
-        direction *= radius
-        np.add(direction, self._source, out=out)
-        self._reflect_vertical(out[:, 2], norm[:, 0])
-
-    def _reflect_vertical(self, z: np.ndarray, tmp: np.ndarray) -> None:
-        """Reflect heights ``z`` (a view, changed in place) off the floor and the ceiling.
-
-        ``max(z, 2 lo - z)`` is ``2 lo - z`` exactly when ``z < lo`` (and ``z`` otherwise),
-        likewise ``min(z, 2 hi - z)`` at the ceiling; then clip, as the reference does. After
-        the floor reflection every ``z >= lo``, so with nothing above the ceiling the rest is
-        the identity and is skipped.
-        """
-        lo, hi = self._z_bounds
-        column = z.copy()                     # contiguous: ufuncs on it are faster
-        np.subtract(2 * lo, column, out=tmp)
-        np.maximum(column, tmp, out=column)
-        if column.size and not column.max() <= hi:          # (a NaN takes this path too)
-            np.subtract(2 * hi, column, out=tmp)
-            np.minimum(column, tmp, out=column)
-            np.maximum(column, lo, out=column)
-            np.minimum(column, hi, out=column)
-        z[...] = column
+    def _draw(self, n: int, total: int, dt: float) -> None:
+        """Draw the step's random numbers into the scratch (the reference's calls, in order)."""
+        if n > self._ages.shape[0]:
+            self._release_scratch(2 * n)
+        if self._words is not None:
+            kernels.draw(self._words, n, total, dt, self._ages, self._directions,
+                         self._uniforms, self._noise)
+            return
+        rng = self.rng
+        if n:
+            self._ages[:n] = rng.random(n) * dt
+            self._directions[:n] = rng.normal(size=(n, 3))
+            self._uniforms[:n] = rng.random((n, 1))[:, 0]
+        rng.standard_normal(out=self._noise[:total])     # the draws of rng.normal(size=(M, 3))
 
     def step(self, t: float, dt: float, flow: FlowFunction) -> None:
         """Advance the plume from ``t`` to ``t + dt``.
@@ -472,84 +433,34 @@ class FilamentPlume:
         # reference): Poisson count, ages, directions, radii, then the random walk.
         n = self._release_count(dt)
         total = m + n
-        self._reserve(total)
-        s = self._start
-        pos = self._buf_pos[s:s + total]
-        w2 = self._buf_w2[s:s + total]
-        if n:
-            age = self.rng.random(n) * dt
-            self._source_samples(pos[m:])
-            w2[m:] = self.params.initial_width ** 2
-            self._buf_birth[s + m:s + total] = t + dt - age
-            self.released += n
-        self._m = total
-        if total:
-            noise = self._noise[:total]
-            self.rng.standard_normal(out=noise)      # the draws of rng.normal(size=(M, 3))
-            # (7.15) advection by the local flow plus a Wiener random walk scaled by sqrt(dt)
-            v = np.asarray(flow(pos, t), dtype=float)
-            if v.shape != pos.shape or not v.flags.writeable:
-                v = np.broadcast_to(v, pos.shape).copy()
-            v[:m] *= dt
-            noise[:m] *= self.params.random_walk_std * math.sqrt(dt)
-            if n:
-                v[m:] *= age[:, None]
-                noise[m:] *= (self.params.random_walk_std * np.sqrt(age))[:, None]
-            pos += v
-            pos += noise
-            self._reflect_vertical(pos[:, 2], self._ztmp[:total])
-            # (7.16) dw/dt = gamma / (2 w)  <=>  w^2 += gamma dt (exact step, see module doc)
-            w2[:m] += self.params.growth_rate * dt
-            if n:
-                w2[m:] += self.params.growth_rate * age
-        self._recycle()
-
-    def _recycle(self) -> None:
-        """Drop filaments that left the arena horizontally; bound the storage.
-
-        Ring buffer: when more than ``capacity`` filaments are inside, the oldest are
-        overwritten first, as in the DISAL plug-in.
-        """
-        total = self._m
         if not total:
             return
-        pos = self._pos
-        keep, mask = self._keep[:total], self._mask[:total]
-        # (contiguous copies of the columns: ufuncs on them are faster than on the views)
-        x, y = pos[:, 0].copy(), pos[:, 1].copy()
-        x_lo, x_hi, y_lo, y_hi = self._xy_bounds
-        np.greater_equal(x, x_lo, out=keep)
-        keep &= np.less_equal(x, x_hi, out=mask)
-        keep &= np.greater_equal(y, y_lo, out=mask)
-        keep &= np.less_equal(y, y_hi, out=mask)
-        kept = int(np.count_nonzero(keep))
-        extra = kept - self.capacity
-        if extra > 0:
-            keep[np.flatnonzero(keep)[:extra]] = False
-            self.overwritten += extra
-            kept = self.capacity
-        if kept == total:
-            return
-        gone = np.flatnonzero(~keep)
-        first, last = int(gone[0]), int(gone[-1])
+        self._reserve(total)
         s = self._start
-        buffers = (self._buf_pos, self._buf_w2, self._buf_birth)
-        if last + 1 == gone.size:
-            # only the oldest left: the window just starts later
-            self._start = s + gone.size
-        elif last + 1 - gone.size <= total - first - gone.size:
-            # move the survivors older than the last dropped one forward (order kept)
-            rows = s + np.flatnonzero(keep[:last])
-            new_start = s + gone.size
-            for buf in buffers:
-                buf[new_start:s + last + 1] = buf[rows]
-            self._start = new_start
+        self._draw(n, total, dt)
+        bounds = self._bounds
+        if n:
+            # numpy's power, as the reference (its SIMD loop rounds unlike the C library)
+            radius = self.params.source_radius * self._uniforms[:n, None] ** (1.0 / 3.0)
+            kernels.release(self._buf_pos, self._buf_w2, self._buf_birth, s + m, n,
+                            self._ages, self._directions, radius[:, 0], self._source,
+                            self.params.initial_width ** 2, t + dt, bounds[4], bounds[5])
+            self.released += n
+        if getattr(flow, '__func__', None) is UniformFlow.velocity:
+            v = flow.__self__.mean_velocity.reshape(1, 3)       # the same vector everywhere
         else:
-            # move the survivors younger than the first dropped one back
-            rows = s + first + np.flatnonzero(keep[first:])
-            for buf in buffers:
-                buf[s + first:s + first + rows.size] = buf[rows]
-        self._m = kept
+            v = np.asarray(flow(self._buf_pos[s:s + total], t), dtype=float)
+            if v.shape == (3,):
+                v = v.reshape(1, 3)
+            elif v.shape != (total, 3):
+                v = np.broadcast_to(v, (total, 3))
+        # (7.15) advection plus a Wiener random walk scaled by sqrt(dt); (7.16) w^2 += gamma dt
+        # (the exact step, see the module doc); recycling and the ring buffer
+        self._start, self._m, overwritten = kernels.advance(
+            self._buf_pos, self._buf_w2, self._buf_width, self._buf_birth, s, m, n, self._ages,
+            self._noise, _c(v), dt, self.params.random_walk_std, self.params.growth_rate,
+            bounds, self.capacity, self._keep)
+        self.overwritten += overwritten
 
     # -- sensing -----------------------------------------------------------------------
     def index(self) -> FilamentIndex:
@@ -561,5 +472,12 @@ class FilamentPlume:
 
     def concentration(self, points: np.ndarray) -> np.ndarray:
         """Concentration (world units) at points (N, 3) m, (7.17) with squared distance."""
+        pts = np.asarray(points, dtype=float).reshape(-1, 3)
+        if pts.shape[0] * self._m > FilamentIndex.DENSE_PAIRS:
+            sums = self.index().kernel_sum(pts)
+        else:                             # few points: on the buffers, as the index would
+            sums = np.empty(pts.shape[0])
+            kernels.kernel_sum(self._buf_pos, self._buf_width, self._start, self._m, _c(pts),
+                               self.params.cutoff_widths, sums)
         return (self.params.concentration_scale * self.params.molecules_per_filament
-                * self.index().kernel_sum(points))
+                * sums)

@@ -195,9 +195,12 @@ class DifferentialDrive(Vehicle):
             dy = -radius * (math.cos(yaw0 + dtheta) - math.cos(yaw0))
         self.x, self.y = x0 + dx, y0 + dy
         self.yaw = wrap_angle(yaw0 + dtheta)
-        self._travel += (left * dt, right * dt)
-        self._velocity[:2] = (dx / dt, dy / dt)
-        self._velocity[3] = omega
+        travel, velocity = self._travel, self._velocity
+        travel[0] += left * dt
+        travel[1] += right * dt
+        velocity[0] = dx / dt
+        velocity[1] = dy / dt
+        velocity[3] = omega
 
     def step(self, t: float, dt: float, flow: FlowFunction) -> None:
         """Move on the arc given by the current wheel speeds for ``dt`` s."""
