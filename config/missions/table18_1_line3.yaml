@@ -1,16 +1,18 @@
-# Table 18.1 (18.2.1-18.2.2): crosswind line of three in the wind-tunnel replica, the start drawn per seed
-# by a recipe of 18.2.1 (plume_bringup.starts): E1 'right' (a crosswind line 0.5 m right of the
-# plume axis, 13 m downwind of the source), E2 'left', E3 'scattered'; the sweeps of
-# plume_bringup.experiments set start.recipe (and start.offset). The robots' own start poses
-# below are placeholders the recipe replaces (x, y, yaw).
+# Table 18.1 (18.2.1-18.2.2): crosswind line of three in the real-trial wind tunnel
+# (wind_tunnel_trial: intermittent plume, MiCS counts, biased boards, tracker jitter;
+# docs/fidelity.md), the start drawn per seed by a recipe of 18.2.1 (plume_bringup.starts): E1
+# 'right' (a crosswind line 0.5 m right of the plume axis, 13 m downwind of the source), E2
+# 'left', E3 'scattered'; the sweeps of plume_bringup.experiments set start.recipe (and
+# start.offset). The robots' own start poses below are placeholders the recipe replaces (x, y,
+# yaw).
 mission:
   name: table18_1_line3
-  description: "Table 18.1 cell: crosswind line of three in the wind tunnel, start recipe of 18.2.1 drawn per seed (E1 right by default; sweeps set start.recipe)."
+  description: "Table 18.1 cell: crosswind line of three in the real-trial wind tunnel (wind_tunnel_trial), start recipe of 18.2.1 drawn per seed (E1 right by default; sweeps set start.recipe)."
   seed: 1
   duration: 400.0
-  world: {scenario: wind_tunnel, time_step: 0.032, real_time_factor: 0.0}
+  world: {scenario: wind_tunnel_trial, time_step: 0.032, real_time_factor: 0.0}
   formation: formations/line3.yaml
-  params: [params/tracer_tunnel.yaml, params/drivers_sim.yaml, params/drivers_tunnel.yaml]
+  params: [params/tracer_tunnel_trial.yaml, params/drivers_sim.yaml, params/drivers_tunnel_trial.yaml]
   start: {recipe: right, x: 0.7, offset: 0.5, spacing: 0.25, yaw_jitter: 0.2, position_jitter: 0.03}
   end: {source_declared: true, reach_source_x: true, stop_distance: 0.1, success_radius: 0.25}
   record: {enabled: true, segment_duration: 20.0, storage: mcap}

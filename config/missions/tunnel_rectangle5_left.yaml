@@ -6,7 +6,8 @@ mission:
   duration: 400.0
   world: {scenario: wind_tunnel, time_step: 0.032, real_time_factor: 0.0}
   formation: formations/rectangle5_tunnel.yaml
-  params: [params/tracer_tunnel.yaml, params/drivers_sim.yaml, params/drivers_tunnel.yaml]
+  params: [params/tracer_tunnel.yaml, params/tracer_tunnel_replica.yaml, params/drivers_sim.yaml,
+           params/drivers_tunnel.yaml]
   end: {source_declared: true, reach_source_x: true}
   record: {enabled: true, segment_duration: 20.0, storage: mcap}
 

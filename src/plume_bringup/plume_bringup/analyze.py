@@ -113,10 +113,15 @@ def centroid_track(data: Dict, members: List[str]) -> np.ndarray:
 
 
 def tracer_metrics(tracks: Dict[str, np.ndarray], tracers: List[str], source: np.ndarray,
-                   end: Dict, duration: float) -> Dict:
+                   end: Dict, duration: float, tracking: Optional[Dict] = None,
+                   seed: int = 0) -> Dict:
     """Return the 18.2.2 metrics of a tracer mission from ground-truth tracks.
 
     The one computation of α, ε and success, for a recorded bag and for a headless run.
+    With the scenario's ``tracking`` section the tracks are first measured as the trials'
+    overhead tracker gave them and low-pass filtered (18.2.2,
+    :func:`plume_bringup.evaluation.metrics.measured_tracks`); α, ε and success are then
+    those of the measured tracks, ``alpha_truth_pct`` and ``eps_truth_m`` those of the truth.
 
     Parameters
     ----------
@@ -130,7 +135,19 @@ def tracer_metrics(tracks: Dict[str, np.ndarray], tracers: List[str], source: np
         The mission's ``end`` block (``stop_distance``, ``success_radius``).
     duration : float
         s, the mission's timeout.
+    tracking : dict, optional
+        The world's ``tracking`` section (None: the metrics of the ground truth).
+    seed : int
+        The run's seed (the tracker jitter's stream).
     """
+    if tracking:
+        from plume_bringup.evaluation.metrics import measured_tracks
+        truth = tracer_metrics(tracks, tracers, source, end, duration)
+        result = tracer_metrics(measured_tracks(tracks, tracking, seed), tracers, source, end,
+                                duration)
+        result['alpha_truth_pct'] = truth['alpha_pct']
+        result['eps_truth_m'] = truth['eps_m']
+        return result
     track = centroid_track({'odom': tracks}, tracers)
     metrics_run = metrics.evaluate_run(
         track[:, 0], track[:, 1:4], np.asarray(source, dtype=float),
@@ -168,7 +185,8 @@ def analyse(bag: pathlib.Path, out: Optional[pathlib.Path] = None, plots: bool =
                            info.source_position.z])
         end = _mission_end(run_dir)
         result.update(tracer_metrics(data['odom'], tracers, source, end,
-                                     float(end.get('duration', math.inf))))
+                                     float(end.get('duration', math.inf)),
+                                     _world_tracking(run_dir), int(result.get('seed', 0))))
         result['source_declared'] = bool(any(data['tracer'][r][:, 6].max() > 0
                                              for r in tracers))
     if data['follower']:
@@ -243,6 +261,21 @@ def _formation_edges(run_dir: pathlib.Path) -> List[tuple]:
         return load_mission(run_dir / 'mission.yaml', check_ports=False).formation_edges()
     except MissionError:
         return []
+
+
+def _world_tracking(run_dir: pathlib.Path) -> Optional[Dict]:
+    """Return the ``tracking`` section of the recorded run's world (None: none or unknown)."""
+    import yaml
+    from plume_sim.core.scenarios import build
+    path = run_dir / 'world.yaml'
+    if not path.exists():
+        return None
+    world = (yaml.safe_load(path.read_text()) or {}).get('world', {}) or {}
+    if 'arena' in world:                 # a full world config, as World.from_config takes
+        return world.get('tracking')
+    if 'scenario' not in world:
+        return None
+    return build(world['scenario'], **dict(world.get('overrides') or {})).get('tracking')
 
 
 def _mission_end(run_dir: pathlib.Path) -> Dict:

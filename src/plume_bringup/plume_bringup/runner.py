@@ -25,6 +25,7 @@ statistics per follower.
 from __future__ import annotations
 
 import argparse
+import copy
 import dataclasses
 import json
 import math
@@ -43,6 +44,7 @@ from plume_bringup.launcher import json_default
 from plume_bringup.mission import (apply_overrides, load_mission, Mission, MissionError,
                                    parse_override, RobotSpec)
 from plume_bringup.nodes_registry import drivers_of
+from plume_bringup.params import read_document
 from plume_bringup.starts import resolve_start
 from plume_bringup.sweep import summary_rows, write_rows
 from plume_bringup.world_setup import world_setup
@@ -64,6 +66,35 @@ MODEM_POLL_PERIOD = 0.5        #: s, the sim modem node's poll timer
 
 
 # ----------------------------------------------------------------------------- parameters
+#: parameter files already parsed in this process, by (path, mtime, size): a sweep worker
+#: parses each file once, not once per node of every robot of every run
+_DOCUMENTS: Dict[tuple, Dict[str, Any]] = {}
+
+
+def _parameter_documents(sources: Sequence[Any]) -> List[Any]:
+    """Return ``sources`` with each file replaced by its parsed document (cached per process).
+
+    The values are those :func:`plume_bringup.params.read_document` gives (the same reader,
+    the same errors); a file that cannot be stat'ed is left for it to report.
+    """
+    out: List[Any] = []
+    for source in sources:
+        if isinstance(source, Mapping):
+            out.append(source)
+            continue
+        path = pathlib.Path(source)
+        try:
+            stat = path.stat()
+        except OSError:
+            out.append(source)
+            continue
+        key = (str(path.resolve()), stat.st_mtime_ns, stat.st_size)
+        if key not in _DOCUMENTS:
+            _DOCUMENTS[key] = read_document(path)
+        out.append(_DOCUMENTS[key])
+    return out
+
+
 # ----------------------------------------------------------------------------- robots
 @dataclasses.dataclass
 class Inputs:
@@ -83,7 +114,7 @@ class RobotStack:
         self.name = robot.name
         self.index = index
         self.silent = False
-        self.sources = robot_parameter_sources(mission, robot, seed)
+        self._documents = _parameter_documents(robot_parameter_sources(mission, robot, seed))
         shared = node_values(self.sources, robot, '_any_node_')
         self.seed = int(shared.get('seed', robot_seed(seed, index)))
         self.rigs: Dict[str, Any] = {}
@@ -113,6 +144,11 @@ class RobotStack:
             except ValueError as error:
                 raise MissionError(f'{mission.path}: robot {robot.name}: {error}') from None
         self.controller = make_controller(mission, robot, self.sources)
+
+    @property
+    def sources(self) -> List[Any]:
+        """The robot's parameter documents, in order (fresh objects, as re-reading the files)."""
+        return copy.deepcopy(self._documents)
 
 
 # ----------------------------------------------------------------------------- the run
@@ -346,7 +382,8 @@ class HeadlessMission:
         tracks = self.tracks()
         if tracers:
             result.update(tracer_metrics(tracks, tracers, self.world.source_position,
-                                         mission.end, mission.duration))
+                                         mission.end, mission.duration,
+                                         self.world.config.get('tracking'), self.seed))
             result['modes'] = {s.name: getattr(s.controller, 'mode', None)
                                for s in self.stacks if s.name in tracers}
             result['source_declared'] = any(getattr(s.controller, 'declared', False)

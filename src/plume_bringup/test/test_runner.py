@@ -47,7 +47,7 @@ def test_rigs_and_controllers_are_configured_from_the_parameter_files():
     assert k1.rigs['wind'].params.sigma_direction == pytest.approx(0.11)   # drivers_tunnel
     assert k1.rigs['range_bearing'].period == pytest.approx(0.2)           # 5 Hz boards
     assert k1.rigs['odour'].params.gain == 1.0 and k2.rigs['odour'].params.gain == 3.0
-    assert k1.controller.core.params.centring_gain == 4000.0               # tracer_tunnel
+    assert k1.controller.core.params.centring_gain == 1000.0       # tracer_tunnel_replica
     assert k1.seed == 1 + 1000 and k2.seed == 1 + 2000                     # the launcher's
 
 

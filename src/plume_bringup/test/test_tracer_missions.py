@@ -19,7 +19,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[3]
 def test_line_reaches_the_source_centred():
     """18.2: a crosswind line started 0.5 m right of the plume axis (recipe E1) closes on the
     axis and reaches the final coordinate 0.1 m downwind of the source."""
-    result = run_mission('table18_1_line3', 3, {'start.x': 3.0}, keep=True)
+    result = run_mission('table18_1_line3_webots', 3, {'start.x': 3.0}, keep=True)
     assert result['reason'] == 'centroid reached the source'
     assert result['reached'] and result['success']
     assert result['eps_m'] < 0.08
@@ -37,7 +37,7 @@ def test_formation_converges_to_its_biased_shape():
     ids = list(formation.robot_ids)
     bias = np.array([formation.bias(r)[:2] for r in ids])
     for seed in (1, 2):
-        result = run_mission('table18_1_rectangle5', seed, {
+        result = run_mission('table18_1_rectangle5_webots', seed, {
             'start.recipe': 'scattered', 'start.x': 6.0, 'duration': 60.0,
             'end.reach_source_x': False,
             'robots.*.params.tracer.centring_weight': 0.0,
@@ -55,7 +55,7 @@ def test_formation_converges_to_its_biased_shape():
 def test_silenced_robot_is_dropped_and_the_rest_reach_the_source():
     """17.2.3: a robot that goes silent ages out of its neighbours' graph; the end rule's
     centroid drops it and the four others still reach the source centred."""
-    result = run_mission('table18_1_rectangle5', 4, {
+    result = run_mission('table18_1_rectangle5_webots', 4, {
         'start': {'recipe': 'centre', 'x': 9.7}, 'duration': 150.0,
         'events': [{'t': 25.0, 'silence': 'k5'}]}, keep=True)
     assert result['reached'] and result['eps_m'] < 0.15

@@ -14,12 +14,19 @@ Per run, from ground-truth tracks sampled at a fixed rate (:func:`team_metrics`,
   distance, p the centroid's path length, S the success flag (failures count 0).
 
 Per configuration: success rate with a Wilson 95 % score interval, means, sd, median, IQR.
+
+Measured tracks (:func:`measured_tracks`): the wind-tunnel trials measured the robots with an
+overhead tracker (SwisTrack, 6.1.2) whose jitter was low-pass filtered out before the metrics
+(18.2.2). A scenario with a ``tracking`` section (``plume_sim.core.scenarios``) gets the same:
+the ground truth resampled at the tracker's ``rate``, seeded Gaussian jitter of
+``jitter_std`` per axis and frame, then a zero-phase Butterworth low-pass of ``lowpass_order``
+at ``lowpass_cutoff``. The parameters and their sources: docs/fidelity.md.
 """
 
 from __future__ import annotations
 
 import math
-from typing import Dict, Iterable, Mapping, Optional, Sequence, Tuple
+from typing import Any, Dict, Iterable, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -106,6 +113,91 @@ def describe(values: Sequence[float]) -> Dict[str, float]:
     return {'n': int(arr.size), 'mean': float(arr.mean()),
             'sd': float(arr.std(ddof=1)) if arr.size > 1 else 0.0,
             'median': float(med), 'q1': float(q1), 'q3': float(q3)}
+
+
+# -- measured tracks (tracker jitter and the low-pass of 18.2.2) ------------------------------
+#: keys of a scenario's ``tracking`` section and their defaults
+TRACKING_DEFAULTS = {'rate': 10.0, 'jitter_std': 0.0, 'lowpass_cutoff': 0.0,
+                     'lowpass_order': 2}
+
+
+def tracking_settings(tracking: Optional[Mapping[str, Any]]) -> Optional[Dict[str, float]]:
+    """Return a scenario's ``tracking`` section completed with defaults (None: none).
+
+    Raises
+    ------
+    ValueError
+        for an unknown key or a value out of range.
+    """
+    if not tracking:
+        return None
+    unknown = set(tracking) - set(TRACKING_DEFAULTS)
+    if unknown:
+        raise ValueError(f'world.tracking: unknown key(s) {sorted(unknown)}; known: '
+                         f'{sorted(TRACKING_DEFAULTS)}')
+    cfg = {**TRACKING_DEFAULTS, **dict(tracking)}
+    if not float(cfg['rate']) > 0 or float(cfg['jitter_std']) < 0 or \
+            float(cfg['lowpass_cutoff']) < 0 or int(cfg['lowpass_order']) < 1:
+        raise ValueError(f'world.tracking: need rate > 0, jitter_std >= 0, lowpass_cutoff >= 0'
+                         f' and lowpass_order >= 1, got {cfg}')
+    if float(cfg['lowpass_cutoff']) >= 0.5 * float(cfg['rate']):
+        raise ValueError(f'world.tracking: lowpass_cutoff must be below half the rate, got '
+                         f'{cfg}')
+    return cfg
+
+
+def measured_tracks(tracks: Mapping[str, np.ndarray], tracking: Optional[Mapping[str, Any]],
+                    seed: int = 0) -> Dict[str, np.ndarray]:
+    """Return the tracks as the overhead tracker of 18.2.2 would give them, filtered.
+
+    Parameters
+    ----------
+    tracks : mapping of str to numpy.ndarray
+        Per robot (N, 5) ground-truth rows ``(t, x, y, z, yaw)`` (s, m, rad).
+    tracking : mapping or None
+        A scenario's ``tracking`` section (:data:`TRACKING_DEFAULTS`); None or empty returns
+        ``tracks`` unchanged.
+    seed : int
+        The run's seed: the jitter of robot ``r`` is drawn from the stream
+        ``(seed, 'tracking/<r>')`` on frames ``k / rate``, so a graph run and a headless run
+        of the same trajectories get the same jitter.
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        Per robot (M, 5) rows on the tracker's frames; x and y jittered and low-pass
+        filtered (zero phase), z and yaw interpolated.
+    """
+    cfg = tracking_settings(tracking)
+    if cfg is None:
+        return {k: np.asarray(v, float) for k, v in tracks.items()}
+    from plume_common.seeding import stream
+    from scipy.signal import butter, filtfilt
+    rate = float(cfg['rate'])
+    out: Dict[str, np.ndarray] = {}
+    for name in sorted(tracks):
+        track = np.asarray(tracks[name], float)
+        if track.shape[0] < 2:
+            out[name] = track
+            continue
+        k0 = int(math.ceil(track[0, 0] * rate - 1e-9))
+        k1 = int(math.floor(track[-1, 0] * rate + 1e-9))
+        times = np.arange(k0, k1 + 1) / rate
+        rows = np.column_stack([times, resample(times, track, (1, 2, 3, 4))])
+        if float(cfg['jitter_std']) > 0:
+            rng = stream(int(seed), f'tracking/{name}')
+            # frame k gets draw k whatever the first recorded frame (graph = headless)
+            first = min(k0, 0)
+            noise = rng.normal(0.0, float(cfg['jitter_std']), size=(k1 - first + 1, 2))
+            rows[:, 1:3] += noise[k0 - first:]
+        cutoff = float(cfg['lowpass_cutoff'])
+        order = int(cfg['lowpass_order'])
+        if cutoff > 0:
+            b, a = butter(order, cutoff / (0.5 * rate))
+            if len(times) > 3 * max(len(a), len(b)):
+                rows[:, 1:3] = filtfilt(b, a, rows[:, 1:3], axis=0)
+        out[name] = rows
+    return out
 
 
 # -- per-run metrics from ground-truth tracks (the one computation of the sweeps) -------------

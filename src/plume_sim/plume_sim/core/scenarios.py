@@ -8,7 +8,9 @@ current also flows towards -x (the vehicles move up-flow = +x).
 (``growth_rate=1e-3``, ``wind_speed=0.5``, ``source_height=0.25``, ``time_step=0.016``, ...,
 see :data:`FLAT_OVERRIDES`) or whole sections merged into the config (``plume={...}``,
 ``flow={...}``, ``acoustic={...}``, ``radio={...}``, ``salinity={...}``, ``arena={...}``,
-``source={...}``, ``vehicles={platform: {option: value}}`` for per-platform vehicle defaults,
+``source={...}``, ``tracking={...}`` (the overhead tracker of the metrics,
+:func:`plume_bringup.evaluation.metrics.measured_tracks`),
+``vehicles={platform: {option: value}}`` for per-platform vehicle defaults,
 e.g. ``vehicles={'flyer': {'z_limits': [0.15, 0.6]}}``). Unknown keys raise ``ValueError``
 naming them.
 
@@ -22,6 +24,14 @@ webots             Webots replica (18.1): arena 20 m x 4 m x 2 m, source 1 m fro
 wide_plume         webots with the wide plume of Fig 18.3 (growth_rate = 1e-3 m^2/s).
 wind_tunnel        DISAL wind tunnel replica (18.2): 14.5 m x 3.5 m x 1.6 m, source 0.8 m
                    downwind of the inlet at crosswind 1.9 m; robots start ~13 m downwind.
+                   The Webots-style plume (laminar, smooth) and ground-truth tracks.
+wind_tunnel_trial  The real Khepera III trials of 18.2 in that tunnel: an intermittent
+                   plume (fewer, narrower filaments), a mildly turbulent wind (2.3 deg
+                   direction wander, 2 s correlation) and the overhead tracker's jitter,
+                   low-pass filtered before the metrics (``tracking``, 18.2.2). Its sensor
+                   boards (MiCS counts, biased wind and IR units) are the drivers of
+                   ``config/params/drivers_tunnel_trial.yaml``; every calibrated value and
+                   its source: docs/fidelity.md.
 wind_tunnel_3d     wind_tunnel with a raised source (Chapter 20; ``source_height``, default
                    0.18 m as in Fig 20.2; Webots runs used 0-1 m).
 webots_3d          webots with a raised source (Table 20.1 heights 0.10-0.30 m).
@@ -37,11 +47,12 @@ from __future__ import annotations
 import copy
 from typing import Any, Dict
 
-SECTIONS = ('plume', 'flow', 'acoustic', 'radio', 'salinity', 'arena', 'source', 'vehicles')
+SECTIONS = ('plume', 'flow', 'acoustic', 'radio', 'salinity', 'arena', 'source', 'vehicles',
+            'tracking')
 
 TOP_LEVEL_KEYS = {'scenario', 'description', 'time_step', 'arena', 'source', 'plume', 'flow',
                   'salinity', 'acoustic', 'radio', 'odour_from_salinity', 'suggested_start',
-                  'vehicles'}
+                  'vehicles', 'tracking'}
 
 #: flat override key -> (section, field)
 FLAT_OVERRIDES = {
@@ -108,6 +119,23 @@ def _wind_tunnel() -> dict:
                      'DISAL wind tunnel replica (18.2)')
 
 
+#: the real-trial tunnel (docs/fidelity.md gives each value's source and the figure it matches)
+TRIAL_PLUME = {'release_rate': 25.0, 'initial_width': 0.07, 'random_walk_std': 0.1}
+TRIAL_FLOW = {'model': 'meandering', 'velocity': [-1.0, 0.0, 0.0], 'direction_std': 0.04,
+              'speed_std': 0.05, 'correlation_time': 2.0}
+TRIAL_TRACKING = {'rate': 10.0, 'jitter_std': 0.01, 'lowpass_cutoff': 0.5, 'lowpass_order': 2}
+
+
+def _wind_tunnel_trial() -> dict:
+    cfg = _wind_tunnel()
+    cfg['scenario'] = 'wind_tunnel_trial'
+    cfg['description'] = 'DISAL wind tunnel, real Khepera III trials (18.2): intermittent plume'
+    cfg['plume'].update(TRIAL_PLUME)
+    cfg['flow'] = copy.deepcopy(TRIAL_FLOW)
+    cfg['tracking'] = dict(TRIAL_TRACKING)
+    return cfg
+
+
 def _marine(name: str, length: float, width: float, depth: float, description: str) -> dict:
     return {
         'scenario': name,
@@ -166,8 +194,8 @@ def _builders() -> Dict[str, Any]:
         return cfg
 
     return {'webots': _webots, 'wide_plume': wide_plume, 'wind_tunnel': _wind_tunnel,
-            'wind_tunnel_3d': wind_tunnel_3d, 'webots_3d': webots_3d, 'lagoon': _lagoon,
-            'freshwater_plume': _freshwater}
+            'wind_tunnel_trial': _wind_tunnel_trial, 'wind_tunnel_3d': wind_tunnel_3d,
+            'webots_3d': webots_3d, 'lagoon': _lagoon, 'freshwater_plume': _freshwater}
 
 
 SCENARIOS = tuple(_builders())

@@ -61,11 +61,20 @@ class WindRigParams:
         m/s, sigma_a of the Gaussian noise on each flow axis (7.14).
     sigma_direction : float
         rad, extra directional noise sigma_d of the real board (5-8 deg, 5.3.1); 0 = none.
+    direction_bias : float
+        rad, constant direction error of a biased board (Fig 18.12); 0 = none.
+    direction_drift_sigma : float
+        rad, stationary sigma of a slow (Ornstein-Uhlenbeck) direction error; 0 = none.
+    direction_drift_tau : float
+        s, correlation time of that error.
     """
 
     rate: float = 10.0
     sigma_axis: float = 0.1
     sigma_direction: float = 0.0
+    direction_bias: float = 0.0
+    direction_drift_sigma: float = 0.0
+    direction_drift_tau: float = 10.0
 
 
 @dataclass(frozen=True)
@@ -92,6 +101,19 @@ class OdourRigParams:
         sensor units per world concentration unit.
     baseline_window : float
         s, start-up baseline averaging window (5.3.2; 180 s on hardware, 0 = none).
+    baseline_before_start : bool
+        take the start-up baseline in clean air during the ``baseline_window`` s before
+        t = 0 (as the trials did before each run), so readings are ready at once.
+    exponent : float
+        response exponent, ``gain * c**exponent`` (1 = linear).
+    drift_std : float
+        sensor units per sqrt(s), random-walk drift of the clean-air baseline.
+    drift_rate : float
+        sensor units per s, linear drift of the baseline.
+    saturation : float
+        sensor units, full scale of the raw reading (0 = no clipping).
+    quantum : float
+        sensor units, converter resolution (0 = continuous).
     """
 
     rate: float = 20.0
@@ -101,6 +123,12 @@ class OdourRigParams:
     noise: float = 0.0
     gain: float = 1.0
     baseline_window: float = 0.0
+    baseline_before_start: bool = False
+    exponent: float = 1.0
+    drift_std: float = 0.0
+    drift_rate: float = 0.0
+    saturation: float = 0.0
+    quantum: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -387,7 +415,8 @@ class WindRig(_Rig):
     def __init__(self, params: WindRigParams, rng: np.random.Generator) -> None:
         super().__init__(params, rng)
         self.model = self._model(WindSensorModel, rng, params.sigma_axis,
-                                 params.sigma_direction)
+                                 params.sigma_direction, params.direction_bias,
+                                 params.direction_drift_sigma, params.direction_drift_tau)
 
     def sample(self, flow_map: Sequence[float], yaw: float, t: float) -> WindSample:
         """Return one reading of the flow ``flow_map`` at a robot heading ``yaw``.
@@ -399,14 +428,14 @@ class WindRig(_Rig):
         yaw : float
             rad, robot heading in the map frame.
         t : float
-            s, sample time (unused: the anemometer has no dynamics).
+            s, sample time (advances the slow direction error, if any).
 
         Returns
         -------
         WindSample
             direction the measured flow comes from (robot frame), speed and variances.
         """
-        direction, speed = self.model.sample(flow_map, yaw)            # (7.14)
+        direction, speed = self.model.sample(flow_map, yaw, t)         # (7.14)
         return WindSample(direction, self.model.direction_variance(speed), speed,
                           self.model.sigma_axis ** 2)
 
@@ -432,8 +461,17 @@ class OdourRig(_Rig):
                     f'must be >= 0 s, got {params.baseline_window}')
         self.model = self._model(OdourSensorModel, rng, dt=self.period, rise_90=params.rise_90,
                                  decay_10=params.decay_10, baseline=params.baseline,
-                                 noise=params.noise, gain=params.gain)
+                                 noise=params.noise, gain=params.gain,
+                                 exponent=params.exponent, drift_std=params.drift_std,
+                                 drift_rate=params.drift_rate, saturation=params.saturation,
+                                 quantum=params.quantum)
         self.baseline = BaselineSubtractor(params.baseline_window)
+        if params.baseline_before_start and params.baseline_window > 0.0:
+            # the trials' three minutes in clean air before each run (5.3.2)
+            n = int(round(params.baseline_window * params.rate))
+            for k in range(n):
+                t = (k - n) * self.period
+                self.baseline.update(self.model.update(0.0, t), t)
 
     def sample(self, concentration: float, t: float) -> OdourSample:
         """Advance the board to ``t`` under the true ``concentration``; return its reading.

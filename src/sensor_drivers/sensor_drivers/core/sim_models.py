@@ -49,18 +49,41 @@ class WindSensorModel:
     sigma_direction : float
         rad, standard deviation sigma_d of an extra Gaussian noise on the direction, the
         measured error of the real thermistor board (5-8 deg, Section 5.3.1, 7.2.1). 0 disables.
+    direction_bias : float
+        rad, constant error added to every direction (a biased board, Fig 18.12). Beyond the
+        thesis's model (docs/fidelity.md).
+    drift_sigma : float
+        rad, stationary standard deviation of a slowly varying directional error (an
+        Ornstein-Uhlenbeck process: the low-frequency noise that Fig 18.12 shows even after
+        the Kalman filter). 0 disables. Beyond the thesis's model.
+    drift_tau : float
+        s, correlation time of that error (> 0 when ``drift_sigma`` > 0).
     """
 
     def __init__(self, rng: np.random.Generator, sigma_axis: float = 0.1,
-                 sigma_direction: float = 0.0) -> None:
+                 sigma_direction: float = 0.0, direction_bias: float = 0.0,
+                 drift_sigma: float = 0.0, drift_tau: float = 10.0) -> None:
         _require(sigma_axis >= 0.0, 'sigma_axis', f'must be >= 0 m/s, got {sigma_axis}')
         _require(sigma_direction >= 0.0, 'sigma_direction',
                  f'must be >= 0 rad, got {sigma_direction}')
+        _require(math.isfinite(direction_bias), 'direction_bias',
+                 f'must be finite, got {direction_bias}')
+        _require(drift_sigma >= 0.0, 'direction_drift_sigma',
+                 f'must be >= 0 rad, got {drift_sigma}')
+        _require(drift_tau > 0.0 or drift_sigma == 0.0, 'direction_drift_tau',
+                 f'must be > 0 s, got {drift_tau}')
         self.rng = rng
         self.sigma_axis = float(sigma_axis)
         self.sigma_direction = float(sigma_direction)
+        self.direction_bias = float(direction_bias)
+        self.drift_sigma = float(drift_sigma)
+        self.drift_tau = float(drift_tau)
+        self.drift = 0.0
+        self._drift_started = False
+        self.last_t: Optional[float] = None
 
-    def sample(self, flow_world_xy: Sequence[float], yaw: float) -> Tuple[float, float]:
+    def sample(self, flow_world_xy: Sequence[float], yaw: float,
+               t: Optional[float] = None) -> Tuple[float, float]:
         """Return one noisy reading ``(direction_from_robot_frame, speed)``.
 
         Parameters
@@ -70,6 +93,9 @@ class WindSensorModel:
             three components (z is ignored for the direction but counts in the speed).
         yaw : float
             rad, robot heading in the map frame.
+        t : float, optional
+            s, sample time; advances the slow directional error (``drift_sigma``). Without
+            it the error is held.
 
         Returns
         -------
@@ -87,6 +113,20 @@ class WindSensorModel:
         if self.sigma_direction > 0.0:
             # Section 7.2.1: real board's directional noise N(0, sigma_d^2)
             direction += self.rng.normal(0.0, self.sigma_direction)
+        if self.drift_sigma > 0.0:
+            if not self._drift_started:      # start in the stationary distribution
+                self.drift = self.rng.normal(0.0, self.drift_sigma)
+                self._drift_started = True
+            elif t is not None and self.last_t is not None and float(t) > self.last_t:
+                # exact Ornstein-Uhlenbeck step over t - last_t
+                a = math.exp(-(float(t) - self.last_t) / self.drift_tau)
+                self.drift = a * self.drift + self.rng.normal(
+                    0.0, self.drift_sigma * math.sqrt(1.0 - a * a))
+            if t is not None:
+                self.last_t = float(t)
+            direction += self.drift
+        # a biased board (Fig 18.12): a constant offset
+        direction += self.direction_bias
         return wrap_angle(direction), speed
 
     def direction_variance(self, speed: float) -> float:
@@ -95,7 +135,8 @@ class WindSensorModel:
         Small-angle approximation: cross-flow noise sigma_a over the speed, plus sigma_d^2.
         """
         speed = max(float(speed), 1e-6)
-        return min((self.sigma_axis / speed) ** 2, math.pi ** 2 / 3.0) + self.sigma_direction ** 2
+        return min((self.sigma_axis / speed) ** 2, math.pi ** 2 / 3.0) + \
+            self.sigma_direction ** 2 + self.drift_sigma ** 2
 
 
 class OdourSensorModel:
@@ -124,16 +165,38 @@ class OdourSensorModel:
     noise : float
         Sensor units, standard deviation of additive Gaussian noise (0: none, as in 7.2.2).
     gain : float
-        Sensor units per world concentration unit.
+        Sensor units per world concentration unit (raised to ``exponent``).
+    exponent : float
+        Response exponent: the board responds to ``gain * c**exponent`` (1 = linear; a MOX
+        sensor's resistance follows a power law of the concentration, below 1). Beyond the
+        thesis's model, like every parameter below (docs/fidelity.md).
+    drift_std : float
+        Sensor units per sqrt(s): random-walk drift of the clean-air baseline, so the start-up
+        baseline (5.3.2) goes stale during a run. 0 = none.
+    drift_rate : float
+        Sensor units per s: linear drift of the baseline.
+    saturation : float
+        Sensor units, full scale: raw readings are clipped to ``[0, saturation]`` (0 = no
+        clipping).
+    quantum : float
+        Sensor units, resolution of the converter: raw readings are rounded to multiples
+        of it (0 = continuous).
     """
 
     def __init__(self, rng: np.random.Generator, dt: float, rise_90: float = 0.13,
                  decay_10: float = 0.41, baseline: float = 0.0, noise: float = 0.0,
-                 gain: float = 1.0) -> None:
+                 gain: float = 1.0, exponent: float = 1.0, drift_std: float = 0.0,
+                 drift_rate: float = 0.0, saturation: float = 0.0,
+                 quantum: float = 0.0) -> None:
         _require(dt > 0.0, 'dt', f'must be > 0 s, got {dt}')
         _require(rise_90 >= 0.0, 'rise_90', f'must be >= 0 s, got {rise_90}')
         _require(decay_10 >= 0.0, 'decay_10', f'must be >= 0 s, got {decay_10}')
         _require(noise >= 0.0, 'noise', f'must be >= 0, got {noise}')
+        _require(exponent > 0.0, 'exponent', f'must be > 0, got {exponent}')
+        _require(drift_std >= 0.0, 'drift_std', f'must be >= 0, got {drift_std}')
+        _require(math.isfinite(drift_rate), 'drift_rate', f'must be finite, got {drift_rate}')
+        _require(saturation >= 0.0, 'saturation', f'must be >= 0 (0 = none), got {saturation}')
+        _require(quantum >= 0.0, 'quantum', f'must be >= 0 (0 = none), got {quantum}')
         self.rng = rng
         self.dt = float(dt)
         self.tau_rise = rise_90 / LN10
@@ -141,12 +204,19 @@ class OdourSensorModel:
         self.baseline = float(baseline)
         self.noise = float(noise)
         self.gain = float(gain)
+        self.exponent = float(exponent)
+        self.drift_std = float(drift_std)
+        self.drift_rate = float(drift_rate)
+        self.saturation = float(saturation)
+        self.quantum = float(quantum)
         self.state = 0.0
+        self.drift = 0.0
         self.last_t: Optional[float] = None
 
     def reset(self) -> None:
-        """Forget the response state (clean air, no previous sample)."""
+        """Forget the response state (clean air, no previous sample, no drift)."""
         self.state = 0.0
+        self.drift = 0.0
         self.last_t = None
 
     def update(self, c_true: float, t: float) -> float:
@@ -155,7 +225,8 @@ class OdourSensorModel:
         The concentration is held constant over the interval since the previous call (zero
         order hold), and the first-order lag is integrated exactly over that interval.
         """
-        target = self.gain * max(float(c_true), 0.0)
+        c = max(float(c_true), 0.0)
+        target = self.gain * (c if self.exponent == 1.0 else c ** self.exponent)
         step = self.dt if self.last_t is None else float(t) - self.last_t
         if step <= 0.0:
             step = 0.0
@@ -166,9 +237,16 @@ class OdourSensorModel:
         else:
             # exact discretisation of y' = (target - y) / tau over ``step``
             self.state += (target - self.state) * (1.0 - math.exp(-step / tau))
-        raw = self.baseline + self.state
+        self.drift += self.drift_rate * step
+        if self.drift_std > 0.0 and step > 0.0:
+            self.drift += self.rng.normal(0.0, self.drift_std * math.sqrt(step))
+        raw = self.baseline + self.drift + self.state
         if self.noise > 0.0:
             raw += self.rng.normal(0.0, self.noise)
+        if self.quantum > 0.0 and math.isfinite(raw):   # round() raises on NaN and inf
+            raw = self.quantum * round(raw / self.quantum)
+        if self.saturation > 0.0:
+            raw = min(max(raw, 0.0), self.saturation)
         return raw
 
 
