@@ -21,7 +21,18 @@
     relative_speed_bound: 1.5      # m/s, v_sup
     gate_accept_gain: 0.5          # k_a
     gate_relax_gain: 0.25          # k_r
-    own_motion_compensation: false # true: robust to packet loss (deviation, see README)
+    own_motion_compensation: false # thesis estimator: true feeds -v cos(alpha_i - psi) (11.5)
+    # beyond the thesis (range_follower README, "Link robustness"); estimator: thesis selects
+    # the 11.2 filters as printed (with leader_timeout: 0 the thesis's behaviour throughout)
+    estimator: robust              # innovation gate + re-acquisition + own-motion compensation
+    robust_process_noise: 0.001    # m^2/s^3, w of (11.40) for the compensated model
+    innovation_gate_sigmas: 3.0    # k of |m - z_hat| <= k sqrt(P + R)
+    innovation_gate_max: 3.0       # m
+    reinit_gap: 60.0               # s
+    reinit_consistent: 4
+    reinit_tolerance: 0.75         # m
+    leader_timeout: 40.0           # s: one leader silent -> hold on the other; both -> stop
+    surface_when_lost: true
     odour_source: none
     control_period: 0.1            # s
 /**/leader:

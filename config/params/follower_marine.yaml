@@ -14,6 +14,10 @@
     variable_depth: false              # true: depth s_v D (26.2)
     odour_source: salinity
     control_period: 0.1                # s; set here because tracer_marine.yaml's /** sets 0.5
+    # Part V is measured with the thesis's range filters (11.39-11.43); the robust estimator
+    # and the silent-leader behaviour (range_follower README) are not measured on it yet
+    estimator: thesis
+    leader_timeout: 0.0                # s, off
     # S_max of (24.1), ppt: must be the tracers' value (tracer_marine.yaml, ambient 35 ppt).
     # With 50 the AUV relayed c ~ 15 outside the plume, (24.8)
     # shrank s_cw to its minimum within a second and the leaders' turn towards each other

@@ -10,6 +10,10 @@
     kp_speed: 0.2
     ki_speed: 0.005
     kp_heading: 0.05
+    # the thesis's range filters (11.39-11.43): the robust estimator's own-motion input is the
+    # triangle's (11.5)-(11.7); the along/cross-track follower is not measured with it
+    estimator: thesis
+    leader_timeout: 0.0                # s, off (the silent-leader hold is the triangle's)
     ki_heading: 0.0005
     nominal_speed: 0.5                 # m/s, v_nom
     heading_correction_limit: 1.0471975511965976   # rad, pi/3

@@ -7,6 +7,8 @@
     leader_ids: [leader_a, leader_b]
     heading_source: range_rates
     continuous_ranges: true
+    estimator: thesis              # 12.1 as printed (the robust estimator: range_follower README)
+    leader_timeout: 0.0            # s, off
     outlier_gate: false
     range_sigma: 0.01              # m
     range_process_noise: 1.0       # m^2/s^3

@@ -215,6 +215,7 @@ def test_continuous_ranges_and_range_rate_heading_converge():
     """Simplified case (11.1, 11.37-11.38): epsilon and delta go to zero."""
     params = FollowerParams(kp_speed=1.0, ki_speed=0.1, kp_heading=1.0,
                             heading_source='range_rates', continuous_ranges=True,
+                            estimator='thesis',
                             outlier_gate=False, range_sigma=0.01, range_process_noise=1.0,
                             speed_max=1.5)
     errors, core = _simulate(params, 150.0)
@@ -225,10 +226,11 @@ def test_continuous_ranges_and_range_rate_heading_converge():
     assert core.status()['formation_heading'] == pytest.approx(0.0, abs=0.02)
 
 
-@pytest.mark.parametrize('compensation', [False, True])
-def test_sparse_noisy_ranges_converge(rng, compensation):
+@pytest.mark.parametrize('estimator, compensation', [('thesis', False), ('thesis', True),
+                                                     ('robust', False)])
+def test_sparse_noisy_ranges_converge(rng, estimator, compensation):
     """Practical layer (11.2): 2 s alternating ranges, sigma 0.2 m, 0.5 s latency."""
-    params = FollowerParams(own_motion_compensation=compensation)
+    params = FollowerParams(estimator=estimator, own_motion_compensation=compensation)
     errors, core = _simulate(params, 400.0, rng=rng, sparse=True)
     late = errors[errors[:, 0] > 250.0]
     assert abs(np.mean(late[:, 1])) < 0.3

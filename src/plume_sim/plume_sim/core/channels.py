@@ -12,6 +12,18 @@ Acoustic timing model (Tritech Micron style; thesis 11.2 and docs/sources.md#aco
   ``U(outlier_min, outlier_max) / c``: ranges are overestimated, never underestimated.
 * Each reception is lost independently with ``loss_probability``; frames beyond ``max_range``
   are not heard.
+* Bursty loss (Gilbert-Elliott, off by default): each path between two modems is a two-state
+  continuous-time Markov chain, good or bad; in the bad state every reception on that path
+  (either direction) is lost, in the good state only the independent loss applies. The user
+  parameters are the long-run fraction of time a path is bad, ``burst_loss_probability`` (the
+  mean loss of the bursts alone; with both, the mean reception loss is
+  ``b + (1 - b) loss_probability``), and the mean length of a bad period,
+  ``burst_mean_duration`` (s). Good and bad periods are exponential with means
+  ``burst_mean_duration (1 - b) / b`` and ``burst_mean_duration``; a path starts in its
+  stationary distribution. The chains draw from their own generator, derived from the
+  medium's seed (not from its stream), so with bursts on or off the noise, outlier and
+  independent-loss samples are the same, and with ``burst_loss_probability = 0`` nothing is
+  drawn at all. Paths are advanced at each frame's send time, in send order.
 * Half duplex: a modem does not hear a frame whose reception overlaps its own transmission.
   Collisions: two receptions that overlap at one modem are both lost.
 * Transponder replies (``auto_reply``, the default): when a ``KIND_RANGE_REQUEST`` addressed
@@ -22,9 +34,10 @@ Acoustic timing model (Tritech Micron style; thesis 11.2 and docs/sources.md#aco
   ``c * (t_reply_rx - t_request_tx - reply_latency - 2 * duration) / 2``, where the times are
   the request's ``send_stamp`` and the reply's ``receive_stamp``.
   With ``auto_reply`` false every frame is transmitted as given.
-* Mission events (:mod:`plume_sim.core.events`) may change ``loss_probability`` and
-  ``outlier_probability``, add outage windows (receptions arriving inside are lost) and mute a
-  modem (a silenced robot: it neither sends, nor receives, nor answers requests).
+* Mission events (:mod:`plume_sim.core.events`) may change ``loss_probability``,
+  ``outlier_probability`` and ``burst_loss_probability``, add outage windows (receptions
+  arriving inside are lost) and mute a modem (a silenced robot: it neither sends, nor
+  receives, nor answers requests).
 """
 
 from __future__ import annotations
@@ -107,6 +120,11 @@ class AcousticParams:
         m, extra path length of a multipath frame.
     loss_probability : float
         independent probability that a reception is lost.
+    burst_loss_probability : float
+        bursty loss (Gilbert-Elliott): long-run fraction of time a path is in its bad state,
+        where every reception is lost (0 = off).
+    burst_mean_duration : float
+        s, mean length of a bad period (> 0).
     max_range : float
         m, frames beyond are not heard (Micron: 500 m horizontal).
     auto_reply : bool
@@ -122,6 +140,8 @@ class AcousticParams:
     outlier_min: float = 2.0
     outlier_max: float = 20.0
     loss_probability: float = 0.02
+    burst_loss_probability: float = 0.0
+    burst_mean_duration: float = 10.0
     max_range: float = 500.0
     auto_reply: bool = True
 
@@ -144,7 +164,7 @@ class AcousticParams:
                 setattr(p, f.name, float(value))
             except (TypeError, ValueError):
                 raise ValueError(f'acoustic.{f.name} must be a number, got {value!r}') from None
-        for name in ('sound_speed', 'max_range'):
+        for name in ('sound_speed', 'max_range', 'burst_mean_duration'):
             if not getattr(p, name) > 0:
                 raise ValueError(f'acoustic.{name} must be > 0, got {getattr(p, name)!r}')
         for name in ('frame_duration', 'bit_rate', 'reply_latency', 'range_noise_std',
@@ -154,9 +174,89 @@ class AcousticParams:
         for name in ('outlier_probability', 'loss_probability'):
             if not 0.0 <= getattr(p, name) <= 1.0:
                 raise ValueError(f'acoustic.{name} must be in [0, 1], got {getattr(p, name)!r}')
+        for name in ('burst_loss_probability',):
+            if not 0.0 <= getattr(p, name) < 1.0:
+                raise ValueError(f'acoustic.{name} must be in [0, 1), got {getattr(p, name)!r}')
+        for name in ('burst_mean_duration',):
+            if not math.isfinite(getattr(p, name)):
+                raise ValueError(f'acoustic.{name} must be finite, got {getattr(p, name)!r}')
         if p.outlier_max < p.outlier_min:
             raise ValueError('acoustic.outlier_max must be >= acoustic.outlier_min')
         return p
+
+
+class BurstLoss:
+    """Gilbert-Elliott bursty loss: one two-state continuous-time Markov chain per path.
+
+    Parameters
+    ----------
+    probability : float
+        b, long-run fraction of time a path is bad (every reception lost), in [0, 1).
+    mean_duration : float
+        s, mean length of a bad period (> 0).
+    rng : numpy.random.Generator
+        the chains' own stream (drawn from only while ``probability > 0``).
+
+    Notes
+    -----
+    Sojourn times are exponential: bad with mean ``mean_duration``, good with mean
+    ``mean_duration (1 - b) / b``, so the stationary bad fraction is b. A path seen for the
+    first time starts in its stationary distribution. :meth:`bad` advances a path's chain to
+    ``t``; a query earlier than the path's last one returns its current state (no rewind).
+    """
+
+    def __init__(self, probability: float, mean_duration: float,
+                 rng: np.random.Generator) -> None:
+        self.rng = rng
+        self._paths: Dict[tuple, list] = {}          # path -> [bad, t_switch]
+        self.set(probability, mean_duration)
+
+    def set(self, probability: float, mean_duration: Optional[float] = None) -> None:
+        """Change b (and the mean bad duration); the chains are restarted when b changes."""
+        if isinstance(probability, bool) or not isinstance(probability, (int, float)) or \
+                not 0.0 <= float(probability) < 1.0:
+            raise ValueError(f'acoustic.burst_loss_probability must be in [0, 1), got '
+                             f'{probability!r}')
+        if mean_duration is not None:
+            if isinstance(mean_duration, bool) or not isinstance(mean_duration, (int, float)) \
+                    or not (math.isfinite(mean_duration) and mean_duration > 0.0):
+                raise ValueError(f'acoustic.burst_mean_duration must be > 0, got '
+                                 f'{mean_duration!r}')
+            self.mean_bad = float(mean_duration)
+        if float(probability) != getattr(self, 'probability', None):
+            self._paths.clear()
+        self.probability = float(probability)
+
+    @property
+    def mean_good(self) -> float:
+        """Return s, the mean length of a good period (inf when bursts are off)."""
+        b = self.probability
+        return math.inf if b <= 0.0 else self.mean_bad * (1.0 - b) / b
+
+    def bad(self, a: str, b: str, t: float) -> bool:
+        """Return True if the path between modems ``a`` and ``b`` is bad at ``t`` (s)."""
+        if self.probability <= 0.0:
+            return False
+        key = (a, b) if a <= b else (b, a)
+        state = self._paths.get(key)
+        if state is None:
+            bad = bool(self.rng.random() < self.probability)
+            state = self._paths[key] = [bad, t + self._sojourn(bad)]
+        while state[1] <= t:
+            state[0] = not state[0]
+            state[1] += self._sojourn(state[0])
+        return state[0]
+
+    def _sojourn(self, bad: bool) -> float:
+        return float(self.rng.exponential(self.mean_bad if bad else self.mean_good))
+
+
+def _burst_stream(rng: np.random.Generator) -> np.random.Generator:
+    """Return the bursty-loss generator derived from ``rng``'s seed (its stream untouched)."""
+    seq = getattr(rng.bit_generator, 'seed_seq', None)
+    if isinstance(seq, np.random.SeedSequence):
+        return np.random.default_rng([*seq.generate_state(2), 0x62757273])   # 'burs'
+    return np.random.default_rng(rng.integers(2 ** 63))      # unseeded generator: one draw
 
 
 @dataclass(order=True)
@@ -205,8 +305,11 @@ class AcousticMedium:
         self._seq = itertools.count()
         self._outages: List[tuple] = []               # [(start, end)] s, mission events
         self.muted: set = set()                       # silenced modems (mission events)
+        self.bursts = BurstLoss(params.burst_loss_probability, params.burst_mean_duration,
+                                _burst_stream(rng))
         self.stats = {k: 0 for k in ('sent', 'delivered', 'lost', 'collisions', 'half_duplex',
-                                     'out_of_range', 'outliers', 'replies', 'outages')}
+                                     'out_of_range', 'outliers', 'replies', 'outages',
+                                     'burst_lost')}
 
     def add_modem(self, name: str) -> None:
         """Register a modem carried by vehicle ``name``."""
@@ -225,6 +328,12 @@ class AcousticMedium:
         """Set the multipath outlier probability (0-1) of frames sent from now on."""
         self.params.outlier_probability = _probability('acoustic.outlier_probability',
                                                        probability)
+
+    def set_burst_loss(self, probability: float, mean_duration: Optional[float] = None) -> None:
+        """Set the bursty loss (bad-time fraction 0-1, mean bad period in s) from now on."""
+        self.bursts.set(probability, mean_duration)
+        self.params.burst_loss_probability = self.bursts.probability
+        self.params.burst_mean_duration = self.bursts.mean_bad
 
     def add_outage(self, start: float, end: float) -> None:
         """Lose every reception whose last bit arrives in ``[start, end)`` (s)."""
@@ -296,6 +405,10 @@ class AcousticMedium:
                              {**frame, 'send_stamp': t})
             if self.rng.random() < p.loss_probability:
                 rec.lost, rec.cause = True, 'loss'
+            # after the independent draws, from its own stream: those are unchanged by bursts
+            if self.bursts.bad(src, rx, t) and not rec.lost:
+                rec.lost, rec.cause = True, 'burst'
+                self.stats['burst_lost'] += 1
             self._receptions[rx].append(rec)
             heapq.heappush(self._pending, rec)
 

@@ -10,6 +10,8 @@ sim time, >= 0) and exactly one action::
       - {t: 20.0, radio_loss_probability: 0.3}      # per transmission and receiver
       - {t: 20.0, acoustic_loss_probability: 0.2}   # per reception
       - {t: 20.0, acoustic_outlier_probability: 1}  # multipath bursts (0 - 1)
+      - {t: 20.0, acoustic_burst_loss_probability: 0.2, burst_mean_duration: 10.0}
+                                                   # bursty loss (Gilbert-Elliott), [0, 1)
       - {t: 40.0, outage: acoustic, until: 55.0}    # nothing gets through in [t, until)
       - {t: 90.0, flow_direction: 0.5, flow_speed: 1.0}   # scripted mean flow
 
@@ -39,6 +41,10 @@ What the world actions change:
 * ``radio_loss_probability`` / ``acoustic_loss_probability`` /
   ``acoustic_outlier_probability``: the channel's probability from then on (the random streams
   are consumed as before, so the rest of the run is otherwise unchanged).
+* ``acoustic_burst_loss_probability`` (optional ``burst_mean_duration``, s, > 0; default: the
+  medium's): the bursty loss of :class:`plume_sim.core.channels.BurstLoss` from then on, the
+  long-run fraction of time a path is bad; a new value restarts the paths' chains (from the
+  bursts' own stream; the other streams are unchanged).
 * ``outage``: every radio transmission (at its send time) or acoustic reception (at its
   arrival time) inside the window is lost.
 * ``flow_direction`` + ``flow_speed``: the mean flow of a uniform or meandering flow. The
@@ -72,7 +78,8 @@ class Event:
         s, sim time at which the event takes effect.
     action : str
         ``set_mode``, ``silence``, ``radio_loss_probability``, ``acoustic_loss_probability``,
-        ``acoustic_outlier_probability``, ``outage`` or ``flow``.
+        ``acoustic_outlier_probability``, ``acoustic_burst_loss_probability``, ``outage`` or
+        ``flow``.
     params : dict
         the entry's other fields, validated (same names as in the mission file, e.g.
         ``{'outage': 'acoustic', 'until': 55.0}`` or ``{'set_mode': 'windless',
@@ -138,6 +145,19 @@ def _probability(key: str) -> Callable[[Dict[str, Any], float, str], Dict[str, A
     return check
 
 
+def _check_burst_loss(values: Dict[str, Any], t: float, where: str) -> Dict[str, Any]:
+    key = 'acoustic_burst_loss_probability'
+    value = _number(f'{where}.{key}', values[key], 0.0)
+    if not value < 1.0:
+        raise EventError(f'{where}.{key}: must be < 1 (a path that is always bad), got '
+                         f'{value:g}')
+    out = {key: value}
+    if 'burst_mean_duration' in values:
+        out['burst_mean_duration'] = _number(f'{where}.burst_mean_duration',
+                                             values['burst_mean_duration'], above=0.0)
+    return out
+
+
 def _check_outage(values: Dict[str, Any], t: float, where: str) -> Dict[str, Any]:
     link = values['outage']
     if link not in LINKS:
@@ -166,6 +186,9 @@ WORLD_ACTIONS: Dict[str, ActionSpec] = {
                                        check=_probability('acoustic_loss_probability')),
     'acoustic_outlier_probability': _spec(['acoustic_outlier_probability'],
                                           check=_probability('acoustic_outlier_probability')),
+    'acoustic_burst_loss_probability': _spec(['acoustic_burst_loss_probability'],
+                                             optional=['burst_mean_duration'],
+                                             check=_check_burst_loss),
     'outage': _spec(['outage'], ['until'], check=_check_outage),
     'flow': _spec(['flow_direction', 'flow_speed'], check=_check_flow),
 }
@@ -304,6 +327,11 @@ def apply_world_event(world, event: Event) -> str:
     if event.action == 'acoustic_outlier_probability':
         world.acoustic.set_outlier_probability(p['acoustic_outlier_probability'])
         return f'acoustic outlier probability {p["acoustic_outlier_probability"]:g}'
+    if event.action == 'acoustic_burst_loss_probability':
+        world.acoustic.set_burst_loss(p['acoustic_burst_loss_probability'],
+                                      p.get('burst_mean_duration'))
+        return (f'acoustic burst loss {p["acoustic_burst_loss_probability"]:g} '
+                f'(mean burst {world.acoustic.bursts.mean_bad:g} s)')
     if event.action == 'outage':
         link = world.radio if p['outage'] == 'radio' else world.acoustic
         link.add_outage(event.t, p['until'])

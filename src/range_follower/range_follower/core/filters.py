@@ -6,6 +6,9 @@
 - :class:`CircularKalmanFilter` is the same filter on a circular quantity, used for the
   piggybacked leader headings (11.2.3).
 - :class:`OutlierGate` is the sliding-window gate of (11.42)-(11.43).
+- :class:`RobustRangeEstimator` (beyond the thesis) wraps one range filter and its gate with an
+  innovation gate bounded by the filter's covariance and a re-acquisition of the range from
+  mutually consistent measurements (after a long gap, or when the gate keeps rejecting).
 
 The 4 s sliding max filter of the odour (24.1) is :class:`plume_common.filters.SlidingMaxFilter`,
 shared with the tracer.
@@ -61,9 +64,9 @@ class RangeKalmanFilter:
         """Return True once the first measurement has been absorbed."""
         return self.t is not None
 
-    def reset(self, measurement: float, t: float) -> None:
-        """(Re)initialise at ``measurement`` (m) with zero rate at time ``t`` (s)."""
-        self._kf.x = np.array([[measurement], [0.0]])
+    def reset(self, measurement: float, t: float, rate: float = 0.0) -> None:
+        """(Re)initialise at ``measurement`` (m) with ``rate`` (m/s, zeta_2) at time ``t`` (s)."""
+        self._kf.x = np.array([[measurement], [float(rate)]])
         self._kf.P = np.diag([self._kf.R[0, 0], self._initial_rate_sigma ** 2])
         self.t = float(t)
 
@@ -161,6 +164,7 @@ class GateDecision(enum.Enum):
     """Outcome of one :meth:`OutlierGate.test`."""
 
     INITIALISED = 'initialised'   # first measurement, accepted to initialise z_bar
+    REINITIALISED = 'reinitialised'   # robust estimator: range re-acquired (filter reset)
     ACCEPTED = 'accepted'         # inside (11.42)
     RELAXED = 'relaxed'           # outside (11.42) but inside (11.43): rejected, z_bar moved
     DISCARDED = 'discarded'       # outside (11.43): rejected, nothing changes
@@ -168,7 +172,8 @@ class GateDecision(enum.Enum):
     @property
     def accepted(self) -> bool:
         """Return True if the measurement should be passed to the filter."""
-        return self in (GateDecision.INITIALISED, GateDecision.ACCEPTED)
+        return self in (GateDecision.INITIALISED, GateDecision.ACCEPTED,
+                        GateDecision.REINITIALISED)
 
 
 class OutlierGate:
@@ -202,6 +207,10 @@ class OutlierGate:
         self.z_bar: Optional[float] = None      # moving average of accepted ranges (m)
         self.t_last: Optional[float] = None     # t_l, time of the last accepted range (s)
 
+    def reset(self, measurement: float, t: float) -> None:
+        """Restart the gate at ``measurement`` (m), accepted at ``t`` (s)."""
+        self.z_bar, self.t_last = float(measurement), float(t)
+
     def test(self, measurement: float, t: float) -> GateDecision:
         """Classify a range ``measurement`` (m) received at ``t`` (s) and update the gate."""
         if self.z_bar is None:
@@ -221,3 +230,127 @@ class OutlierGate:
             self.z_bar = (1.0 - self.k_r) * self.z_bar + self.k_r * measurement
             return GateDecision.RELAXED
         return GateDecision.DISCARDED
+
+
+class RobustRangeEstimator:
+    """One leader's range: the (11.42)-(11.43) gate, a covariance gate, the (11.39)-(11.41) KF.
+
+    Beyond the thesis (``estimator: robust`` of the follower). A range is passed to the filter
+    only if both gates accept it:
+
+    * the innovation gate: ``|m - z_hat(t)| <= min(k sqrt(P_11(t) + R), gate_max)``, with the
+      filter predicted to the reception time (own-motion input included). The thesis gate of
+      (11.42) only bounds the change by ``v_sup (t - t_l)``, which lets every multipath
+      outlier shorter than that through (6 m for a leader asked every 4 s);
+    * the thesis gate (11.42)-(11.43) (:class:`OutlierGate`), tested only when the first
+      accepts, so an outlier never moves ``z_bar``.
+
+    A filter just initialised does not know its rate yet: its first ``consistent - 1``
+    ranges pass the thesis gate alone.
+
+    A rejected range is kept as a re-acquisition candidate. When the last ``consistent``
+    consecutive candidates (no range accepted in between) lie within ``tolerance`` m of
+    their least-squares line and its slope is a possible range rate (``|slope| <= v_sup``),
+    the filter is locked out (its gate rejects what the leader really is) or stale, and the
+    filter and the thesis gate are re-initialised on that line at the newest candidate's
+    time, with its slope as the rate. After a gap of ``reinit_gap`` s without an accepted
+    range the prediction is stale and only re-acquisition can restart the filter. Multipath
+    outliers are 1-20 m long and independent from one another, so four in a row rarely line
+    up within a metre.
+
+    Parameters
+    ----------
+    kf : RangeKalmanFilter
+        the leader's range filter (updated in place).
+    gate : OutlierGate
+        its thesis gate (updated in place).
+    gate_sigmas : float
+        k, width of the innovation gate in standard deviations of the predicted range.
+    gate_max : float
+        m, upper bound of the innovation gate (the covariance grows without bound in a gap).
+    reinit_gap : float
+        s, a filter without an accepted range for this long is re-acquired.
+    consistent : int
+        number of consecutive rejected ranges on one line that re-acquire the range (>= 2).
+    tolerance : float
+        m, largest distance of a candidate from their line.
+    """
+
+    def __init__(self, kf: RangeKalmanFilter, gate: OutlierGate, gate_sigmas: float = 3.0,
+                 gate_max: float = 3.0, reinit_gap: float = 60.0, consistent: int = 4,
+                 tolerance: float = 0.75) -> None:
+        if not gate_sigmas > 0.0 or not gate_max > 0.0 or not reinit_gap > 0.0 \
+                or not tolerance > 0.0:
+            raise ValueError('gate_sigmas, gate_max, reinit_gap and tolerance must be > 0')
+        if consistent < 2:
+            raise ValueError('consistent: must be >= 2')
+        self.kf = kf
+        self.gate = gate
+        self.k = float(gate_sigmas)
+        self.gate_max = float(gate_max)
+        self.reinit_gap = float(reinit_gap)
+        self.consistent = int(consistent)
+        self.tolerance = float(tolerance)
+        self.t_accepted: Optional[float] = None       # s, last range passed to the filter
+        self.candidates: list = []                    # [(t, m)] rejected since then
+        self.reinitialisations = 0
+        self.accepted_since_init = 0
+
+    def gate_width(self, t: float) -> float:
+        """Return the innovation gate (m) at ``t`` (s): min(k sqrt(P_11 + R), gate_max)."""
+        self.kf.predict(t)
+        sigma = math.sqrt(self.kf.variance + self.kf._kf.R[0, 0])
+        return min(self.k * sigma, self.gate_max)
+
+    def offer(self, measurement: float, t: float) -> GateDecision:
+        """Classify a range ``measurement`` (m) received at ``t`` (s); update what it accepts."""
+        if not self.kf.initialised:
+            self.gate.reset(measurement, t)
+            self._accept(measurement, t)
+            self.accepted_since_init = 0
+            return GateDecision.INITIALISED
+        stale = self.t_accepted is not None and t - self.t_accepted > self.reinit_gap
+        if not stale:
+            innovation = measurement - self.kf.estimate(t)[0]
+            young = self.accepted_since_init < self.consistent - 1
+            if young or abs(innovation) <= self.gate_width(t):
+                # (11.42)-(11.43) on what the covariance gate let through
+                decision = self.gate.test(measurement, t)
+                if decision.accepted:
+                    self._accept(measurement, t)
+                    return decision
+        self.candidates = (self.candidates + [(float(t), float(measurement))])[
+            -self.consistent:]
+        line = self._consistent_line() if len(self.candidates) == self.consistent else None
+        if line is not None:
+            return self._reinitialise(*line)
+        return GateDecision.DISCARDED
+
+    def _accept(self, measurement: float, t: float) -> None:
+        self.kf.update(measurement, t)
+        self.t_accepted = float(t)
+        self.candidates = []
+        self.accepted_since_init += 1
+
+    def _consistent_line(self) -> Optional[Tuple[float, float]]:
+        """Return (range at the newest candidate, slope) if the candidates lie on a line."""
+        ts = np.array([c[0] for c in self.candidates])
+        ms = np.array([c[1] for c in self.candidates])
+        if np.ptp(ts) <= 0.0:
+            return None
+        slope, value = np.polyfit(ts - ts[-1], ms, 1)
+        residual = np.max(np.abs(ms - (value + slope * (ts - ts[-1]))))
+        if residual > self.tolerance or abs(slope) > self.gate.v_sup:
+            return None
+        return float(value), float(slope)
+
+    def _reinitialise(self, m: float, slope: float) -> GateDecision:
+        t = self.candidates[-1][0]
+        # zeta_2 is the leaders' part of the rate; the own-motion input is added back in
+        self.kf.reset(m, t, rate=slope - self.kf.rate_input)
+        self.gate.reset(m, t)
+        self.t_accepted = t
+        self.candidates = []
+        self.reinitialisations += 1
+        self.accepted_since_init = 0
+        return GateDecision.REINITIALISED

@@ -13,6 +13,12 @@ Data flow (Fig 11.2): ranges -> outlier gate (11.42-11.43) -> hybrid Kalman filt
 (11.39-11.41) -> epsilon, delta (11.1-11.2) with d or d_f (26.1-26.2) -> PI speed (11.15) and
 heading (11.20) laws with psi_f from the circular heading filter (11.2.3) or from range rates
 (11.37-11.38). The along/cross-track variant (13.1-13.4) replaces the last stage.
+
+Beyond the thesis (README "Link robustness"): ``estimator='robust'`` (the default) puts
+:class:`~range_follower.core.filters.RobustRangeEstimator` between the gate and the filter and
+compensates the follower's own motion; ``estimator='thesis'`` is the 11.2 practical layer as
+printed. ``leader_timeout`` makes the follower hold on the leader it still hears when the
+other falls silent, and stop (and surface) when both do.
 """
 
 from __future__ import annotations
@@ -28,7 +34,7 @@ from plume_common.filters import SlidingMaxFilter
 
 from range_follower.core.along_cross import AlongCrossTrackController, along_cross_errors
 from range_follower.core.filters import (CircularKalmanFilter, GateDecision, OutlierGate,
-                                         RangeKalmanFilter)
+                                         RangeKalmanFilter, RobustRangeEstimator)
 from range_follower.core.laws import (PISpeedController, common_mode_error,
                                       differential_mode_error,
                                       formation_heading_from_range_rates, heading_law,
@@ -39,6 +45,9 @@ from range_follower.core.tdma import POLICIES, RangingScheduler
 
 FORMATIONS = ('triangle', 'along_cross')
 HEADING_SOURCES = ('piggyback', 'range_rates')
+ESTIMATORS = ('robust', 'thesis')
+#: link states of :attr:`FollowerCore.link_state`
+LINK_BOTH, LINK_ONE, LINK_NONE = 'both', 'one_leader', 'no_leader'
 
 
 #: unit and meaning of every FollowerParams field (node parameter docs and README table)
@@ -68,7 +77,21 @@ PARAMETER_DOCS: Dict[str, Tuple[str, str]] = {
     'heading_process_noise': ('rad^2/s^3', 'spectral density of the heading KF'),
     'outlier_gate': ('-', 'enable the gate of (11.42)-(11.43)'),
     'own_motion_compensation': ('-', 'feed -v cos(alpha_i - psi) (11.5) to the range KFs '
-                                '(deviation, off = thesis)'),
+                                '(deviation, off = thesis; always on with estimator robust in the '
+                                'triangle formation)'),
+    'estimator': ('-', "'robust' (innovation gate, re-acquisition, own-motion compensation; "
+                  "beyond the thesis) or 'thesis' (11.39-11.43 as printed)"),
+    'robust_process_noise': ('m^2/s^3', 'robust: spectral density of w in (11.40) (the '
+                             'compensated model leaves only the leaders\' part)'),
+    'innovation_gate_sigmas': ('-', 'robust: k of the gate |m - z_hat| <= k sqrt(P + R)'),
+    'innovation_gate_max': ('m', 'robust: upper bound of the innovation gate'),
+    'reinit_gap': ('s', 'robust: no accepted range for this long -> re-acquire the range'),
+    'reinit_consistent': ('-', 'robust: consecutive rejected ranges on one line that '
+                          're-acquire the range'),
+    'reinit_tolerance': ('m', 'robust: largest distance of those ranges from their line'),
+    'leader_timeout': ('s', 'a leader not heard for this long is silent: hold on the other, '
+                       'stop when both are (0 = off, thesis)'),
+    'surface_when_lost': ('-', 'with both leaders silent, depth reference 0 (surface)'),
     'relative_speed_bound': ('m/s', 'v_sup of (11.42)'),
     'gate_accept_gain': ('-', 'k_a of (11.42); thesis 0.5'),
     'gate_relax_gain': ('-', 'k_r of (11.43); thesis 0.25'),
@@ -118,6 +141,15 @@ class FollowerParams:
     heading_process_noise: float = 0.002
     outlier_gate: bool = True
     own_motion_compensation: bool = False
+    estimator: str = 'robust'
+    robust_process_noise: float = 0.001
+    innovation_gate_sigmas: float = 3.0
+    innovation_gate_max: float = 3.0
+    reinit_gap: float = 60.0
+    reinit_consistent: int = 4
+    reinit_tolerance: float = 0.75
+    leader_timeout: float = 40.0
+    surface_when_lost: bool = True
     relative_speed_bound: float = 1.5
     gate_accept_gain: float = 0.5
     gate_relax_gain: float = 0.25
@@ -142,7 +174,7 @@ class FollowerParams:
             raise ValueError(f'leader_ids: need two distinct non-empty names, got '
                              f'{self.leader_ids!r}')
         choices = (('formation', FORMATIONS), ('heading_source', HEADING_SOURCES),
-                   ('ranging_policy', POLICIES))
+                   ('ranging_policy', POLICIES), ('estimator', ESTIMATORS))
         for name, allowed in choices:
             if getattr(self, name) not in allowed:
                 raise ValueError(f'{name}: must be one of {allowed}, got '
@@ -151,12 +183,22 @@ class FollowerParams:
                     'gamma_limit', 'speed_max', 'ranging_period', 'reply_timeout',
                     'range_sigma', 'range_process_noise', 'heading_sigma',
                     'heading_process_noise', 'relative_speed_bound', 'odour_window',
-                    'heading_correction_limit', 'min_speed_for_heading_estimate')
+                    'heading_correction_limit', 'min_speed_for_heading_estimate',
+                    'innovation_gate_sigmas', 'innovation_gate_max', 'reinit_gap',
+                    'robust_process_noise',
+                    'reinit_tolerance')
         for name in positive:
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not value > 0.0:
                 raise ValueError(f'{name}: must be a number > 0, got {value!r}')
-        for name in ('ki_speed', 'ki_heading', 'depth', 'speed_min'):
+        if isinstance(self.reinit_consistent, bool) or not isinstance(
+                self.reinit_consistent, int) or self.reinit_consistent < 2:
+            raise ValueError(f'reinit_consistent: must be an integer >= 2, got '
+                             f'{self.reinit_consistent!r}')
+        for name in ('own_motion_compensation', 'surface_when_lost'):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f'{name}: must be true or false, got {getattr(self, name)!r}')
+        for name in ('ki_speed', 'ki_heading', 'depth', 'speed_min', 'leader_timeout'):
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not value >= 0.0:
                 raise ValueError(f'{name}: must be a number >= 0, got {value!r}')
@@ -164,6 +206,9 @@ class FollowerParams:
             raise ValueError('speed_min: must be < speed_max')
         if self.reply_timeout > self.ranging_period:
             raise ValueError('reply_timeout: must be <= ranging_period')
+        if 0.0 < self.leader_timeout < 2.0 * self.ranging_period:
+            raise ValueError('leader_timeout: must be 0 (off) or >= 2 ranging periods (each '
+                             'leader is asked every second slot)')
         if self.gamma_limit > 0.5 * math.pi:
             raise ValueError('gamma_limit: must be <= pi/2 so that sin(gamma(a y)) y > 0')
         if self.heading_correction_limit >= 0.5 * math.pi:
@@ -223,11 +268,25 @@ class FollowerCore:
 
     def __init__(self, params: FollowerParams) -> None:
         self.params = p = params
-        self.range_filters = [RangeKalmanFilter(p.range_sigma, p.range_process_noise,
+        # the robust estimator's compensated model needs less process noise (README)
+        noise = p.robust_process_noise if p.estimator == 'robust' else p.range_process_noise
+        self.range_filters = [RangeKalmanFilter(p.range_sigma, noise,
                                                 initial_rate_sigma=p.relative_speed_bound)
                               for _ in range(2)]
         self.gates = [OutlierGate(p.relative_speed_bound, p.gate_accept_gain,
                                   p.gate_relax_gain) for _ in range(2)]
+        self.estimators = [RobustRangeEstimator(
+            kf, gate, p.innovation_gate_sigmas, p.innovation_gate_max, p.reinit_gap,
+            p.reinit_consistent, p.reinit_tolerance)
+            for kf, gate in zip(self.range_filters, self.gates)]
+        # (11.5)-(11.7) are the triangle's geometry: robust compensates only in that formation
+        robust_triangle = p.estimator == 'robust' and p.formation == 'triangle'
+        self.compensate = p.own_motion_compensation or robust_triangle
+        #: s, when each leader's last accepted range arrived (a leader whose ranges are all
+        #: rejected is as silent as one not heard: its estimate is not steered on)
+        self.t_heard = [math.nan, math.nan]
+        #: 'both', 'one_leader' (one silent: hold on the other) or 'no_leader' (stopped)
+        self.link_state = LINK_BOTH
         self.heading_filter = CircularKalmanFilter(p.heading_sigma, p.heading_process_noise,
                                                    initial_rate_sigma=0.1)
         self.scheduler = RangingScheduler(p.ranging_period, p.reply_timeout, p.ranging_policy)
@@ -318,6 +377,15 @@ class FollowerCore:
             self.outliers_rejected += 1
             self.last_decision = GateDecision.DISCARDED
             return GateDecision.DISCARDED
+        if self.params.estimator == 'robust':
+            decision = self.estimators[index].offer(range_m, t)
+            self.last_decision = decision
+            if decision.accepted:
+                self.ranges_received += 1
+                self.t_heard[index] = float(t)
+            else:
+                self.outliers_rejected += 1
+            return decision
         if self.params.outlier_gate:
             decision = self.gates[index].test(range_m, t)
         else:
@@ -326,6 +394,7 @@ class FollowerCore:
         if decision.accepted:
             self.range_filters[index].update(range_m, t)
             self.ranges_received += 1
+            self.t_heard[index] = float(t)
         else:
             self.outliers_rejected += 1
         return decision
@@ -405,8 +474,9 @@ class FollowerCore:
             return self._command
         for f in self.range_filters:
             f.predict(t)
-        if p.own_motion_compensation:
+        if self.compensate:
             self._update_rate_inputs(own_heading, own_speed)
+        self.link_state = self._link_state(t)
         range_a, rate_a = self.range_filters[0].estimate(t)
         range_b, rate_b = self.range_filters[1].estimate(t)
         psi_f = self._estimate_formation_heading(t, range_a, range_b, rate_a, rate_b,
@@ -421,9 +491,42 @@ class FollowerCore:
             self._desired = self.current_desired_range()
             epsilon = common_mode_error(range_a, range_b, self._desired)
             delta = differential_mode_error(range_a, range_b)
-            self._errors = (epsilon, delta)
+            self._errors = (epsilon, delta)      # what the follower believes (status)
+            if self.link_state != LINK_BOTH:
+                return self._silent_leader_step(t, dt, depth, psi_f)
             speed = self.speed_law.step(epsilon, dt)
             heading = heading_law(psi_f, delta, p.kp_heading, p.gamma_limit)
+        self._command = FollowerCommand(speed, heading, depth, True)
+        return self._command
+
+    def _link_state(self, t: float) -> str:
+        """Return 'both', 'one_leader' or 'no_leader' from each leader's last accepted range."""
+        timeout = self.params.leader_timeout
+        if timeout <= 0.0:
+            return LINK_BOTH
+        heard = sum(1 for t_i in self.t_heard if math.isfinite(t_i) and t - t_i <= timeout)
+        return (LINK_NONE, LINK_ONE, LINK_BOTH)[heard]
+
+    def _silent_leader_step(self, t: float, dt: float, depth: float,
+                            psi_f: float) -> FollowerCommand:
+        """References with one or both leaders silent (beyond the thesis; README).
+
+        One leader silent: hold the formation by dead reckoning, moving with the formation
+        centre's velocity: heading psi_f (the heading filter still hears the other leader's
+        replies) and speed xi, the speed law's integral state, which is the leader speed
+        estimate of (11.15) (frozen meanwhile). delta (11.2) needs both ranges, and with one
+        range the direction to close a gap is not known: a speed law on that one range drove
+        the follower away in a turn (it sped up along psi_f while the gap was sideways). Both
+        silent: speed 0 on the last heading, at the surface if ``surface_when_lost``. The
+        status keeps the (extrapolated) epsilon and delta the filters give.
+        """
+        p = self.params
+        if self.link_state == LINK_NONE:
+            depth = 0.0 if p.surface_when_lost else depth
+            self._command = FollowerCommand(0.0, self._command.heading, depth, True)
+            return self._command
+        speed = min(max(self.speed_law.leader_speed_estimate, p.speed_min), p.speed_max)
+        heading = wrap_angle(psi_f) if math.isfinite(psi_f) else self._command.heading
         self._command = FollowerCommand(speed, heading, depth, True)
         return self._command
 
