@@ -214,8 +214,13 @@ class TracerController:
             if math.isfinite(self.heading):
                 scale = float(self.core.crosswind_scale)
                 scale = min(max(scale, 0.0), REPLY_SCALE_MAX) if math.isfinite(scale) else 0.0
-                command['modem_tx'] = ('', KIND_RANGE_REPLY,
-                                       encode_reply(self.reply_address, self.heading, scale))
+                vertical = None        # s_v (26.2) only when the leaders scale vertically
+                if self.core.params.vertical_gain > 0.0:
+                    vertical = float(self.core.vertical_scale)
+                    vertical = (min(max(vertical, 0.0), REPLY_SCALE_MAX)
+                                if math.isfinite(vertical) else 0.0)
+                command['modem_tx'] = ('', KIND_RANGE_REPLY, encode_reply(
+                    self.reply_address, self.heading, scale, vertical))
         else:
             command['twist'] = (float(out.linear_velocity), float(out.angular_velocity),
                                 float(out.vertical_velocity))

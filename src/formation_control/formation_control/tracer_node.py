@@ -57,7 +57,9 @@ STRUCTURAL = {'axle_length', 'max_filter_samples', 'max_filter_window', 'marine_
               'initial_mode', 'robot_id', 'formation_file', 'finding_formation_file',
               'control_period', 'odour_input', 'gps_origin_latitude', 'gps_origin_longitude',
               # read once by the core at start-up
-              'current_direction', 'current_speed', 'upwind_scale', 'windless_heading'}
+              'current_direction', 'current_speed', 'upwind_scale', 'windless_heading',
+              # the mission supervisor and its search formation are built at start-up
+              'supervisor', 'finding_arrangement'}
 
 
 class TracerNode(Node):

@@ -237,3 +237,95 @@ class Formation:
                 if i not in ground_set and abs(self.crosswind_bias[i]) <= CENTRE_TOLERANCE:
                     out['top_centre'].append(ids[i])
         return out
+
+    # ------------------------------------------------------------------ derived formations
+    # Beyond the thesis: the supervisor's finding arrangement when no finding formation file is
+    # given, and the re-formed formation of the robots left after a robot loss.
+    def diagonal(self) -> 'Formation':
+        """Return the plume-finding diagonal (19.1) of this formation's robots, any number.
+
+        The robots are ordered by crosswind bias (right to left; ties by upwind bias) and
+        spread evenly on the diagonal ``b_uw = b_cw`` from -1 to 1, the span of the three
+        robots of the thesis's diagonal (the spacing comes from (19.2)-(19.3)); consecutive
+        robots are linked. Vertical biases are kept.
+        """
+        n = len(self.robot_ids)
+        order = sorted(range(n), key=lambda i: (self.crosswind_bias[i], self.upwind_bias[i], i))
+        place = {i: (-1.0 + 2.0 * k / (n - 1) if n > 1 else 0.0) for k, i in enumerate(order)}
+        edges = frozenset(tuple(sorted((self.robot_ids[a], self.robot_ids[b])))
+                          for a, b in zip(order, order[1:]))
+        return Formation(name=f'{self.name}_diagonal', robot_ids=self.robot_ids,
+                         upwind_bias=tuple(place[i] for i in range(n)),
+                         crosswind_bias=tuple(place[i] for i in range(n)),
+                         vertical_bias=self.vertical_bias, edges=edges,
+                         follower_id=self.follower_id)
+
+    def without(self, lost: Sequence[str]) -> 'Formation':
+        """Return the formation re-formed for the robots left when ``lost`` drop out.
+
+        The lost robots and their edges are removed; the crosswind biases are re-centred on
+        the middle of the remaining robots' crosswind extent, so the left / right classes of
+        (17.9) stay balanced about the formation's centre (a line of three that loses its
+        right robot becomes a line of two, one each side); upwind and vertical biases are
+        kept. If the remaining static graph falls apart, it is repaired: the components are
+        joined, one edge at a time, by the pair of robots closest in bias space.
+
+        Parameters
+        ----------
+        lost : sequence of str
+            Robots to remove (unknown ids are ignored).
+
+        Returns
+        -------
+        Formation
+            ``self`` when nothing is removed.
+
+        Raises
+        ------
+        ValueError
+            When no robot would be left.
+        """
+        gone = set(lost) & set(self.robot_ids)
+        if not gone:
+            return self
+        keep = [i for i, r in enumerate(self.robot_ids) if r not in gone]
+        if not keep:
+            raise ValueError(f'formation {self.name!r}: every robot lost')
+        ids = tuple(self.robot_ids[i] for i in keep)
+        ground = [i for i in keep if self.vertical_bias[i] <= min(
+            self.vertical_bias[j] for j in keep) + CENTRE_TOLERANCE] if self.is_3d else keep
+        cws = [self.crosswind_bias[i] for i in ground]
+        middle = 0.5 * (max(cws) + min(cws))
+        crosswind = tuple(self.crosswind_bias[i] - middle for i in keep)
+        crosswind = tuple(0.0 if abs(c) <= CENTRE_TOLERANCE else c for c in crosswind)
+        edges = {e for e in self.edges if not (set(e) & gone)}
+        bias = {self.robot_ids[i]: np.array([self.upwind_bias[i], crosswind[k],
+                                             self.vertical_bias[i]])
+                for k, i in enumerate(keep)}
+        while True:
+            component = _component(ids[0], edges)
+            if len(component) == len(ids):
+                break
+            pairs = [(float(np.linalg.norm(bias[a] - bias[b])), a, b)
+                     for a in ids if a in component for b in ids if b not in component]
+            _, a, b = min(pairs)
+            edges.add(tuple(sorted((a, b))))
+        follower = self.follower_id if self.follower_id in ids else ''
+        return Formation(name=f'{self.name}_without_{"_".join(sorted(gone))}',
+                         robot_ids=ids, upwind_bias=tuple(self.upwind_bias[i] for i in keep),
+                         crosswind_bias=crosswind,
+                         vertical_bias=tuple(self.vertical_bias[i] for i in keep),
+                         edges=frozenset(edges), follower_id=follower)
+
+
+def _component(start: str, edges) -> set:
+    """Robots reachable from ``start`` over ``edges``."""
+    seen, stack = {start}, [start]
+    while stack:
+        node = stack.pop()
+        for a, b in edges:
+            for x, y in ((a, b), (b, a)):
+                if x == node and y not in seen:
+                    seen.add(y)
+                    stack.append(y)
+    return seen

@@ -11,11 +11,16 @@ import dataclasses
 from typing import List
 
 from formation_control.core import behaviours as bh
+from formation_control.core.supervisor import SupervisorSettings
 
 #: laws of the crosswind scale s_cw: (17.14), (17.7), constant
 SCALING_LAWS = ('integral', 'proportional', 'fixed')
 #: modes a tracer can start in (``initial_mode``), names of formation_control.core.modes
 INITIAL_MODES = ('tracing', 'finding', 'windless')
+#: values of ``supervisor`` (beyond the thesis: core.supervisor)
+SUPERVISOR_MODES = ('off', 'on')
+#: what the supervisor searches with: the diagonal of 19.1, or the tracing formation itself
+FINDING_ARRANGEMENTS = ('diagonal', 'formation')
 
 
 @dataclasses.dataclass
@@ -83,6 +88,22 @@ class TracerParams:
     windless_kp: float = 1.0                    #: PID on delta_c (19.4) -> psi_f, rad per unit
     windless_ki: float = 0.0                    #: integral gain, rad per (unit s)
     windless_kd: float = 0.0                    #: derivative gain, rad s per unit
+    # --- mission supervisor and robot loss (beyond the thesis; core.supervisor)
+    supervisor: str = 'off'                     #: 'on': find, trace, re-acquire, declare
+    search_delay: float = 5.0                   #: s without contact before finding
+    lost_threshold: float = 20.0                #: formation max odour below this = no plume
+    lost_time: float = 5.0                      #: s below lost_threshold = plume lost
+    reacquire: str = 'sweep'                    #: 'sweep' or 'backtrack' (then sweep)
+    backtrack_time: float = 10.0                #: s downwind before sweeping (backtrack)
+    sweep_leg_time: float = 5.0                 #: s, first zig-zag leg; leg k: (k+1) x this
+    search_upwind: float = 0.0                  #: upwind part of the search urge
+    finding_arrangement: str = 'diagonal'       #: 'diagonal' (derived or file), 'formation'
+    arena_min_x: float = 0.0                    #: m, map; arena bounds (all 0 = unknown)
+    arena_min_y: float = 0.0                    #: m
+    arena_max_x: float = 0.0                    #: m
+    arena_max_y: float = 0.0                    #: m
+    arena_margin: float = 0.3                   #: m, a search leg ends this far from a wall
+    loss_cycles: int = 0                        #: cycles unheard = robot lost, re-form; 0 off
     # --- marine leader mode (24.1-24.16)
     marine_leader: bool = False                 #: absolute positions, (v, psi) output
     salinity_bound: float = 50.0                #: S_max of (24.1), ppt
@@ -133,8 +154,28 @@ class TracerParams:
         if self.finding_direction not in (-1.0, 1.0):
             raise ValueError(f'finding_direction: must be +1 or -1, got '
                              f'{self.finding_direction}')
+        if self.supervisor not in SUPERVISOR_MODES:
+            raise ValueError(f"supervisor: must be 'on' or 'off', got {self.supervisor!r}")
+        if self.finding_arrangement not in FINDING_ARRANGEMENTS:
+            raise ValueError(f'finding_arrangement: must be one of {FINDING_ARRANGEMENTS}, '
+                             f'got {self.finding_arrangement!r}')
+        if self.loss_cycles < 0:
+            raise ValueError(f'loss_cycles: must be >= 0, got {self.loss_cycles}')
+        if self.supervisor == 'on':
+            self.supervisor_settings().validate()
         if self.marine_leader:
             bh.marine_scale_bound(self.follower_depth, self.base_distance)
+
+    def supervisor_settings(self) -> SupervisorSettings:
+        """Return the supervisor's settings (core.supervisor) from these parameters."""
+        return SupervisorSettings(
+            finding_threshold=self.finding_threshold, search_delay=self.search_delay,
+            lost_threshold=self.lost_threshold, lost_time=self.lost_time,
+            reacquire=self.reacquire, backtrack_time=self.backtrack_time,
+            sweep_leg_time=self.sweep_leg_time, search_upwind=self.search_upwind,
+            first_direction=self.finding_direction,
+            arena=(self.arena_min_x, self.arena_min_y, self.arena_max_x, self.arena_max_y),
+            arena_margin=self.arena_margin)
 
     @classmethod
     def field_names(cls) -> List[str]:

@@ -28,6 +28,7 @@ from formation_control.core.modes import MODE_FINDING, MODE_TRACING, MODE_WINDLE
 from formation_control.core.neighbours import NeighbourMeasurement, Neighbourhood
 from formation_control.core.parameters import TracerParams
 from formation_control.core.records import Share, Status
+from formation_control.core.supervisor import Directive, PHASE_HELD, Supervisor, team_positions
 
 
 @dataclasses.dataclass
@@ -76,8 +77,21 @@ class TracerCore:
         members = finding_formation.robot_ids if finding_formation is not None else ()
         self.neighbours = Neighbourhood(params, robot_id, formation, self.dims, members)
         self.params = params
+        # beyond the thesis: the mission supervisor (core.supervisor) and robot-loss re-forming
+        self.supervisor: Optional[Supervisor] = None
+        self._search_formation: Optional[Formation] = None
+        if params.supervisor == 'on':
+            self.supervisor = Supervisor(params.supervisor_settings())
+            # the finding file's diagonal, or (None) one derived from the formation
+            self._search_formation = finding_formation
         self.modes = ModeMachine(params.initial_mode, params.park_until_odour,
-                                 finding_formation is not None)
+                                 finding_formation is not None or self.supervisor is not None)
+        #: team mates heard at least once: control cycles since last heard (loss_cycles)
+        self._missed: Dict[str, int] = {}
+        self._heard: set = set()
+        #: robots dropped as lost (not heard for loss_cycles cycles); re-formed around
+        self.lost: frozenset = frozenset()
+        self._reformed_cache: Dict[Tuple[str, int, frozenset], Formation] = {}
         self.wind_filter = WindKalmanFilter(params.axle_length, params.wind_process_variance,
                                             params.wind_measurement_variance)
         self.max_filter = SlidingMaxFilter(params.max_filter_samples, params.max_filter_window)
@@ -116,6 +130,10 @@ class TracerCore:
     def params(self, params: TracerParams) -> None:
         self._params = params
         self.neighbours.params = params
+        if getattr(self, 'supervisor', None) is not None:
+            settings = params.supervisor_settings()
+            settings.validate()
+            self.supervisor.settings = settings
 
     @property
     def mode(self) -> int:
@@ -184,7 +202,10 @@ class TracerCore:
 
     def add_range(self, measurement: NeighbourMeasurement) -> Optional[str]:
         """Feed one range/bearing/elevation observation of a team mate."""
-        return self.neighbours.add_range(measurement)
+        problem = self.neighbours.add_range(measurement)
+        if problem is None:
+            self._heard.add(measurement.neighbour_id)
+        return problem
 
     def add_share(self, share: Union[Share, Mapping[str, Any]], t: float) -> Optional[str]:
         """Store a team mate's :class:`Share` (or a mapping of its fields) received at t (s).
@@ -192,7 +213,11 @@ class TracerCore:
         Only the robots of the formations are team mates: any other sender is rejected
         (``share_foreign_id``), so it can neither wake a parked tracer nor bias a class mean.
         """
-        return self.neighbours.add_share(share, t)
+        problem = self.neighbours.add_share(share, t)
+        if problem is None:
+            self._heard.add(share.robot_id if isinstance(share, Share)
+                            else str(share.get('robot_id', '')))
+        return problem
 
     def add_pose(self, position: Optional[Sequence[float]] = None,
                  heading: Optional[float] = None,
@@ -223,6 +248,8 @@ class TracerCore:
         accepted, message = self.modes.request(mode, not self.params.marine_leader)
         if accepted and mode == MODE_WINDLESS and previous != MODE_WINDLESS:
             self._pid_integral, self._pid_previous = 0.0, None
+        if accepted and self.supervisor is not None:
+            self.supervisor.request(self.last_t or 0.0, mode)
         return accepted, message
 
     # ---------------------------------------------------------------- team data
@@ -254,6 +281,72 @@ class TracerCore:
         Uses the pairwise mean of the own and the neighbour's broadcast range (17.2.1).
         """
         return self.neighbours.relative_position(neighbour_id, t, self.position)
+
+    # ---------------------------------------------------------------- robot loss
+    def _update_lost(self) -> None:
+        """Count the cycles each team mate went unheard; drop those at ``loss_cycles``.
+
+        Beyond the thesis (whose stale-edge rule of 17.2.3 drops an edge after
+        ``stale_cycles`` IR board cycles, but keeps the robot in the formation): a team mate
+        heard before (a share or a range) and then not heard for ``loss_cycles`` control
+        cycles is lost; the tracer re-forms without it (:meth:`Formation.without`) until it is
+        heard again.
+        """
+        cycles = self.params.loss_cycles
+        if cycles <= 0:
+            return
+        for rid in self._heard:
+            if rid != self.robot_id:
+                self._missed[rid] = 0
+        for rid in self._missed:
+            if rid not in self._heard:
+                self._missed[rid] += 1
+        self._heard = set()
+        self.lost = frozenset(r for r, n in self._missed.items() if n >= cycles)
+
+    def reformed(self, formation: Formation, kind: str = 'file') -> Formation:
+        """Return ``formation`` re-formed without the lost robots (cached per lost set).
+
+        ``kind`` 'diagonal' derives the finding diagonal of the re-formed formation.
+        """
+        key = (kind, id(formation), self.lost)
+        cached = self._reformed_cache.get(key)
+        if cached is None:
+            cached = formation.without(self.lost) if self.lost else formation
+            if kind == 'diagonal':
+                cached = cached.diagonal()
+            self._reformed_cache = {k: v for k, v in self._reformed_cache.items()
+                                    if k[2] == self.lost}
+            self._reformed_cache[key] = cached
+        return cached
+
+    # ---------------------------------------------------------------- supervisor
+    def _supervise(self, t: float, peak: float, tracing: Formation) -> Optional[Directive]:
+        """Run the supervisor (beyond the thesis) and set the mode it directs; None if held."""
+        means = self.class_means(t, tracing)
+        c_l, c_r = means['left'], means['right']
+        balance = ((c_l if _finite(c_l) else 0.0) - (c_r if _finite(c_r) else 0.0)
+                   if _finite(c_l) or _finite(c_r) else math.nan)
+        shared = [share.position for rid, share in self.neighbours.fresh_shares(t).items()
+                  if share.has_position and rid not in self.lost and rid in tracing.robot_ids]
+        positions = team_positions(self.position, shared)
+        theta = self._theta()
+        if theta is None:
+            upwind_map = math.nan
+        elif self.params.marine_leader:              # _theta is already in the map frame
+            upwind_map = theta
+        else:
+            upwind_map = (bh.wrap_angle(theta + self.heading) if self.heading is not None
+                          else math.nan)
+        directive = self.supervisor.update(t, peak, balance, positions, upwind_map)
+        if directive.phase == PHASE_HELD:
+            return None
+        if directive.mode != MODE_TRACING:
+            self.modes.declaration.clear()      # a new tracing phase starts a new window
+        self.modes.mode = directive.mode
+        if self.params.finding_arrangement == 'formation' and directive.finding_arrangement:
+            directive = dataclasses.replace(directive, finding_arrangement=False)
+        return directive
 
     # ---------------------------------------------------------------- control cycle
     def _theta(self) -> Optional[float]:
@@ -295,17 +388,41 @@ class TracerCore:
             self.vertical_scale = bh.integral_vertical_scale(  # (20.6)
                 self.vertical_scale, means['top'], means['bottom'], p.vertical_gain, dt,
                 p.vertical_scale_min, p.vertical_scale_max)
+        if p.marine_leader and p.vertical_gain > 0.0 and _finite(means['centre']):
+            # 26.2 outlines variable depth without a law (beyond the thesis): (20.6) with the
+            # follower, the one vehicle off the surface (c_c here), as the displaced robot and
+            # the leaders' mean as the base layer; the AUV's depth is s_v D (its replies)
+            surface = [means[k] for k in ('left', 'right') if _finite(means[k])]
+            if surface:
+                self.vertical_scale = bh.integral_vertical_scale(
+                    self.vertical_scale, means['centre'], sum(surface) / len(surface),
+                    p.vertical_gain, dt, p.vertical_scale_min, p.vertical_scale_max)
 
     def step(self, t: float) -> TracerOutput:
         """Run one control cycle at time ``t`` (s) and return command, share and status."""
         p = self.params
         dt = 0.0 if self.last_t is None else max(t - self.last_t, 0.0)
         self.last_t = t
-        peak = max(self.odour_values(t).values(), default=-math.inf)   # -inf: no value yet
-        self.modes.update(peak, p.parked_threshold, p.finding_threshold)  # 19.1
-        formation = self.formation
-        if self.mode == MODE_FINDING and self.finding_formation is not None:
-            formation = self.finding_formation
+        self._update_lost()
+        values = self.odour_values(t)
+        peak = max((v for r, v in values.items() if r not in self.lost),
+                   default=-math.inf)   # -inf: no value yet
+        tracing = self.reformed(self.formation)
+        directive = None
+        if self.supervisor is not None:
+            directive = self._supervise(t, peak, tracing)
+        if directive is None:
+            self.modes.update(peak, p.parked_threshold, p.finding_threshold)  # 19.1
+        formation = tracing
+        if self.mode == MODE_FINDING and directive is not None:
+            if not directive.finding_arrangement:
+                formation = tracing
+            elif self._search_formation is not None:
+                formation = self.reformed(self._search_formation)
+            else:
+                formation = self.reformed(self.formation, 'diagonal')
+        elif self.mode == MODE_FINDING and self.finding_formation is not None:
+            formation = self.reformed(self.finding_formation)
         means = self.class_means(t, formation)
         active = self.active_neighbours(t, formation)
         theta = self._theta()
@@ -314,14 +431,26 @@ class TracerCore:
         if self.mode == MODE_TRACING:
             self._update_scales(means, dt)
             if p.source_declaration:  # 19.2
-                self.modes.check_declaration(t, means['front'], means['back'],
-                                             p.declaration_window, p.declaration_ratio,
-                                             p.declaration_min_back)
+                if self.modes.check_declaration(t, means['front'], means['back'],
+                                                p.declaration_window, p.declaration_ratio,
+                                                p.declaration_min_back) and \
+                        self.supervisor is not None:
+                    self.supervisor.declare(t)
                 moving = self.modes.moving
         if moving and self.mode == MODE_WINDLESS and self.heading is not None:
             u = self._windless_urge(t, dt, means, active, formation)
         elif moving and self.mode != MODE_WINDLESS and theta is not None:
-            if self.mode == MODE_FINDING:
+            if self.mode == MODE_FINDING and directive is not None:
+                # beyond the thesis: the supervisor's search (zig-zag, backtrack), no centring
+                if directive.finding_arrangement:
+                    scales = (*bh.finding_scales(self.wind_speed if _finite(self.wind_speed)
+                                                 else 1.0), self.vertical_scale)
+                else:
+                    scales = (self.upwind_scale, self.crosswind_scale, self.vertical_scale)
+                u_w = bh.rotation(theta, self.dims) @ np.r_[directive.motion,
+                                                            [0.0] * (self.dims - 2)]
+                u_c = np.zeros(self.dims)
+            elif self.mode == MODE_FINDING:
                 upwind_scale, crosswind_scale = bh.finding_scales(
                     self.wind_speed if _finite(self.wind_speed) else 1.0)  # (19.2)-(19.3)
                 scales = (upwind_scale, crosswind_scale, self.vertical_scale)
@@ -413,7 +542,8 @@ class TracerCore:
             mode=self.mode,
             upwind_scale=self.upwind_scale,
             crosswind_scale=self.crosswind_scale,
-            vertical_scale=self.vertical_scale if self.dims == 3 else 1.0,
+            vertical_scale=(self.vertical_scale if self.dims == 3 or
+                            (p.marine_leader and p.vertical_gain > 0.0) else 1.0),
             mean_left=means['left'], mean_centre=means['centre'],
             mean_right=means['right'], mean_front=means['front'],
             mean_back=means['back'], mean_top=means['top'],

@@ -16,6 +16,7 @@ import numpy as np
 # the world's streams (flow, plume, salinity, acoustic, radio): child_rng(seed, label)
 from plume_common.seeding import stream as child_rng
 
+from plume_sim.core.arena import confine
 from plume_sim.core.channels import AcousticMedium, AcousticParams, RadioLinks, segment_blocked
 from plume_sim.core.flow import make_flow
 from plume_sim.core.freshwater import make_salinity_field
@@ -229,6 +230,7 @@ class World:
         flow = self.flow_model.velocity
         for vehicle in self.vehicles.values():
             vehicle.step(t, dt, flow)
+        confine(self.vehicles.values(), self.arena)   # walls for the robots (core.arena)
         if self.plume is not None:
             self.plume.step(t, dt, flow)
         if self.salinity_field is not None:
@@ -373,8 +375,16 @@ class World:
         # IR boards sit on top of the stack: use the top of each body as the end points.
         a = va.pose()[:3] + (0.0, 0.0, 0.9 * va.height)
         b = vb.pose()[:3] + (0.0, 0.0, 0.9 * vb.height)
+        x_lo, x_hi = min(a[0], b[0]), max(a[0], b[0])
+        y_lo, y_hi = min(a[1], b[1]), max(a[1], b[1])
         for name, other in self.vehicles.items():
             if name in (a_name, b_name):
+                continue
+            # a body farther than its radius from the segment's x-y box cannot block it (the
+            # closest point of the segment is in the box); a hair of margin for rounding
+            reach = other.radius * (1.0 + 1e-9) + 1e-12
+            if other.x < x_lo - reach or other.x > x_hi + reach or \
+                    other.y < y_lo - reach or other.y > y_hi + reach:
                 continue
             if segment_blocked(a, b, other.pose()[:3], other.radius, other.height):
                 return False
