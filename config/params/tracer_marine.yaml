@@ -1,5 +1,7 @@
 # Marine leader mode (thesis 24.2, 25.1): k_cw = 5e-2, k_l = 2e-2, k_f = 0.5, k_w = k_c = 1,
-# freshness (24.1) through a 4 s max filter, current 0.05 m/s given by the mission (25.1).
+# freshness (24.1) through a 4 s max filter. The leaders are given only the base current
+# (current_direction, current_speed: 0.05 m/s, 25.1); the world's current is non-uniform
+# (flow model marine_current of the marine_* missions).
 /**:
   ros__parameters:
     formation_file: marine_triangle
@@ -25,6 +27,9 @@
     crosswind_scale_max: 3.0       # further clipped by (24.16)
     current_direction: 0.0         # rad, map: the current flows to -x, so it comes from +x
     current_speed: 0.05            # m/s (25.1)
+    # (24.12) reads v = |u| m/s; |u| ~ 1.05 up-flow, so the literal law drives the leaders at
+    # ~1 m/s and the AUV falls ~12 m behind (docs/deviations.md, row part_v_speed_gain_1).
+    # 0.5 m/s per unit urge gives the 0.5 m/s leader speed of Part III (12.1, 12.2).
     speed_gain: 0.5                # m/s per unit urge
     max_speed: 1.0                 # m/s
     base_distance: 10.0            # d, m

@@ -13,6 +13,9 @@ from typing import Optional, Sequence, Union
 
 import numpy as np
 
+from plume_sim.core import plume_kernels as kernels
+from plume_sim.core.currents import make_marine_current
+
 
 def _vector3(value, name: str) -> np.ndarray:
     try:
@@ -50,7 +53,9 @@ class UniformFlow:
     def velocity(self, points: np.ndarray, t: float) -> np.ndarray:
         """Return the flow velocity (N, 3) m/s at points (N, 3)."""
         n = np.asarray(points).reshape(-1, 3).shape[0]
-        return np.repeat(self.mean_velocity[None, :], n, axis=0)
+        out = np.empty((n, 3))
+        out[:] = self.mean_velocity
+        return out
 
 
 class FrozenSeries:
@@ -108,13 +113,12 @@ class FrozenSeries:
 
     def at_lag(self, lag: np.ndarray) -> np.ndarray:
         """Return the series (N, channels) ``lag`` seconds before the newest sample."""
-        lag = np.clip(np.asarray(lag, dtype=float), 0.0, (self.n - 2) * self.period)
-        k = lag / self.period
-        k0 = np.floor(k).astype(int)
-        frac = (k - k0)[:, None]
-        i0 = (self._head - k0) % self.n
-        i1 = (self._head - k0 - 1) % self.n
-        return (1 - frac) * self._buf[i0] + frac * self._buf[i1]
+        # lag clipped to the kept history, linear interpolation between the samples around it
+        # (compiled: plume_kernels.frozen_lag)
+        lag = np.array(lag, dtype=float, ndmin=1).reshape(-1)
+        out = np.empty((lag.shape[0], self._buf.shape[1]))
+        kernels.frozen_lag(lag, self._buf, self._head, self.period, out)
+        return out
 
 
 class MeanderingFlow:
@@ -185,9 +189,10 @@ class MeanderingFlow:
         pert = self.series.at_lag(np.maximum(downstream, 0.0) / self.speed)
         angle = pert[:, 0]
         speed = self.speed + pert[:, 1]
-        v = (np.cos(angle)[:, None] * self.along + np.sin(angle)[:, None] * self.cross) * \
-            speed[:, None]
-        v[:, 2] = self.mean_velocity[2]
+        # (cos a along + sin a cross) speed, vertical mean_velocity[2] (cos and sin: numpy's)
+        v = np.empty((pts.shape[0], 3))
+        kernels.meander_velocity(np.cos(angle), np.sin(angle), speed, self.along, self.cross,
+                                 float(self.mean_velocity[2]), v)
         return v
 
 
@@ -330,7 +335,7 @@ def make_flow(cfg: dict, rng: np.random.Generator, inlet: Sequence[float],
     cfg : dict
         ``{'model': 'uniform'|'meandering'|'gridded', 'velocity': [vx, vy, vz], ...}``;
         meandering adds ``direction_std``, ``speed_std``, ``correlation_time``; gridded needs
-        ``file``.
+        ``file``; ``marine_current`` is :func:`plume_sim.core.currents.make_marine_current`.
     rng : numpy.random.Generator
         stream for stochastic flows.
     inlet : sequence of 3 float
@@ -339,6 +344,8 @@ def make_flow(cfg: dict, rng: np.random.Generator, inlet: Sequence[float],
         m, downstream extent of the arena.
     """
     model = cfg.get('model', 'uniform')
+    if model == 'marine_current':         # Part V non-uniform current (plume_sim.core.currents)
+        return make_marine_current(cfg, rng)
     known = {'uniform': {'model', 'velocity'},
              'meandering': {'model', 'velocity', 'direction_std', 'speed_std',
                             'correlation_time'},

@@ -6,10 +6,28 @@ measures about 75 m x 25 m x 2 m at S <= 34.98 ppt. We have no CFD, so the defau
 analytic surface-attached Gaussian plume shaped to those dimensions:
 
 * freshwater fraction on the centre line decays log-linearly from ``source_fraction`` at the
-  hose to the 34.98 ppt threshold at ``length`` m downstream;
-* crosswind and depth spreads grow linearly downstream, with slopes chosen so that the
-  34.98 ppt contour is at most ``width`` m wide and ``depth`` m deep (the maximum of
-  ``xi^2 (1 - xi / L)`` is at ``xi = 2 L / 3``, which fixes the slope);
+  hose to the 34.98 ppt threshold at ``length`` m downstream. The default 0.03 (1.05 ppt of
+  freshness at the hose, 0.6 ppt 10 m down-flow, 0.07 ppt at 50 m) follows 25.1, which calls
+  the half-normal sensor noise of sigma 0.1 ppt "the same order of magnitude of the salinity
+  differences between the plume and the medium", and a round jet's centre-line dilution
+  ``c / c0 = 5.6 D / xi`` (Fischer et al. 1979; D = 1.13 cm: 0.4 ppt at 5 m, 0.04 ppt at
+  50 m). The former default 0.5 (17.5 ppt at the hose, 11 ppt 5 m down-flow) was a hundred
+  times that: a leader crossing the hose's core read several ppt, and (24.8), whose gain
+  k_cw = 0.05 was chosen for tenths of a ppt, threw the formation wide within seconds;
+* the crosswind spread grows linearly downstream, with the slope chosen so that the
+  34.98 ppt contour is at most ``width`` m wide (the maximum of ``xi^2 (1 - xi / L)`` is at
+  ``xi = 2 L / 3``, which fixes the slope);
+* the depth spread follows the hose's jet: 1 kg/s through a 1 cm x 1 cm outlet leaves at
+  about 10 m/s, and a turbulent round jet's concentration profile widens by ``jet_spread``
+  (0.09: a Gaussian standard deviation of 0.09 xi, the 1/e half-width of 0.127 xi of
+  Fischer et al. 1979, "Mixing in Inland and Coastal Waters", ch. 9) until its speed has
+  decayed to the current's (~10 m from the hose); beyond that the buoyant fresh water stays
+  near the surface, so the spread saturates:
+  ``sigma_z = 0.05 + s (1 - exp(-jet_spread xi / s))``, with ``s`` solved so that the
+  34.98 ppt contour is at most ``depth`` m deep (Fig 25.1's 2 m). ``jet_spread = 0`` keeps
+  the former linear law ``sigma_z = 0.05 + slope xi`` (deepest at ``xi = 2 L / 3``), under
+  which a 0.5 m-deep AUV read 2 % of the surface freshness 5 m from the hose and 24 % at
+  10 m (the jet law: 46 % and 72 %);
 * fresh water is buoyant, so the vertical profile is a half Gaussian below the surface;
 * "patchy in time": the fraction is modulated by a coloured-noise intermittency factor and the
   centre line meanders crosswind, both carried downstream with the current (frozen flow).
@@ -31,6 +49,11 @@ from plume_sim.core.flow import FrozenSeries, read_csv_grid
 
 AMBIENT_SALINITY = 35.0      # ppt, sea water of the lagoon scenario (25.1)
 THRESHOLD_SALINITY = 34.98   # ppt, contour used for the plume size in Fig 25.1
+#: growth of the depth spread near the hose: a round jet's concentration sigma ~ 0.09 xi
+JET_SPREAD = 0.09
+SURFACE_SPREAD = 0.05        # m, depth spread at the outlet (the 1 cm hose at the surface)
+#: freshwater fraction on the centre line at the hose: 1.05 ppt of freshness (see the docstring)
+SOURCE_FRACTION = 0.03
 
 
 def half_normal_salinity_noise(salinity: np.ndarray, rng: np.random.Generator,
@@ -51,6 +74,31 @@ def half_normal_salinity_noise(salinity: np.ndarray, rng: np.random.Generator,
     """
     s = np.asarray(salinity, float)
     return np.minimum(s + np.abs(rng.normal(size=s.shape)) * sigma, ambient)
+
+
+def _saturated_spread(length: float, decay: float, depth: float, jet_spread: float) -> float:
+    """Solve the saturation ``s`` of the jet-like depth spread for a contour ``depth`` m deep.
+
+    The 34.98 ppt contour lies ``sigma_z(xi) sqrt(2 decay (1 - xi / L))`` below the surface;
+    its deepest point grows with ``s``, so bisection finds the ``s`` that makes it ``depth``.
+    """
+    xi = np.linspace(0.0, length, 3001)
+    reach = np.sqrt(2.0 * decay * (1.0 - xi / length))
+
+    def deepest(s: float) -> float:
+        return float(np.max((SURFACE_SPREAD + s * -np.expm1(-jet_spread * xi / s)) * reach))
+
+    if deepest(1e-6) >= depth:
+        raise ValueError(f'salinity.depth {depth!r} is too shallow for the jet spread')
+    lo, hi = 1e-6, 1.0
+    while deepest(hi) < depth:
+        hi *= 2.0
+        if hi > 1e6:
+            raise ValueError(f'salinity.jet_spread {jet_spread!r} cannot reach depth {depth!r}')
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if deepest(mid) < depth else (lo, mid)
+    return 0.5 * (lo + hi)
 
 
 class _Patchiness:
@@ -99,17 +147,24 @@ class AnalyticFreshwaterPlume:
         m, standard deviation of the centre-line meander at the plume end.
     correlation_time : float
         s, correlation time of the patchiness.
+    jet_spread : float
+        growth of the depth spread near the hose (d sigma_z / d xi at the outlet); 0 for the
+        former linear depth law.
     """
 
     def __init__(self, source_position: Sequence[float], flow_direction: Sequence[float],
                  current_speed: float, rng: np.random.Generator, length: float = 75.0,
-                 width: float = 25.0, depth: float = 2.0, source_fraction: float = 0.5,
+                 width: float = 25.0, depth: float = 2.0,
+                 source_fraction: float = SOURCE_FRACTION,
                  ambient: float = AMBIENT_SALINITY, intermittency_std: float = 0.3,
-                 meander_std: float = 1.5, correlation_time: float = 60.0) -> None:
+                 meander_std: float = 1.5, correlation_time: float = 60.0,
+                 jet_spread: float = JET_SPREAD) -> None:
         for name, value in (('length', length), ('width', width), ('depth', depth),
                             ('current_speed', current_speed)):
             if not value > 0:
                 raise ValueError(f'salinity.{name} must be > 0, got {value!r}')
+        if not (math.isfinite(jet_spread) and jet_spread >= 0):
+            raise ValueError(f'salinity.jet_spread must be >= 0, got {jet_spread!r}')
         threshold = 1.0 - THRESHOLD_SALINITY / ambient
         if not threshold < source_fraction <= 1.0:
             raise ValueError(f'salinity.source_fraction must be in ({threshold:.2e}, 1], got '
@@ -128,6 +183,9 @@ class AnalyticFreshwaterPlume:
         shape = self.length * math.sqrt(8.0 * self.decay / 27.0)
         self.width_slope = 0.5 * width / shape                    # half-width / (L sqrt(..))
         self.depth_slope = depth / shape
+        self.jet_spread = float(jet_spread)
+        self.depth_saturation = (_saturated_spread(self.length, self.decay, depth, jet_spread)
+                                 if jet_spread > 0 else math.inf)
         self.source_fraction = float(source_fraction)
         self.patches = _Patchiness(rng, current_speed, 1.5 * length, intermittency_std,
                                    meander_std, correlation_time)
@@ -136,6 +194,14 @@ class AnalyticFreshwaterPlume:
     def step(self, t: float, dt: float) -> None:
         """Advance the patchiness to ``t + dt``."""
         self.patches.step(t, dt)
+
+    def depth_spread(self, downstream: np.ndarray) -> np.ndarray:
+        """Return the depth spread sigma_z (m) of the half-Gaussian profile ``downstream`` m."""
+        xi = np.maximum(np.asarray(downstream, float), 0.0)
+        if self.jet_spread > 0:
+            s = self.depth_saturation
+            return SURFACE_SPREAD + s * -np.expm1(-self.jet_spread * xi / s)
+        return SURFACE_SPREAD + self.depth_slope * xi
 
     def fraction(self, points: np.ndarray) -> np.ndarray:
         """Freshwater volume fraction (0..1) at points (N, 3) m."""
@@ -148,7 +214,7 @@ class AnalyticFreshwaterPlume:
         xi_pos = np.maximum(xi, 0.0)
         eta = eta - meander * np.clip(xi_pos * self._meander_scale, 0.0, 1.0)
         sigma_y = 0.3 + self.width_slope * xi_pos
-        sigma_z = 0.05 + self.depth_slope * xi_pos
+        sigma_z = self.depth_spread(xi_pos)
         centre = self.source_fraction * np.exp(-self.decay * xi_pos / self.length)
         upstream = np.exp(-0.5 * (np.minimum(xi, 0.0) / 0.2) ** 2)   # the jet points downstream
         frac = centre * upstream * np.exp(-0.5 * (eta / sigma_y) ** 2) * \
@@ -251,7 +317,7 @@ def make_salinity_field(cfg: Optional[dict], source_position: Sequence[float], f
     direction = mean if speed > 0 else np.array([-1.0, 0.0, 0.0])
     if model == 'analytic':
         allowed = {'length', 'width', 'depth', 'source_fraction', 'ambient',
-                   'intermittency_std', 'meander_std', 'correlation_time'}
+                   'intermittency_std', 'meander_std', 'correlation_time', 'jet_spread'}
         unknown = set(cfg) - allowed
         if unknown:
             raise ValueError(f'salinity: unknown field(s) {sorted(unknown)} for the analytic '
