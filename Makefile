@@ -7,7 +7,7 @@ RUN := tools/with_env.sh
 PYTEST_ARGS ?=
 EVAL_ARGS ?=
 
-.PHONY: all bootstrap demo test lint bench eval eval-quick missions results-tracer results-follower readme clean
+.PHONY: all bootstrap demo test lint bench eval eval-quick missions results-tracer results-follower fidelity readme clean
 
 all: test
 
@@ -46,6 +46,10 @@ results-tracer: bootstrap
 results-follower: bootstrap
 	@$(RUN) nice python -m plume_bringup.experiments follower --runs 5 --jobs 2 $(EVAL_ARGS)
 	@$(RUN) nice python -m plume_bringup.experiments part_v --jobs 2 $(EVAL_ARGS)
+
+# Every thesis figure and table beside ours (results/FIDELITY.md); figures from recorded graph runs
+fidelity: bootstrap
+	@$(RUN) nice python -m plume_bringup.fidelity --run --write
 
 readme:
 	@.venv/bin/python tools/update_readme.py
