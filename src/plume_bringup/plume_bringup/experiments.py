@@ -9,9 +9,12 @@ Usage (from the workspace root)::
 ``WHAT``:
 
 ``table18_1``
-    Table 18.1: the four formations (``table18_1_<formation>.yaml``) x the start recipes of
-    18.2.1 (``start.recipe`` right, left, scattered); ``--runs`` seeds per cell (30; quick 5).
-    Writes ``results/tracer_table18_1.csv`` and the per-run ``tracer_table18_1_runs.csv``.
+    Table 18.1: the four formations x the start recipes of 18.2.1 (``start.recipe`` right,
+    left, scattered); ``--runs`` seeds per cell (30; quick 5). First in the real-trial tunnel
+    (``table18_1_<formation>.yaml``, scenario ``wind_tunnel_trial``, docs/fidelity.md):
+    ``results/tracer_table18_1.csv`` and the per-run ``tracer_table18_1_runs.csv``; then in
+    the Webots-style replica (``table18_1_<formation>_webots.yaml``, scenario ``wind_tunnel``):
+    ``tracer_table18_1_webots.csv`` and ``tracer_table18_1_webots_runs.csv``.
 ``table20_1``
     Table 20.1: per source height (``world.overrides.source_height``) the 2D line
     (``table20_1_2d.yaml``) and the line plus the flying robot (``table20_1_3d.yaml``) on the
@@ -23,15 +26,24 @@ Usage (from the workspace root)::
     ``plume_finding.png``, ``source_declaration.png``, ``windless.png``, ``windless_still.png``).
 ``follower``
     Part III (12.2, 13.1): ``lawnmower_full`` with per-reception acoustic loss
-    (``world.overrides.acoustic_loss_probability`` 0-0.3), own-motion compensation, multipath
-    outliers (``world.overrides.outlier_probability``) and an outlier burst (mission events),
-    ``sideways`` and ``lawnmower_simple`` (unicycles); 5 seeds per row (quick: 3 seeds, loss 0
-    and 0.2 only). Writes ``follower_runs.csv``, ``follower.csv`` and the figures 12.x, 13.1.
+    (``world.overrides.acoustic_loss_probability`` 0-0.3), multipath outliers
+    (``world.overrides.outlier_probability``), an outlier burst (mission events) and bursty
+    loss (``world.overrides.acoustic.burst_loss_probability`` 0.2, bursts of 10 s), each with
+    the default (robust) estimator (rows ``full*``) and with the thesis's filters (rows
+    ``full_thesis*``, ``estimator: thesis``, ``leader_timeout: 0``; ``full_thesis_compensated``
+    adds own-motion compensation); ``sideways`` and ``lawnmower_simple`` (unicycles); 5 seeds
+    per row (quick: 3 seeds, only the rows of the link targets, default estimator: loss 0.2
+    and 0.3, outliers, outlier burst, bursty loss). Writes ``follower_runs.csv``,
+    ``follower.csv`` and the figures 12.x, 13.1.
 ``part_v``
     Part V (Fig 25.3): ``marine_triangle_a|b|c`` (the three starts), as shipped, with the
-    follower's scale adjustment (26.1) and with the leaders' s_cw capped at 1.7; seed 1
-    (``--runs N``: seeds 1..N). Writes ``follower_part_v_runs.csv``, its rows of
-    ``follower.csv`` and ``fig25_3_<variant>.png``.
+    follower's scale adjustment (26.1), with the leaders' s_cw capped at 1.7 and with the
+    literal speed law of (24.12) (``speed_gain`` 1), and the variable-depth follower of 26.2
+    (``marine_variable_depth.yaml``, start a); seed 1 (``--runs N``: seeds 1..N).
+    Writes ``follower_part_v_runs.csv``, its rows of ``follower.csv``,
+    ``fig25_3_<variant>.png``, ``fig25_3_contraction.png|json`` (the leaders' span on the way
+    to the hose), Figs 25.4-25.6 of start a (``fig25_{4,5,6}_part_v.png``) and
+    ``fig26_2_variable_depth.png|json``.
 ``eval`` (``compare``, ``offset``, ``table20`` for one part)
     The method comparison: four formations and the three single-robot baselines
     (``tunnel_surge_cast.yaml``, ``robots.k1.params.baseline.method``) in the tunnel and in
@@ -39,8 +51,14 @@ Usage (from the workspace root)::
     comparison's protocol. Timeout: 3 x the straight-line travel time (:func:`comparison_duration`)
     as each cell's ``duration``. 100 seeds (quick: a few). Writes ``eval[_quick]_runs.csv``,
     ``..._summary.csv``, ``..._summary.md`` and ``plots/eval[_quick]_*.png``.
+``offset_sweep``
+    Starts anywhere (beyond the thesis): ``supervisor_offplume5`` started as a crosswind line
+    0-1.5 m right and 0.25-1.25 m left of the plume axis, the mission supervisor on and off
+    (the thesis's tracer) in the same seeds (10; quick 2 and fewer offsets). Writes
+    ``offset_sweep_runs.csv`` and ``offset_sweep.csv`` (offset_m, side, supervisor, runs,
+    success_rate, alpha_mean_pct, eps_mean_m).
 ``all``
-    Everything above.
+    Everything above but ``offset_sweep``.
 
 Every per-run CSV has a sidecar ``<name>.meta.json`` (command, mission files, overrides, seeds,
 ``git describe``); rerunning a command runs only the missing runs (:mod:`plume_bringup.sweep`).
@@ -68,15 +86,23 @@ TABLE18_MISSIONS = {'rectangle5_tunnel': 'table18_1_rectangle5', 'inverted_v5':
                     'table18_1_inverted_v5', 'line3': 'table18_1_line3',
                     'inverted_v3': 'table18_1_inverted_v3'}
 TABLE18_STARTS = ('right', 'left', 'scattered')
+#: the Webots-style replicas of the Table 18.1 missions, and the output prefixes of both
+TABLE18_WEBOTS_MISSIONS = {f: f'{m}_webots' for f, m in TABLE18_MISSIONS.items()}
+TABLE18_OUTPUTS = (('table18_1', TABLE18_MISSIONS, 'tracer_table18_1'),
+                   ('table18_1_webots', TABLE18_WEBOTS_MISSIONS, 'tracer_table18_1_webots'))
+TABLE18_COLUMNS = ('formation', 'start', 'runs', 'failed', 'success_rate', 'alpha_mean_pct',
+                   'alpha_sd_pct', 'eps_mean_m', 'eps_sd_m')
 #: Table 20.1: source heights (m) and mode -> mission file
 TABLE20_HEIGHTS = (0.10, 0.15, 0.20, 0.25, 0.30)
 TABLE20_MISSIONS = {'2d': 'table20_1_2d', '3d': 'table20_1_3d'}
 
 #: the method comparison: method -> (mission file, overrides)
-FORMATION_METHODS = {'formation_rectangle5': 'table18_1_rectangle5',
-                     'formation_inverted_v5': 'table18_1_inverted_v5',
-                     'formation_line3': 'table18_1_line3',
-                     'formation_inverted_v3': 'table18_1_inverted_v3'}
+#: (the tunnel replica's Table 18.1 missions: the baselines' tunnel, so every method of the
+#: comparison runs in the same scenario with the same sensors)
+FORMATION_METHODS = {'formation_rectangle5': 'table18_1_rectangle5_webots',
+                     'formation_inverted_v5': 'table18_1_inverted_v5_webots',
+                     'formation_line3': 'table18_1_line3_webots',
+                     'formation_inverted_v3': 'table18_1_inverted_v3_webots'}
 BASELINE_METHODS = ('surge_cast', 'casting', 'upwind')
 BASELINE_MISSION = 'tunnel_surge_cast'
 COMPARE_METHODS = tuple(FORMATION_METHODS) + BASELINE_METHODS
@@ -103,8 +129,17 @@ TABLE20_METHODS = {'formation_line3': 'table20_1_2d', 'formation_line3_flyer': '
 TIMEOUT_FACTOR = 3.0                         #: timeout = 3 x straight-line travel time
 
 #: Part III rows: label -> (mission, overrides)
-COMPENSATED = {'robots.auv.params.follower.own_motion_compensation': True}
+THESIS_FILTERS = {'robots.auv.params.follower.estimator': 'thesis',
+                  'robots.auv.params.follower.leader_timeout': 0.0}
+COMPENSATED = {**THESIS_FILTERS, 'robots.auv.params.follower.own_motion_compensation': True}
+#: estimator variants of the lawnmower rows: label prefix -> overrides
+FOLLOWER_ESTIMATORS = {'full': {}, 'full_thesis': THESIS_FILTERS,
+                       'full_thesis_compensated': COMPENSATED}
 LOSS = 'world.overrides.acoustic_loss_probability'
+#: bursty (Gilbert-Elliott) loss: paths bad 20 % of the time, in bursts of 10 s on average
+BURST_LOSS_MEAN = 0.2
+BURST_LOSS = {'world.overrides.acoustic.burst_loss_probability': BURST_LOSS_MEAN,
+              'world.overrides.acoustic.burst_mean_duration': 10.0}
 #: every reception between 300 s and 330 s takes a path 10-40 m longer (ranges 5-20 m long)
 BURST = {'events': [{'t': 300.0, 'acoustic_outlier_probability': 1.0},
                     {'t': 330.0, 'acoustic_outlier_probability': 0.0}],
@@ -117,7 +152,16 @@ PART_V_VARIANTS = {
     'part_v_scaled': {'robots.auv.params.follower.scale_adjustment': True},      # (26.1)
     'part_v_scw_max_1.7': {'robots.leader_a.params.tracer.crosswind_scale_max': 1.7,
                            'robots.leader_b.params.tracer.crosswind_scale_max': 1.7},
+    # (24.12) read literally, v = |u| m/s (tracer_marine.yaml has 0.5 m/s per unit urge)
+    'part_v_speed_gain_1': {'robots.leader_a.params.tracer.speed_gain': 1.0,
+                            'robots.leader_b.params.tracer.speed_gain': 1.0},
 }
+#: Part V figures of start a (Figs 25.4-25.6) and the contraction summary of every start
+PART_V_FIGURE_START = 'a'
+#: 26.2: the variable-depth follower (start a), its row of follower.csv and Fig 26.2
+PART_V_DEPTH = ('part_v_variable_depth', 'marine_variable_depth')
+#: m from the hose at which the leaders' separation is reported (the final approach of 25.2)
+PART_V_APPROACH = (40.0, 20.0, 10.0)
 #: the seed whose tracks make the follower figures (the former scripts' choice)
 FIGURE_SEED = 1
 
@@ -216,13 +260,15 @@ def _timed(cell: Cell) -> Cell:
 
 
 # ----------------------------------------------------------------------------- cells
-def table18_cells(seeds: Sequence[int], extra: Optional[Mapping[str, Any]] = None
+def table18_cells(seeds: Sequence[int], extra: Optional[Mapping[str, Any]] = None,
+                  missions: Optional[Mapping[str, str]] = None, prefix: str = 'table18_1'
                   ) -> List[Cell]:
-    """Return the Table 18.1 cells: formation x start recipe."""
-    return [Cell(f'table18_1/{formation}/{start}', mission,
+    """Return the Table 18.1 cells: formation x start recipe (default: the real-trial missions)."""
+    missions = TABLE18_MISSIONS if missions is None else missions
+    return [Cell(f'{prefix}/{formation}/{start}', mission,
                  {'start.recipe': start, **(extra or {})}, tuple(seeds),
                  {'formation': formation, 'start': start})
-            for formation, mission in TABLE18_MISSIONS.items() for start in TABLE18_STARTS]
+            for formation, mission in missions.items() for start in TABLE18_STARTS]
 
 
 def table20_cells(seeds: Sequence[int], heights: Sequence[float] = TABLE20_HEIGHTS,
@@ -299,38 +345,55 @@ def eval_cells(quick: bool = False, seeds: int = 100,
 
 
 def follower_cells(seeds: Sequence[int], quick: bool = False) -> List[Cell]:
-    """Return the Part III rows: scenario label and loss rate as labels."""
-    losses = (0.0, 0.2) if quick else FOLLOWER_LOSSES
+    """Return the Part III rows: scenario label and loss rate as labels.
+
+    Quick: only the rows of the link targets (loss 0.2 and 0.3, outliers, outlier burst,
+    bursty loss), default estimator. ``loss_rate`` of the bursty rows is their mean loss.
+    """
     keep = (FIGURE_SEED,)
+    seeds = tuple(seeds)
+    estimators = ('full',) if quick else tuple(FOLLOWER_ESTIMATORS)
+    losses = (0.2, 0.3) if quick else FOLLOWER_LOSSES
     cells = []
-    for label, extra in (('full', {}), ('full_compensated', COMPENSATED)):
+    for label in estimators:
+        extra = FOLLOWER_ESTIMATORS[label]
         for loss in losses:
-            figure = (label, loss) in (('full', 0.0), ('full_compensated', 0.2))
+            figure = (label, loss) in (('full', 0.0), ('full', 0.2))
             cells.append(Cell(f'follower/{label}/loss{loss:.2f}', 'lawnmower_full',
-                              {**extra, LOSS: float(loss)}, tuple(seeds),
+                              {**extra, LOSS: float(loss)}, seeds,
                               {'row': label, 'loss_rate': float(loss)},
                               keep if figure else ()))
-    for label, extra in (('full', {}), ('full_compensated', COMPENSATED)):
+    for label in estimators:
+        extra = FOLLOWER_ESTIMATORS[label]
         cells.append(Cell(f'follower/{label}_outliers', 'lawnmower_full',
-                          {**extra, 'world.overrides.outlier_probability': 0.05}, tuple(seeds),
+                          {**extra, 'world.overrides.outlier_probability': 0.05}, seeds,
                           {'row': f'{label}_outliers', 'loss_rate': 0.0}))
         cells.append(Cell(f'follower/{label}_outlier_burst', 'lawnmower_full',
-                          {**extra, **BURST}, tuple(seeds),
+                          {**extra, **BURST}, seeds,
                           {'row': f'{label}_outlier_burst', 'loss_rate': 0.0}))
-    cells.append(Cell('follower/sideways', 'sideways', {}, tuple(seeds),
-                      {'row': 'sideways', 'loss_rate': 0.0}, keep))
-    cells.append(Cell('follower/unicycle', 'lawnmower_simple', {}, tuple(seeds),
-                      {'row': 'unicycle', 'loss_rate': 0.0}, keep))
+        cells.append(Cell(f'follower/{label}_burst_loss', 'lawnmower_full',
+                          {**extra, **BURST_LOSS}, seeds,
+                          {'row': f'{label}_burst_loss', 'loss_rate': BURST_LOSS_MEAN}))
+    if not quick:
+        cells.append(Cell('follower/sideways', 'sideways', {}, seeds,
+                          {'row': 'sideways', 'loss_rate': 0.0}, keep))
+        cells.append(Cell('follower/unicycle', 'lawnmower_simple', {}, seeds,
+                          {'row': 'unicycle', 'loss_rate': 0.0}, keep))
     return cells
 
 
 def part_v_cells(seeds: Sequence[int] = (FIGURE_SEED,),
                  variants: Sequence[str] = tuple(PART_V_VARIANTS)) -> List[Cell]:
     """Return the Part V cells: variant x start (marine_triangle_a|b|c)."""
-    return [Cell(f'part_v/{variant}/{start}', mission, dict(PART_V_VARIANTS[variant]),
-                 tuple(seeds), {'row': variant, 'loss_rate': 0.0, 'start': start},
-                 tuple(seeds))
-            for variant in variants for start, mission in PART_V_MISSIONS.items()]
+    cells = [Cell(f'part_v/{variant}/{start}', mission, dict(PART_V_VARIANTS[variant]),
+                  tuple(seeds), {'row': variant, 'loss_rate': 0.0, 'start': start},
+                  tuple(seeds))
+             for variant in variants for start, mission in PART_V_MISSIONS.items()]
+    row, mission = PART_V_DEPTH
+    cells.append(Cell(f'part_v/{row}/{PART_V_FIGURE_START}', mission, {}, tuple(seeds),
+                      {'row': row, 'loss_rate': 0.0, 'start': PART_V_FIGURE_START},
+                      tuple(seeds)))
+    return cells
 
 
 def scenario_cells(only: Optional[Sequence[str]] = None) -> List[Cell]:
@@ -517,13 +580,14 @@ def _show(rows: Sequence[Mapping[str, Any]]) -> None:
 def do_table18(args) -> None:
     """Table 18.1 (see the module docstring)."""
     out = args.out
-    cells = table18_cells(range(args.runs or (5 if args.quick else 30)), args.overrides)
-    rows = _sweep(cells, out / 'tracer_table18_1_runs.csv', args)
-    table = table18_rows(rows)
-    write_table(out / 'tracer_table18_1.csv', table,
-                ('formation', 'start', 'runs', 'failed', 'success_rate', 'alpha_mean_pct',
-                 'alpha_sd_pct', 'eps_mean_m', 'eps_sd_m'))
-    _show(table)
+    seeds = range(args.runs or (5 if args.quick else 30))
+    for prefix, missions, name in TABLE18_OUTPUTS:
+        cells = table18_cells(seeds, args.overrides, missions, prefix)
+        rows = _sweep(cells, out / f'{name}_runs.csv', args)
+        table = table18_rows(rows)
+        write_table(out / f'{name}.csv', table, TABLE18_COLUMNS)
+        print(f'[experiments] {name}.csv', flush=True)
+        _show(table)
 
 
 def do_table20(args) -> None:
@@ -581,7 +645,7 @@ def do_follower(args) -> None:
     rows = _sweep(cells, path, args)
     table = _follower_table(args.out)
     figures = {name: tracks_path(path, f'{cell}/s{FIGURE_SEED}') for name, cell in (
-        ('full', 'follower/full/loss0.00'), ('full_loss', 'follower/full_compensated/loss0.20'),
+        ('full', 'follower/full/loss0.00'), ('full_loss', 'follower/full/loss0.20'),
         ('sideways', 'follower/sideways'), ('unicycle', 'follower/unicycle'))}
     for written in plots.follower_plots(args.out / 'plots', figures,
                                         [r for r in table if not
@@ -599,6 +663,7 @@ def do_part_v(args) -> None:
     cells = part_v_cells(seeds, variants)
     rows = _sweep(cells, path, args)
     table = _follower_table(args.out)
+    contraction = {}
     for variant in variants:
         runs = [tracks_path(path, f'part_v/{variant}/{start}/s{FIGURE_SEED}')
                 for start in PART_V_MISSIONS]
@@ -606,7 +671,183 @@ def do_part_v(args) -> None:
                                     runs, [r for r in rows if r.get('row') == variant])
         if written:
             print(f'  {written}')
+        contraction[variant] = {start: part_v_contraction(run)
+                                for start, run in zip(PART_V_MISSIONS, runs) if run.exists()}
+    for written in part_v_figures(args.out / 'plots', tracks_path(
+            path, f'part_v/part_v/{PART_V_FIGURE_START}/s{FIGURE_SEED}'), contraction):
+        print(f'  {written}')
+    depth = tracks_path(path, f'part_v/{PART_V_DEPTH[0]}/{PART_V_FIGURE_START}/s{FIGURE_SEED}')
+    if depth.exists():
+        print(f"  {part_v_depth_figure(args.out / 'plots' / 'fig26_2_variable_depth.png', depth)}")
     _show([r for r in table if str(r['scenario']).startswith('part_v')])
+    for variant, starts in contraction.items():
+        for start, c in starts.items():
+            numbers = [f'{k}={_fmt(v)}' for k, v in c.items() if not isinstance(v, list)]
+            print(f'  {variant}/{start}: ' + ', '.join(numbers))
+
+
+def part_v_contraction(tracks: pathlib.Path) -> Dict[str, Any]:
+    """Return how the leaders of one Part V run scale with the distance to the hose (25.2).
+
+    From its tracks file: the leaders' separation (m) when their midpoint is
+    :data:`PART_V_APPROACH` m down-flow of the hose, its largest value and the time and
+    distance where it peaks, the smallest within 30 m of the hose, the final value, and
+    leader A's s_cw over the same points; plus the series (distance, separation) for plots.
+    """
+    from plume_bringup.sweep import load_tracks
+    run = load_tracks(tracks)
+    roles = run['meta']['roles']
+    leaders = sorted(n for n, role in roles.items() if role == 'marine_leader')
+    a, b = (np.asarray(run['tracks'][n], float) for n in leaders)
+    t = a[:, 0]
+    bx, by = np.interp(t, b[:, 0], b[:, 1]), np.interp(t, b[:, 0], b[:, 2])
+    sep = np.hypot(a[:, 1] - bx, a[:, 2] - by)
+    source = np.asarray(run['source'], float)
+    up = -np.asarray(run['meta']['world'].get('overrides', {}).get('flow', {}).get(
+        'velocity', [-1.0, 0.0, 0.0]), float)[:2]
+    up = up / max(float(np.linalg.norm(up)), 1e-9)
+    mid = np.column_stack([(a[:, 1] + bx) / 2, (a[:, 2] + by) / 2])
+    dist = (source[:2] - mid) @ up                           # m down-flow of the hose
+    status = np.asarray(run['tracer'][leaders[0]], float)
+    scw = np.interp(t, status[:, 0], status[:, 2])
+    out: Dict[str, Any] = {'sep_start_m': float(sep[0]), 'sep_max_m': float(np.max(sep)),
+                           't_sep_max_s': float(t[int(np.argmax(sep))]),
+                           'dist_sep_max_m': float(dist[int(np.argmax(sep))]),
+                           'scw_max': float(np.max(scw))}
+    for d in PART_V_APPROACH:
+        i = int(np.argmax(dist <= d)) if np.any(dist <= d) else len(t) - 1
+        out[f'sep_at_{d:.0f}m'] = float(sep[i])
+        out[f'scw_at_{d:.0f}m'] = float(scw[i])
+    near = dist <= 30.0
+    out['sep_min_last_30m'] = float(np.min(sep[near])) if near.any() else math.nan
+    out['sep_final_m'] = float(sep[-1])
+    out['scw_final'] = float(scw[-1])
+    out['series'] = [dist.tolist(), sep.tolist(), scw.tolist(), t.tolist()]
+    return out
+
+
+def part_v_depth_figure(path: pathlib.Path, tracks: pathlib.Path) -> pathlib.Path:
+    """Fig 26.2-like: the variable-depth follower's depth, s_v, readings and target range.
+
+    Writes the PNG and a JSON of its numbers next to it (depth range, s_v range, the
+    follower's and the leaders' mean readings).
+    """
+    import json
+    from plume_bringup import plots
+    from plume_bringup.sweep import load_tracks
+    run = load_tracks(tracks)
+    roles = run['meta']['roles']
+    leaders = sorted(n for n, role in roles.items() if role == 'marine_leader')
+    follower = next(n for n, role in roles.items() if role == 'follower')
+    auv = np.asarray(run['tracks'][follower], float)
+    status = np.asarray(run['follower'][follower], float)
+    plt = plots._pyplot()
+    fig, axes = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
+    axes[0].plot(auv[:, 0], -auv[:, 3], color='green', lw=1, label=f'{follower} depth')
+    numbers: Dict[str, Any] = {'depth_min_m': float(np.min(-auv[:, 3])),
+                               'depth_max_m': float(np.max(-auv[:, 3]))}
+    for name in leaders:
+        tracer = np.asarray(run['tracer'][name], float)
+        axes[0].plot(tracer[:, 0], 0.5 * tracer[:, 3], lw=0.8, ls='--',
+                     label=f's_v D from {name} (D = 0.5 m)')
+        axes[1].plot(tracer[:, 0], tracer[:, 7], lw=0.8, label=f'{name} (surface)')
+        numbers[f'{name}_s_v_range'] = [float(np.min(tracer[:, 3])),
+                                        float(np.max(tracer[:, 3]))]
+        numbers[f'{name}_reading_mean'] = float(np.nanmean(tracer[:, 7]))
+    axes[1].plot(status[:, 0], status[:, 8], color='green', lw=1, label=f'{follower} (relayed)')
+    numbers['follower_reading_mean'] = float(np.nanmean(status[:, 8]))
+    axes[2].plot(status[:, 0], status[:, 7], color='green', lw=1)
+    axes[0].invert_yaxis()
+    axes[0].set_ylabel('depth [m]')
+    axes[1].set_ylabel('max-filtered freshness [ppt]')
+    axes[2].set_ylabel('target range d_f (26.2) [m]')
+    axes[2].set_xlabel('t [s]')
+    axes[0].set_title('26.2 variable depth (headless, start a): depth reference s_v D from the '
+                      'leaders\' replies', fontsize=9)
+    for ax in axes[:2]:
+        ax.legend(fontsize=7, loc='upper left')
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    path = pathlib.Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    path.with_suffix('.json').write_text(json.dumps(numbers, indent=1))
+    return path
+
+
+def _part_v_signals(tracks: pathlib.Path) -> Dict[str, Any]:
+    """Return a headless Part V run's tracks as the signals of the thesis-figure plots."""
+    from plume_bringup.sweep import load_tracks
+    run = load_tracks(tracks)
+    odom = {n: {'t': tr[:, 0], 'x': tr[:, 1], 'y': tr[:, 2], 'z': tr[:, 3], 'yaw': tr[:, 4]}
+            for n, tr in run['tracks'].items()}
+    status = {n: {'t': s[:, 0], 'max_filtered_odour': s[:, 7], 'crosswind_scale': s[:, 2]}
+              for n, s in run['tracer'].items()}
+    follower = {n: {'t': s[:, 0], 'max_filtered_odour': s[:, 8], 'desired_range': s[:, 7]}
+                for n, s in run['follower'].items()}
+    return {'odom': odom, 'status': status, 'follower': follower,
+            'roles': run['meta']['roles'], 'source': run['source'], 'meta': run['meta']}
+
+
+def part_v_figures(out: pathlib.Path, tracks: pathlib.Path,
+                   contraction: Mapping[str, Mapping[str, Mapping[str, Any]]]
+                   ) -> List[pathlib.Path]:
+    """Figs 25.4-25.6 of start a (headless, seed 1) and the leaders' contraction (25.2).
+
+    Writes ``fig25_4_part_v.png`` (max-filtered readings), ``fig25_5_part_v.png`` and
+    ``fig25_6_part_v.png`` (actual speed and heading of the leaders and of the follower),
+    ``fig25_3_contraction.png`` (separation and s_cw against the distance to the hose, every
+    start and variant) and ``fig25_3_contraction.json`` (the numbers, without the series).
+    """
+    import json
+    from plume_bringup import plots
+    written: List[pathlib.Path] = []
+    out = pathlib.Path(out)
+    if tracks.exists():
+        signals = _part_v_signals(tracks)
+        leaders = sorted(n for n, r in signals['roles'].items() if r == 'marine_leader')
+        follower = [n for n, r in signals['roles'].items() if r == 'follower']
+        numbers = {'25.4': plots.fig_marine_odour(signals, out / 'fig25_4_part_v.png'),
+                   '25.5': plots.fig_speed_heading(
+                       signals, out / 'fig25_5_part_v.png', leaders,
+                       'Fig 25.5-like (headless, start a): leaders\' actual speed and heading'),
+                   '25.6': plots.fig_speed_heading(
+                       signals, out / 'fig25_6_part_v.png', follower,
+                       'Fig 25.6-like (headless, start a): follower\' actual speed and heading')}
+        written += [out / f'fig25_{k}_part_v.png' for k in (4, 5, 6)]
+        (out / 'fig25_4_6_part_v.json').write_text(json.dumps(numbers, indent=1, default=float))
+        written.append(out / 'fig25_4_6_part_v.json')
+    if any(contraction.values()):
+        plt = plots._pyplot()
+        fig, axes = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+        styles = dict(zip(PART_V_VARIANTS, ('-', '--', ':', '-.')))
+        colours = dict(zip(PART_V_MISSIONS, ('tab:red', 'tab:blue', 'tab:green')))
+        for variant, starts in contraction.items():
+            for start, c in starts.items():
+                dist, sep, scw, _ = c['series']
+                kw = dict(ls=styles.get(variant, '-'), color=colours.get(start), lw=0.9)
+                axes[0].plot(dist, sep, label=f'{variant} {start}', **kw)
+                axes[1].plot(dist, scw, **kw)
+        axes[0].set_ylabel('leader separation [m]')
+        axes[1].set_ylabel('s_cw (leader A)')
+        axes[1].set_xlabel('distance of the leaders\' midpoint down-flow of the hose [m]')
+        axes[1].invert_xaxis()
+        axes[0].legend(fontsize=6, ncol=2)
+        axes[0].set_title('Part V: formation span on the way to the hose (25.2: contracts '
+                          'on the final approach)', fontsize=9)
+        for ax in axes:
+            ax.grid(alpha=0.3)
+        fig.tight_layout()
+        out.mkdir(parents=True, exist_ok=True)
+        fig.savefig(out / 'fig25_3_contraction.png', dpi=120)
+        plt.close(fig)
+        summary = {v: {s: {k: x for k, x in c.items() if k != 'series'} for s, c in st.items()}
+                   for v, st in contraction.items()}
+        (out / 'fig25_3_contraction.json').write_text(json.dumps(summary, indent=1))
+        written += [out / 'fig25_3_contraction.png', out / 'fig25_3_contraction.json']
+    return written
 
 
 def do_eval(args, only: Optional[Sequence[str]] = None) -> None:
@@ -624,8 +865,58 @@ def do_eval(args, only: Optional[Sequence[str]] = None) -> None:
         print(f'  {p}')
 
 
+# ----------------------------------------------------------------------------- starts anywhere
+#: the start-offset sweep with and without the mission supervisor (beyond the thesis): the
+#: rectangle of five of ``supervisor_offplume5`` as a crosswind line ``OFFSET_SWEEP_SPACING``
+#: m apart (1.5 m right still fits the 3.5 m tunnel; the source is 1.6 m from the left wall,
+#: so the left side stops at 1.25 m), ``off`` = the thesis's tracer (parked until odour, then
+#: tracing), same seeds and starts
+OFFSET_SWEEP_MISSION = 'supervisor_offplume5'
+OFFSET_SWEEP_OFFSETS = {'right': (0.0, 0.25, 0.5, 0.75, 1.0, 1.25, 1.5),
+                        'left': (0.25, 0.5, 0.75, 1.0, 1.25)}
+OFFSET_SWEEP_SPACING = 0.15
+OFFSET_SWEEP_X = 2.0
+OFFSET_SWEEP_COLUMNS = ('offset_m', 'side', 'supervisor', 'runs', 'success_rate',
+                        'alpha_mean_pct', 'eps_mean_m')
+
+
+def offset_sweep_cells(seeds: Sequence[int], offsets: Optional[Mapping[str, Sequence[float]]]
+                       = None, extra: Optional[Mapping[str, Any]] = None) -> List[Cell]:
+    """Return the start-offset cells: side x offset x supervisor (on, off), same seeds."""
+    cells = []
+    for side, values in (offsets or OFFSET_SWEEP_OFFSETS).items():
+        for offset in values:
+            for supervisor in ('on', 'off'):
+                cells.append(Cell(
+                    f'offset_sweep/{side}/{offset:.2f}/{supervisor}', OFFSET_SWEEP_MISSION,
+                    {'start': {'recipe': side, 'offset': float(offset), 'x': OFFSET_SWEEP_X,
+                               'spacing': OFFSET_SWEEP_SPACING},
+                     'robots.*.params.tracer.supervisor': supervisor, **(extra or {})},
+                    tuple(seeds), {'offset_m': float(offset), 'side': side,
+                                   'supervisor': supervisor}))
+    return cells
+
+
+def do_offset_sweep(args) -> None:
+    """The start-offset sweep with the supervisor on and off: ``offset_sweep.csv``."""
+    seeds = range(args.runs or (2 if args.quick else 10))
+    offsets = ({'right': (0.0, 0.5, 1.0, 1.5), 'left': (0.5, 1.0)} if args.quick
+               else OFFSET_SWEEP_OFFSETS)
+    cells = offset_sweep_cells(seeds, offsets, args.overrides)
+    path = args.out / 'offset_sweep_runs.csv'
+    _sweep(cells, path, args)
+    rows = latest_rows(path)
+    table = []
+    for cell in cells:
+        summary = tracer_summary([rows[r] for r in cell.run_ids() if r in rows])
+        table.append({**cell.labels, **{k: summary[k] for k in OFFSET_SWEEP_COLUMNS[3:]}})
+    write_table(args.out / 'offset_sweep.csv', table, OFFSET_SWEEP_COLUMNS)
+    print('[experiments] offset_sweep.csv', flush=True)
+    _show(table)
+
+
 COMMANDS = ('table18_1', 'table20_1', 'scenarios', 'follower', 'part_v', 'eval', 'compare',
-            'offset', 'table20', 'all')
+            'offset', 'table20', 'offset_sweep', 'all')
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
@@ -665,7 +956,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
              'follower': do_follower, 'part_v': do_part_v, 'eval': do_eval,
              'compare': lambda a: do_eval(a, ['compare']),
              'offset': lambda a: do_eval(a, ['offset']),
-             'table20': lambda a: do_eval(a, ['table20'])}
+             'table20': lambda a: do_eval(a, ['table20']),
+             'offset_sweep': do_offset_sweep}
     for name in what:
         print(f'[experiments] {name}', flush=True)
         steps[name](args)
