@@ -15,6 +15,7 @@ import pathlib
 from typing import Any, Dict, List, Mapping, Optional, Sequence
 
 import numpy as np
+from plume_common.angles import wrap_angles
 from formation_control.core import MODE_NAMES, MODE_SOURCE_DECLARED
 from plume_sim.core.world import World
 
@@ -595,10 +596,6 @@ def read_signals(run_dir) -> Dict[str, Any]:
     return out
 
 
-def _wrap(angle):
-    return (np.asarray(angle, float) + math.pi) % (2.0 * math.pi) - math.pi
-
-
 def _mission_parameters(signals: Mapping[str, Any]) -> Dict[str, Any]:
     """Return the tracer parameters the mission's parameter files give every robot."""
     import yaml
@@ -799,11 +796,11 @@ def fig_wind_kalman(signals: Mapping[str, Any], path, robot: str) -> Dict[str, A
     def truth(times):
         vx, vy = _at(flow, 'vx', times), _at(flow, 'vy', times)
         yaw = np.unwrap(odom['yaw'])
-        return _wrap(np.arctan2(-vy, -vx) - np.interp(times, odom['t'], yaw))
+        return wrap_angles(np.arctan2(-vy, -vx) - np.interp(times, odom['t'], yaw))
 
-    z_err = np.degrees(_wrap(wind['direction'] - truth(wind['t'])))
+    z_err = np.degrees(wrap_angles(wind['direction'] - truth(wind['t'])))
     moving = status['mode'] != MODE_PARKED
-    th_err = np.degrees(_wrap(status['wind_direction'][moving] - truth(status['t'][moving])))
+    th_err = np.degrees(wrap_angles(status['wind_direction'][moving] - truth(status['t'][moving])))
     fig, ax = plt.subplots(figsize=(9, 3.8))
     ax.plot(wind['t'], np.degrees(wind['direction']), '.', color='tab:red', ms=1,
             label='z (measured)')
@@ -1067,7 +1064,7 @@ def _speed_heading(track: Mapping[str, np.ndarray], period: float = 1.0) -> tupl
     x = np.interp(t, track['t'][first], track['x'][first])
     y = np.interp(t, track['t'][first], track['y'][first])
     yaw = np.interp(t, track['t'][first], np.unwrap(track['yaw'][first]))
-    return t, np.hypot(np.gradient(x, t), np.gradient(y, t)), _wrap(yaw)
+    return t, np.hypot(np.gradient(x, t), np.gradient(y, t)), wrap_angles(yaw)
 
 
 def fig_speed_heading(signals: Mapping[str, Any], path, names: Sequence[str], title: str,
@@ -1094,7 +1091,7 @@ def fig_speed_heading(signals: Mapping[str, Any], path, names: Sequence[str], ti
     numbers: Dict[str, Any] = {'upflow_yaw_deg': math.degrees(up)}
     for name in names:
         t, speed, heading = _speed_heading(odom[name])
-        rel = np.degrees(_wrap(heading - up))
+        rel = np.degrees(wrap_angles(heading - up))
         axes[0].plot(t, speed, lw=0.8, label=name)
         axes[1].plot(t, rel, lw=0.8, label=name)
         keep = t >= settle
@@ -1242,9 +1239,9 @@ def fig_wind_estimates(signals: Mapping[str, Any], path) -> Dict[str, Any]:
         status, flow, odom = (signals[k][robot] for k in ('status', 'flow', 'odom'))
         moving = status['mode'] != MODE_PARKED
         t = status['t'][moving]
-        truth = _wrap(np.arctan2(-_at(flow, 'vy', t), -_at(flow, 'vx', t))
-                      - np.interp(t, odom['t'], np.unwrap(odom['yaw'])))
-        err = np.degrees(_wrap(status['wind_direction'][moving] - truth))
+        truth = wrap_angles(np.arctan2(-_at(flow, 'vy', t), -_at(flow, 'vx', t))
+                            - np.interp(t, odom['t'], np.unwrap(odom['yaw'])))
+        err = np.degrees(wrap_angles(status['wind_direction'][moving] - truth))
         ax.plot(t, np.degrees(status['wind_direction'][moving]), 'k-', lw=0.7)
         ax.plot(t, np.degrees(truth), 'b--', lw=0.6)
         ax.set_ylabel(f'{robot} [deg]', fontsize=8)

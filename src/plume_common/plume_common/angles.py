@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 from typing import Any, Tuple
 
+import numpy as np
+
 
 def wrap_angle(angle: float) -> float:
     """Wrap an angle to (-pi, pi].
@@ -26,6 +28,17 @@ def wrap_angle(angle: float) -> float:
     if wrapped <= -math.pi:
         wrapped += 2.0 * math.pi
     return wrapped
+
+
+def wrap_angles(angles: Any) -> np.ndarray:
+    """Wrap every angle of an array to (-pi, pi] with :func:`wrap_angle` (the same values).
+
+    Parameters
+    ----------
+    angles : array_like
+        Angles in rad (finite).
+    """
+    return np.vectorize(wrap_angle, otypes=[float])(np.asarray(angles, dtype=float))
 
 
 def yaw_from_quaternion(q: Any) -> float:
