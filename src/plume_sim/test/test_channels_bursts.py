@@ -49,7 +49,7 @@ def bad_runs(states, dt):
 @pytest.mark.parametrize('b, mean', [(0.2, 10.0), (0.3, 4.0)])
 def test_long_run_bad_fraction_and_burst_length_match_the_parameters(b, mean):
     """Sampled finely over a long time, a path is bad b of the time in bursts of mean length."""
-    chains = BurstLoss(b, mean, np.random.default_rng(3))
+    chains = BurstLoss(b, mean, [3])
     dt = 0.1
     states = [chains.bad('auv', 'a', k * dt) for k in range(400_000)]    # 40 000 s
     assert np.mean(states) == pytest.approx(b, abs=0.03)
@@ -60,7 +60,7 @@ def test_long_run_bad_fraction_and_burst_length_match_the_parameters(b, mean):
 
 def test_paths_are_symmetric_and_independent():
     """Both directions of a path share one chain; two paths are uncorrelated."""
-    chains = BurstLoss(0.3, 5.0, np.random.default_rng(4))
+    chains = BurstLoss(0.3, 5.0, [4])
     ts = np.arange(0.0, 20_000.0, 0.5)
     ab, ba, other = (np.array(x) for x in zip(*[
         (chains.bad('a', 'auv', t), chains.bad('auv', 'a', t), chains.bad('auv', 'b', t))
@@ -68,6 +68,21 @@ def test_paths_are_symmetric_and_independent():
     assert 0.2 < ab.mean() < 0.4
     assert np.array_equal(ab, ba)
     assert abs(np.corrcoef(ab, other)[0, 1]) < 0.05
+
+
+def test_a_paths_bursts_do_not_depend_on_the_other_paths_or_the_query_order():
+    """Each path has its own seeded chain: querying other paths, or in another order, leaves
+    a path's good and bad periods unchanged (the graph and headless order frames apart)."""
+    ts = np.arange(0.0, 2_000.0, 0.5)
+    alone = BurstLoss(0.3, 5.0, [7])
+    busy = BurstLoss(0.3, 5.0, [7])
+    first = [alone.bad('auv', 'a', t) for t in ts]
+    second = []
+    for t in ts:
+        busy.bad('b', 'auv', t)                      # another path queried first, every time
+        second.append(busy.bad('a', 'auv', t))
+    assert first == second
+    assert [BurstLoss(0.3, 5.0, [8]).bad('auv', 'a', t) for t in ts] != first   # seeded
 
 
 def test_medium_mean_reception_loss_combines_bursts_and_independent_loss():
@@ -88,10 +103,11 @@ def test_medium_mean_reception_loss_combines_bursts_and_independent_loss():
 def test_bursts_off_draws_nothing_and_bursts_leave_the_other_streams_alone():
     """b = 0 never draws; with bursts on, the frames that get through are sample-identical."""
     off = medium(11)
-    state = off.bursts.rng.bit_generator.state
+    state = off.rng.bit_generator.state
     frames_off = broadcast_every(off, 1.0, 500.0)
-    assert off.bursts.rng.bit_generator.state == state
+    assert not off.bursts._paths                      # no chain was ever started
     assert off.stats['burst_lost'] == 0
+    assert off.rng.bit_generator.state != state       # (the medium's own stream did draw)
     on = medium(11, burst_loss_probability=0.3, burst_mean_duration=5.0)
     frames_on = broadcast_every(on, 1.0, 500.0)
     key = {(f['receiver_id'], f['send_stamp']): f['receive_stamp'] for f in frames_off}

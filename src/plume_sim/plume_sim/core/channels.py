@@ -45,8 +45,9 @@ from __future__ import annotations
 import heapq
 import itertools
 import math
+import zlib
 from dataclasses import dataclass, field, fields
-from typing import Callable, Dict, List, Optional
+from typing import Callable, Dict, List, Optional, Sequence
 
 import numpy as np
 
@@ -194,8 +195,11 @@ class BurstLoss:
         b, long-run fraction of time a path is bad (every reception lost), in [0, 1).
     mean_duration : float
         s, mean length of a bad period (> 0).
-    rng : numpy.random.Generator
-        the chains' own stream (drawn from only while ``probability > 0``).
+    entropy : sequence of int
+        the chains' seed: each path draws from its own generator, seeded by ``entropy`` and
+        the path's two modem names, so a path's good and bad periods do not depend on which
+        other paths were used, or in which order (the graph and the headless runner handle
+        frames in different orders).
 
     Notes
     -----
@@ -206,9 +210,10 @@ class BurstLoss:
     """
 
     def __init__(self, probability: float, mean_duration: float,
-                 rng: np.random.Generator) -> None:
-        self.rng = rng
-        self._paths: Dict[tuple, list] = {}          # path -> [bad, t_switch]
+                 entropy: Sequence[int]) -> None:
+        self.entropy = [int(v) for v in entropy]
+        self.restarts = 0
+        self._paths: Dict[tuple, list] = {}          # path -> [bad, t_switch, generator]
         self.set(probability, mean_duration)
 
     def set(self, probability: float, mean_duration: Optional[float] = None) -> None:
@@ -225,6 +230,7 @@ class BurstLoss:
             self.mean_bad = float(mean_duration)
         if float(probability) != getattr(self, 'probability', None):
             self._paths.clear()
+            self.restarts += 1                       # restarted chains draw afresh
         self.probability = float(probability)
 
     @property
@@ -240,23 +246,25 @@ class BurstLoss:
         key = (a, b) if a <= b else (b, a)
         state = self._paths.get(key)
         if state is None:
-            bad = bool(self.rng.random() < self.probability)
-            state = self._paths[key] = [bad, t + self._sojourn(bad)]
+            rng = np.random.default_rng([*self.entropy, self.restarts,
+                                         zlib.crc32(f'{key[0]}|{key[1]}'.encode())])
+            bad = bool(rng.random() < self.probability)
+            state = self._paths[key] = [bad, t + self._sojourn(rng, bad), rng]
         while state[1] <= t:
             state[0] = not state[0]
-            state[1] += self._sojourn(state[0])
+            state[1] += self._sojourn(state[2], state[0])
         return state[0]
 
-    def _sojourn(self, bad: bool) -> float:
-        return float(self.rng.exponential(self.mean_bad if bad else self.mean_good))
+    def _sojourn(self, rng: np.random.Generator, bad: bool) -> float:
+        return float(rng.exponential(self.mean_bad if bad else self.mean_good))
 
 
-def _burst_stream(rng: np.random.Generator) -> np.random.Generator:
-    """Return the bursty-loss generator derived from ``rng``'s seed (its stream untouched)."""
+def _burst_entropy(rng: np.random.Generator) -> List[int]:
+    """Return the bursty-loss seed derived from ``rng``'s seed (its stream untouched)."""
     seq = getattr(rng.bit_generator, 'seed_seq', None)
     if isinstance(seq, np.random.SeedSequence):
-        return np.random.default_rng([*seq.generate_state(2), 0x62757273])   # 'burs'
-    return np.random.default_rng(rng.integers(2 ** 63))      # unseeded generator: one draw
+        return [*(int(v) for v in seq.generate_state(2)), 0x62757273]   # 'burs'
+    return [int(rng.integers(2 ** 63))]                 # unseeded generator: one draw
 
 
 @dataclass(order=True)
@@ -306,7 +314,7 @@ class AcousticMedium:
         self._outages: List[tuple] = []               # [(start, end)] s, mission events
         self.muted: set = set()                       # silenced modems (mission events)
         self.bursts = BurstLoss(params.burst_loss_probability, params.burst_mean_duration,
-                                _burst_stream(rng))
+                                _burst_entropy(rng))
         self.stats = {k: 0 for k in ('sent', 'delivered', 'lost', 'collisions', 'half_duplex',
                                      'out_of_range', 'outliers', 'replies', 'outages',
                                      'burst_lost')}
