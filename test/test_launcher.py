@@ -274,7 +274,10 @@ def test_foxglove_client_receives_and_decodes_a_running_mission(ros_env, tmp_pat
     from mcap_ros2._dynamic import generate_dynamic
     from websockets.sync.client import connect
     port = _free_port()
-    mission = short_mission(tmp_path, duration=200.0)
+    # the mission must outlast the client's deadline: it does not end when the team reaches
+    # the source (on a loaded machine that came first, and closed the bridge)
+    mission = short_mission(tmp_path, duration=400.0,
+                            end={'source_declared': True, 'reach_source_x': False})
     proc = launch([str(mission), '--bag-dir',
                    str(tmp_path / 'bags'), '--foxglove', str(port), '--real-time-factor', '1',
                    '--progress-period', '0'], ros_env)
