@@ -273,6 +273,8 @@ def test_foxglove_client_receives_and_decodes_a_running_mission(ros_env, tmp_pat
 
     from mcap_ros2._dynamic import generate_dynamic
     from websockets.sync.client import connect
+
+    from plume_bringup.testing import wait_until
     port = _free_port()
     # the mission must outlast the client's deadline: it does not end when the team reaches
     # the source (on a loaded machine that came first, and closed the bridge)
@@ -286,14 +288,18 @@ def test_foxglove_client_receives_and_decodes_a_running_mission(ros_env, tmp_pat
     channels, decoded = {}, {}
     try:
         deadline = time.monotonic() + 180
-        while True:                       # the bridge starts with the mission: retry connecting
+        opened = []
+
+        def bridge_accepts():             # the bridge starts with the mission: retry connecting
+            assert proc.poll() is None, 'the mission ended before the bridge accepted'
             try:
-                ws = connect(f'ws://127.0.0.1:{port}', subprotocols=['foxglove.sdk.v1'],
-                             open_timeout=5)
-                break
+                opened.append(connect(f'ws://127.0.0.1:{port}',
+                                      subprotocols=['foxglove.sdk.v1'], open_timeout=5))
             except OSError:
-                assert proc.poll() is None and time.monotonic() < deadline, 'no bridge'
-                time.sleep(0.2)
+                return False
+            return True
+        wait_until(bridge_accepts, 180.0, 'the Foxglove bridge to accept a client', step=0.2)
+        ws = opened[0]
         with ws:
             subscribed = {}
             from plume_bringup.foxglove_layout import layout_paths
