@@ -9,6 +9,7 @@ rate over the last diagnostics period exceeds a threshold).
 - :class:`RejectCounter`: accepted/rejected counts per reason, and the rate over a window;
 - :func:`finite`, :func:`finite_sequence`: every value a finite float;
 - :func:`in_range`: finite and within closed bounds;
+- :func:`vector3`: a configured 3-vector as a finite array, or a ValueError naming the field;
 - :func:`stamp_problem`: the reason a stamp is unusable (future beyond a tolerance, older than
   an expiry, not finite), or ``None``; :func:`message_stamp_problem` the same for a received
   message, where a zero stamp means "unstamped";
@@ -22,6 +23,8 @@ import math
 import traceback
 from collections import Counter
 from typing import Any, Callable, Dict, Iterable, Optional
+
+import numpy as np
 
 
 def finite(*values: Any) -> bool:
@@ -43,6 +46,17 @@ def finite_sequence(values: Iterable[Any]) -> bool:
 def in_range(value: Any, low: float, high: float) -> bool:
     """True when ``value`` is finite and ``low <= value <= high``."""
     return finite(value) and low <= float(value) <= high
+
+
+def vector3(value: Any, name: str) -> np.ndarray:
+    """Return ``value`` as a finite float array of shape (3,); else ValueError naming ``name``."""
+    try:
+        arr = np.asarray(value, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise ValueError(f'{name} must be 3 finite numbers, got {value!r}') from None
+    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
+        raise ValueError(f'{name} must be 3 finite numbers, got {value!r}')
+    return arr
 
 
 def stamp_problem(stamp: float, now: float, future_tolerance: float = 1.0,

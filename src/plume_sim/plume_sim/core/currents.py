@@ -28,18 +28,12 @@ import math
 from typing import Mapping, Sequence
 
 import numpy as np
+from plume_common.guards import vector3
 
 #: Gaussian 1/e half-width growth of a round jet's velocity profile (Fischer et al. 1979)
 JET_WIDTH_GROWTH = 0.107
 #: centre-line decay constant of a round jet's excess speed, u_c = K U0 D / xi
 JET_DECAY = 6.2
-
-
-def _vector3(value, name: str) -> np.ndarray:
-    arr = np.asarray(value, float).reshape(-1)
-    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
-        raise ValueError(f'{name} must be 3 finite numbers, got {value!r}')
-    return arr
 
 
 class MarineCurrent:
@@ -69,8 +63,8 @@ class MarineCurrent:
                  rng: np.random.Generator, outlet_speed: float = 10.0,
                  outlet_diameter: float = 0.0113, eddy_speed: float = 0.01,
                  eddy_length: float = 15.0, eddy_modes: int = 8) -> None:
-        self.mean_velocity = _vector3(velocity, 'flow.velocity')
-        self.source = _vector3(source, 'flow.source')
+        self.mean_velocity = vector3(velocity, 'flow.velocity')
+        self.source = vector3(source, 'flow.source')
         for name, value in (('outlet_speed', outlet_speed), ('eddy_speed', eddy_speed)):
             if not (math.isfinite(value) and value >= 0):
                 raise ValueError(f'flow.{name} must be >= 0, got {value!r}')
@@ -98,7 +92,7 @@ class MarineCurrent:
 
     def check_mean_velocity(self, velocity: Sequence[float]) -> np.ndarray:
         """Return ``velocity`` (m/s) as an array if it can be the base current; else ValueError."""
-        return _vector3(velocity, 'flow velocity')
+        return vector3(velocity, 'flow velocity')
 
     def set_mean_velocity(self, velocity: Sequence[float]) -> None:
         """Change the base current (m/s, direction it flows to) from now on (a scripted event)."""

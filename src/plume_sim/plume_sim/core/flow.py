@@ -12,19 +12,10 @@ import pathlib
 from typing import Optional, Sequence, Union
 
 import numpy as np
+from plume_common.guards import vector3
 
 from plume_sim.core import plume_kernels as kernels
 from plume_sim.core.currents import make_marine_current
-
-
-def _vector3(value, name: str) -> np.ndarray:
-    try:
-        arr = np.asarray(value, dtype=float).reshape(-1)
-    except (TypeError, ValueError):
-        raise ValueError(f'{name} must be 3 finite numbers, got {value!r}') from None
-    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
-        raise ValueError(f'{name} must be 3 finite numbers, got {value!r}')
-    return arr
 
 
 class UniformFlow:
@@ -37,11 +28,11 @@ class UniformFlow:
     """
 
     def __init__(self, velocity: Sequence[float]) -> None:
-        self.mean_velocity = _vector3(velocity, 'flow.velocity')
+        self.mean_velocity = vector3(velocity, 'flow.velocity')
 
     def check_mean_velocity(self, velocity: Sequence[float]) -> np.ndarray:
         """Return ``velocity`` (m/s) as an array if it can be the flow; else ValueError."""
-        return _vector3(velocity, 'flow velocity')
+        return vector3(velocity, 'flow velocity')
 
     def set_mean_velocity(self, velocity: Sequence[float]) -> None:
         """Change the flow (m/s, direction it blows to) from now on (a scripted event)."""
@@ -152,14 +143,14 @@ class MeanderingFlow:
                  correlation_time: float = 5.0, inlet: Sequence[float] = (0.0, 0.0, 0.0),
                  length: float = 30.0) -> None:
         self.set_mean_velocity(velocity)
-        self.inlet = _vector3(inlet, 'flow.inlet')
+        self.inlet = vector3(inlet, 'flow.inlet')
         self.series = FrozenSeries(rng, [direction_std, speed_std], correlation_time,
                                    history=length / self.speed * 1.2)
         self._t = 0.0
 
     def check_mean_velocity(self, velocity: Sequence[float]) -> np.ndarray:
         """Return ``velocity`` (m/s) as an array if it can be the mean; else ValueError."""
-        mean = _vector3(velocity, 'flow.velocity')
+        mean = vector3(velocity, 'flow.velocity')
         if not float(np.linalg.norm(mean[:2])) > 0:
             raise ValueError('flow.velocity must have a non-zero horizontal part for a '
                              'meandering flow')
