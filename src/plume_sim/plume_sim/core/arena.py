@@ -60,8 +60,12 @@ def confine(vehicles: Iterable, arena: Tuple[Sequence[float], Sequence[float]]) 
         Names of the vehicles that touched a wall in this step.
     """
     touched = []
+    reachable = {}                  # radius -> inside_bounds (computed once per body size)
     for vehicle in vehicles:
-        x0, y0, x1, y1 = inside_bounds(arena, vehicle.radius)
+        bounds = reachable.get(vehicle.radius)
+        if bounds is None:
+            bounds = reachable[vehicle.radius] = inside_bounds(arena, vehicle.radius)
+        x0, y0, x1, y1 = bounds
         x = min(max(vehicle.x, x0), x1)
         y = min(max(vehicle.y, y0), y1)
         if x != vehicle.x or y != vehicle.y:
