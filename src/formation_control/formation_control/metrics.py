@@ -90,6 +90,27 @@ def time_to_source(times: np.ndarray, positions: np.ndarray, end_x: float,
     return float(t[k] - t[0])
 
 
+def mean_crosswind_offset(times: np.ndarray, positions: np.ndarray, source: Sequence[float],
+                          end_x: float, after: float = 0.0, upwind_axis: int = 0,
+                          crosswind_axis: int = 1) -> float:
+    """Signed mean crosswind offset (m) of a track from the source's axis, y_c - y_s.
+
+    Not a metric of 18.2.2: a low-variance measure of where a formation tracks, averaged
+    over the samples from ``after`` s (after the start transient) up to the first sample at
+    ``end_x`` (the whole track if it never gets there). Where epsilon is one sample of the
+    centring's oscillation at the end line, this averages the oscillation out and keeps a
+    systematic bias (a mis-calibrated sensor); NaN without samples in the window.
+    """
+    t = np.asarray(times, dtype=float)
+    p = np.asarray(positions, dtype=float)
+    k = crossing_index(p, end_x, upwind_axis)
+    stop = p.shape[0] if k is None else k + 1
+    window = t[:stop] >= t[0] + after if stop else np.zeros(0, dtype=bool)
+    if not np.any(window):
+        return math.nan
+    return float(np.mean(p[:stop][window, crosswind_axis]) - float(source[crosswind_axis]))
+
+
 def evaluate_run(times: np.ndarray, centroid: np.ndarray, source: Sequence[float],
                  end_x: float, timeout: float = math.inf, success_tolerance: float = 0.25,
                  upwind_axis: int = 0, crosswind_axis: int = 1) -> Dict[str, float]:

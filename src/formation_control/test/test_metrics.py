@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from formation_control.metrics import (distance_overhead, evaluate_run, final_crosswind_error,
-                                       time_to_source)
+                                       mean_crosswind_offset, time_to_source)
 
 
 def test_straight_track_has_no_overhead():
@@ -38,3 +38,21 @@ def test_evaluate_run_success_and_timeout():
     wide = evaluate_run(t, track, (3.5, 1.0), end_x=3.0, success_tolerance=0.25)
     assert wide['reached'] and not wide['success']  # epsilon 0.95 m
     assert math.isnan(time_to_source(t, track, 9.0))
+
+
+def test_mean_crosswind_offset_averages_a_swing_and_keeps_a_bias():
+    """A swing about y_s + 0.04 averages to +0.04 after the transient, up to the end line."""
+    t = np.arange(0.0, 100.0, 0.1)
+    x = 0.1 * t                                   # reaches end_x = 9.0 at t = 90 s
+    y = 2.0 + 0.04 + 0.01 * np.sin(2.0 * np.pi * t / 5.0)
+    y[t < 10.0] = 1.0                            # the start transient, left out
+    y[t > 90.0] = 5.0                            # past the end line, left out
+    offset = mean_crosswind_offset(t, np.column_stack([x, y]), (10.0, 2.0), end_x=9.0,
+                                   after=10.0)
+    assert offset == pytest.approx(0.04, abs=1e-3)
+    # the sign is kept: the same swing on the other side of the axis
+    offset = mean_crosswind_offset(t, np.column_stack([x, 4.0 - y]), (10.0, 2.0), end_x=9.0,
+                                   after=10.0)
+    assert offset == pytest.approx(-0.04, abs=1e-3)
+    assert math.isnan(mean_crosswind_offset(t, np.column_stack([x, y]), (10.0, 2.0), 9.0,
+                                            after=200.0))

@@ -24,6 +24,10 @@ from typing import Any, Dict, List, Mapping, Optional
 
 import numpy as np
 
+from formation_control.metrics import mean_crosswind_offset
+from plume_bringup.analyze import STOP_DISTANCE, centroid_track
+from plume_bringup.events import TRACER_ROLES
+
 #: family -> (mission file, overrides applied to both runs)
 FAMILIES: Dict[str, tuple] = {
     'tracer': ('tunnel_line3', {}),
@@ -32,9 +36,13 @@ FAMILIES: Dict[str, tuple] = {
     'baseline': ('tunnel_surge_cast', {}),
 }
 
+#: s, the start transient left out of the mean crosswind offset (the formation's first turn
+#: towards the plume takes about this long from the tunnel missions' 0.5 m offset)
+OFFSET_AFTER_S = 30.0
+
 #: family -> metric -> largest accepted |graph - headless| (units of the metric)
 TOLERANCES: Dict[str, Dict[str, float]] = {
-    'tracer': {'eps_m': 0.005, 'alpha_pct': 0.05},
+    'tracer': {'eps_m': 0.015, 'alpha_pct': 0.05, 'mean_offset_m': 0.01},
     'follower': {'delta_p95_m': 0.3, 'follower_eps_m': 0.1},
     'marine': {'eps_m': 1.0, 'delta_p95_m': 2.5, 'follower_eps_m': 0.35},
     'baseline': {'eps_m': 0.1},
@@ -69,15 +77,36 @@ def headless_run(mission: str, seed: int, overrides: Mapping[str, Any]) -> Dict[
     result = run_mission(mission, seed, dict(overrides), keep=True)
     run = result.pop('_run')
     result['tracks'] = {r: v.tolist() for r, v in run.tracks().items()}
+    # where the formation is judged (the same world in the graph run)
+    result['source'] = [float(v) for v in run.world.source_position]
+    result['end_x'] = result['source'][0] - float(run.mission.end.get('stop_distance',
+                                                                      STOP_DISTANCE))
+    result['tracers'] = [s.name for s in run.stacks if s.spec.role in (*TRACER_ROLES,
+                                                                       'baseline')]
     return result
 
 
-def metrics_of(result: Mapping[str, Any]) -> Dict[str, float]:
-    """Return the compared metrics of one run (NaN where a metric does not apply)."""
+def metrics_of(result: Mapping[str, Any], frame: Mapping[str, Any]) -> Dict[str, float]:
+    """Return the compared metrics of one run (NaN where a metric does not apply).
+
+    ``frame`` is the headless run's result: the source, the end line and the tracers, the
+    same world's in both runs. ``mean_offset_m`` is the tracers' centroid's signed mean
+    crosswind offset after the start transient (:data:`OFFSET_AFTER_S`): the end-line ε is
+    one sample of the centring's oscillation, which the two runs' callback orders shift, while
+    a biased rig moves the mean (``formation_control.metrics.mean_crosswind_offset``).
+    """
     out = {'eps_m': float(result.get('eps_m', math.nan) if result.get('eps_m') is not None
                           else math.nan),
            'alpha_pct': float(result.get('alpha_pct', math.nan)
                               if result.get('alpha_pct') is not None else math.nan)}
+    tracers = [r for r in frame.get('tracers') or () if r in result['tracks']]
+    out['mean_offset_m'] = math.nan
+    if tracers:
+        tracks = {r: np.asarray(result['tracks'][r], dtype=float) for r in tracers}
+        centroid = centroid_track({'odom': tracks}, tracers)
+        out['mean_offset_m'] = mean_crosswind_offset(centroid[:, 0], centroid[:, 1:4],
+                                                     frame['source'], frame['end_x'],
+                                                     after=OFFSET_AFTER_S)
     followers = result.get('followers') or {}
     out['delta_p95_m'] = float(np.mean([f['delta_abs_p95_m'] for f in followers.values()])) \
         if followers else math.nan
@@ -108,7 +137,7 @@ def compare_results(family: str, seed: int, graph: Mapping[str, Any],
                     headless: Mapping[str, Any]) -> Dict[str, Any]:
     """Return the comparison row of one graph run and one headless run of a family."""
     mission, _ = FAMILIES[family]
-    mg, mh = metrics_of(graph), metrics_of(headless)
+    mg, mh = metrics_of(graph, headless), metrics_of(headless, headless)
     row: Dict[str, Any] = {'family': family, 'mission': mission, 'seed': seed,
                            'launcher_exit': graph['launcher_exit'],
                            'graph_reason': graph['reason'], 'headless_reason': headless['reason'],
