@@ -182,6 +182,35 @@ def test_sim_range_bearing_occlusion_and_noise(rclpy_context):
         world.close()
 
 
+def test_sim_range_bearing_takes_every_pose_from_the_same_tick(rclpy_context):
+    """Two robots 1 m apart driving +x at 2 m/s: each reading measures 1 m, not the
+    neighbour's pose of a later tick (0.04 m further per 0.02 s step)."""
+    from sensor_drivers.nodes.sim_range_bearing_node import SimRangeBearingNode
+    driver = SimRangeBearingNode(context=rclpy_context, namespace='k1', parameter_overrides=(
+        _sim_params(rate=10.0, range_rel_sigma=0.0, bearing_sigma=0.0)))
+    world = _SimWorld(rclpy_context, {'k1': (0.0, 0.0, 0.0), 'k2': (1.0, 0.0, 0.0)}, driver)
+    sight = world.node.create_publisher(LineOfSight, '/k1/ground_truth/line_of_sight',
+                                        RELIABLE_QOS)
+    arrays = []
+    world.node.create_subscription(RangeBearingArray, '/k1/range_bearing', arrays.append,
+                                   SENSOR_QOS)
+
+    def move(t):
+        # the world's step: k1 and k2 at x = 2 t and 1 + 2 t, their truths stamped t
+        world.poses = {'k1': (2.0 * t, 0.0, 0.0), 'k2': (1.0 + 2.0 * t, 0.0, 0.0)}
+        msg = LineOfSight(observer_id='k1', robot_ids=['k2'], visible=[True])
+        msg.header.stamp = sec_to_stamp(t)
+        sight.publish(msg)
+    try:
+        world.run_until(lambda: len(arrays) >= 2, 0.02, on_step=move)
+        world.run(world.t + 10.0, 0.02, move, spins=10)   # every truth delivered
+        ranges = [m.range for a in arrays[1:] for m in a.measurements]
+        assert len(ranges) > 80
+        assert max(abs(r - 1.0) for r in ranges) < 1e-6, sorted(ranges)[-3:]
+    finally:
+        world.close()
+
+
 def test_sim_modem_range_from_world_timestamps(rclpy_context):
     from sensor_drivers.nodes.sim_modem_node import SimModemNode
     driver = SimModemNode(context=rclpy_context, namespace='auv',
