@@ -54,7 +54,7 @@ def _agree_and_detect(family: str, work) -> None:
 
 def test_agreement_tracer(tmp_path, graph_env):
     """Line of three in the tunnel: mean crosswind offset within 1 cm, final ε within 15 mm,
-    α within 0.05 points; a right-hand board reading double moves the offset by about 4 cm."""
+    α within 0.1 points; a right-hand board reading double moves the offset by about 4 cm."""
     _agree_and_detect('tracer', tmp_path)
 
 

@@ -13,6 +13,7 @@ import pathlib
 from typing import Any, Dict, Mapping, Optional, Tuple, Union
 
 import yaml
+from plume_common import yaml_io
 
 from formation_control.core.formation import Formation
 from formation_control.core.parameters import TracerParams
@@ -99,7 +100,7 @@ def read_parameter_file(path: PathLike, node_name: str = 'tracer') -> Dict[str, 
     """Read a ROS 2 parameter YAML file: ``/**`` values overlaid by ``<node_name>`` values."""
     path = pathlib.Path(path)
     try:
-        data = yaml.safe_load(path.read_text())
+        data = yaml_io.safe_load(path.read_text())
     except (OSError, yaml.YAMLError) as exc:
         raise ValueError(f'{path}: cannot read parameter file ({exc})') from None
     if not isinstance(data, Mapping):
@@ -166,7 +167,7 @@ def load_formation(name: PathLike) -> Formation:
     """Load a formation YAML (``formation:`` mapping) by path or by name."""
     path = resolve_config(name, 'formations')
     try:
-        data = yaml.safe_load(path.read_text())
+        data = yaml_io.safe_load(path.read_text())
     except (OSError, yaml.YAMLError) as exc:
         raise ValueError(f'{path}: cannot read formation ({exc})') from None
     if not isinstance(data, Mapping) or 'formation' not in data:

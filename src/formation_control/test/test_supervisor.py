@@ -192,6 +192,12 @@ def test_without_recentres_and_repairs():
     # losing the centre of a star-like graph: the rest is re-linked
     no_centre = rect.without(['k3'])
     assert no_centre.is_connected()
+    # ... and the corner nearest the middle (ties: by id) takes the centre slot, so the
+    # crosswind scaling keeps a c_c; the others keep their biases
+    classes = no_centre.classes()
+    assert classes['centre'] == ['k1'] and classes['left'] == ['k2'], classes
+    assert sorted(classes['right']) == ['k4', 'k5']
+    assert no_centre.upwind_bias == (0.0, 0.5, 0.5, 0.0)
     broken = line.without(['k2'])                     # the chain k1-k2-k3 falls apart
     assert broken.is_connected() and broken.edges == frozenset({('k1', 'k3')})
     assert rect.without([]) is rect
@@ -235,6 +241,33 @@ def test_silent_robot_dropped_within_three_cycles_and_biases_recomputed():
     core.add_share(Share(robot_id='k5', max_filtered_odour=100.0), 6.0)
     core.add_range(NeighbourMeasurement('k5', 0.5, -0.3, 0.0, 6.0))
     assert 'k5' in core.step(6.05).status.active_neighbours and not core.lost
+
+
+def test_line_without_its_centre_holds_the_crosswind_scale_and_logs_the_drop():
+    """k1 of a line of three loses the centre k2: no c_c is left, so s_cw is held."""
+    params = TracerParams(loss_cycles=2, range_period=0.2, stale_cycles=3,
+                          initial_mode='tracing', park_until_odour=False)
+    core = TracerCore(params, 'k1', load_formation('line3'))
+    core.add_wind(0.0, 1.0, 0.0)
+    scales = []
+    for k in range(40):
+        t = 0.1 * k
+        for rid in ('k2', 'k3'):
+            if rid == 'k2' and k >= 10:
+                continue                               # k2 silenced from cycle 10
+            core.add_share(Share(robot_id=rid, max_filtered_odour=500.0), t)
+            core.add_range(NeighbourMeasurement(rid, 0.5, -0.3, 0.0, t))
+        core.add_odour(500.0, t)
+        out = core.step(t + 0.05)
+        assert out.status.mode == MODE_TRACING
+        scales.append(out.status.crosswind_scale)
+    assert core.lost == frozenset({'k2'})
+    assert [rid for _, rid in core.loss_log] == ['k2']
+    assert core.loss_log[0][0] == pytest.approx(1.15)     # 2nd cycle unheard (loss_cycles 2)
+    assert not core.reformed(core.formation).classes()['centre']
+    # c_l + c_r = 1000 against c_c = 500 widened s_cw while k2 ran (17.14); then held
+    assert scales[9] > scales[0]
+    assert scales[-1] == scales[13]
 
 
 def test_loss_detection_off_keeps_the_thesis_graph():

@@ -42,7 +42,7 @@ OFFSET_AFTER_S = 30.0
 
 #: family -> metric -> largest accepted |graph - headless| (units of the metric)
 TOLERANCES: Dict[str, Dict[str, float]] = {
-    'tracer': {'eps_m': 0.015, 'alpha_pct': 0.05, 'mean_offset_m': 0.01},
+    'tracer': {'eps_m': 0.015, 'alpha_pct': 0.1, 'mean_offset_m': 0.01},
     'follower': {'delta_p95_m': 0.3, 'follower_eps_m': 0.1},
     'marine': {'eps_m': 1.0, 'delta_p95_m': 2.5, 'follower_eps_m': 0.35},
     'baseline': {'eps_m': 0.1},

@@ -4,9 +4,9 @@ Prints and merges into ``results/bench.json``:
 
 * ``mission_headless_rtf``: the 5-robot wind-tunnel mission (rectangle of five) in the
   headless runner — world, sensor models and five tracer cores, no DDS — sim s per wall s,
-  set-up and analysis included, in a process whose compiled plume kernels are loaded (a sweep
-  worker loads them once); ``mission_headless_rtf_per_cpu_s`` divides by the CPU time the
-  process got instead (the machine is shared);
+  set-up and analysis included, in a process whose compiled plume kernels and analysis
+  modules are loaded (a sweep worker loads them once); ``mission_headless_rtf_per_cpu_s``
+  divides by the CPU time the process got instead (the machine is shared);
 * ``controller_step_us_mean`` / ``controller_step_us_p95``: one ``TracerCore.step`` call;
 * ``mission_graph_rtf``: the same mission in the ROS graph through the launcher, world node,
   5 robot hosts (drivers + tracer) and the recorder, real-time factor 0 (lockstep, as fast as
@@ -75,7 +75,13 @@ def bench_headless_mission(duration: float = 120.0) -> Dict[str, float]:
 
 
 def _load_plume_kernels() -> None:
-    """Load (or compile, on a cold cache) the plume's compiled kernels: one short step."""
+    """Load (or compile, on a cold cache) the plume's compiled kernels: one short step.
+
+    Also imports the tracking filter of the metrics (scipy.signal), which the first run's
+    analysis would otherwise import inside the timed region: a sweep worker, like the
+    compiled kernels, loads it once.
+    """
+    import scipy.signal  # noqa: F401
     from plume_sim.core.world import World
     world = World.from_config({'scenario': 'wind_tunnel'}, seed=0)
     world.step()

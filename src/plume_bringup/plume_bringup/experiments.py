@@ -57,8 +57,24 @@ Usage (from the workspace root)::
     (the thesis's tracer) in the same seeds (10; quick 2 and fewer offsets). Writes
     ``offset_sweep_runs.csv`` and ``offset_sweep.csv`` (offset_m, side, supervisor, runs,
     success_rate, alpha_mean_pct, eps_mean_m).
+``tracer_3d_full``
+    Full-3D tracing with several flyers (beyond the thesis): per source height (1, 0.5, 0.25,
+    0, 0.75 m) the thesis's line plus one flyer (``table20_1_3d.yaml``, ``single_flyer``) and
+    five flyers with vertical centring (``tracer3d_full_square5.yaml``, ``square5_flyers``)
+    on the same seeds: 100 at 1 m, 10 at 0.75 m, ``--runs`` (30; quick 2, heights 1 and
+    0.5) elsewhere (seed-major: ``--max-runs`` stops with every cell at about as many seeds).
+    Writes ``tracer_3d_full_runs.csv``, ``tracer_3d_full.csv`` (height_m, formation, runs,
+    success_rate, err_h_mean_m, err_v_mean_m, ...) and the top and side views of seed 0
+    (``plots/tracer_3d_full_h1.00.png``, ``..._h0.50.png``).
+``robot_loss``
+    Robot loss (beyond the thesis): in the real-trial tunnel a robot (a corner, the centre or
+    two of the rectangle of five; a side or the centre of the line of three) is silenced
+    during tracing, with ``loss_cycles`` 2, and with the thesis's stale-edge rule only
+    (``_thesis``); 30 seeds (quick 2). Writes ``robot_loss_runs.csv`` and ``robot_loss.csv``
+    (scenario, runs, success_rate, time_to_drop_cycles_max, alpha_mean_pct, eps_mean_m,
+    failed).
 ``all``
-    Everything above but ``offset_sweep``.
+    Everything above but ``offset_sweep``, ``tracer_3d_full`` and ``robot_loss``.
 
 Every per-run CSV has a sidecar ``<name>.meta.json`` (command, mission files, overrides, seeds,
 ``git describe``); rerunning a command runs only the missing runs (:mod:`plume_bringup.sweep`).
@@ -915,8 +931,173 @@ def do_offset_sweep(args) -> None:
     _show(table)
 
 
+# ----------------------------------------------------------------------------- full 3D
+#: full-3D tracing with several flyers (beyond the thesis; 20.2: with one flyer "there can be
+#: no lateral adjustments when the plume does not reach ground level"): formation -> mission,
+#: the thesis's line of three plus one flyer and five flyers with vertical centring, the same
+#: scenario, start (10 m downwind, 0.5 m off-axis, drawn per seed) and seeds
+TRACER3D_FULL_MISSIONS = {'single_flyer': 'table20_1_3d',
+                          'square5_flyers': 'tracer3d_full_square5'}
+#: source heights (m), in run order: the headline height first
+TRACER3D_FULL_HEIGHTS = (1.0, 0.5, 0.25, 0.0, 0.75)
+#: seeds per cell at these heights (the headline 1 m; 0.75 m a cheap extra), ``--runs``
+#: (default 30) at the others
+TRACER3D_FULL_RUNS = {1.0: 100, 0.75: 10}
+TRACER3D_FULL_COLUMNS = ('height_m', 'formation', 'runs', 'success_rate', 'err_h_mean_m',
+                         'err_v_mean_m', 'success_3d_rate', 'failed', 'eps_mean_m',
+                         'flyer_z_mean_m')
+#: m, the largest err_v of a 3D success (as success_radius bounds the crosswind error)
+TRACER3D_FULL_VERTICAL_TOLERANCE = 0.25
+
+
+def tracer_3d_full_cells(runs: int, heights: Sequence[float] = TRACER3D_FULL_HEIGHTS,
+                         extra: Optional[Mapping[str, Any]] = None,
+                         headline: Optional[Mapping[float, int]] = None) -> List[Cell]:
+    """Return the full-3D cells: source height x formation, the same seeds per height."""
+    headline = TRACER3D_FULL_RUNS if headline is None else headline
+    cells = []
+    for height in heights:
+        seeds = tuple(range(headline.get(float(height), runs)))
+        for formation, mission in TRACER3D_FULL_MISSIONS.items():
+            cells.append(Cell(f'tracer_3d_full/h{height:.2f}/{formation}', mission,
+                              {'world.overrides.source_height': float(height), **(extra or {})},
+                              seeds, {'height_m': float(height), 'formation': formation},
+                              keep_tracks=(0,) if height in (0.5, 1.0) else ()))
+    return cells
+
+
+def tracer_3d_full_rows(rows: Sequence[Mapping[str, Any]]) -> List[Dict[str, Any]]:
+    """Return ``tracer_3d_full.csv``: per height and formation success and final 3D errors.
+
+    ``err_h_mean_m``: mean over the runs of the formation centroid's horizontal distance to
+    the source at the end (``final_distance_m``: where the centroid reaches x_s - 0.1 m, else
+    at the timeout); ``err_v_mean_m``: mean |mean flyer height - source height| there
+    (``err_v_m``); ``success_rate`` the thesis's (18.2.2, horizontal) success and
+    ``success_3d_rate`` that and ``err_v_m`` <= TRACER3D_FULL_VERTICAL_TOLERANCE.
+    """
+    out = []
+    for height in sorted({_float(r['height_m']) for r in rows}):
+        for formation in TRACER3D_FULL_MISSIONS:
+            cell = [r for r in rows if abs(_float(r['height_m']) - height) < 1e-9
+                    and r.get('formation') == formation]
+            if not cell:
+                continue
+            s = tracer_summary(cell)
+            good = _ok(cell)
+
+            def mean(key):
+                v = np.array([_float(r.get(key)) for r in good], float)
+                return float(np.nanmean(v)) if np.isfinite(v).any() else math.nan
+            ok3d = [_flag(r.get('success')) and _float(r.get('err_v_m'))
+                    <= TRACER3D_FULL_VERTICAL_TOLERANCE for r in good]
+            out.append({'height_m': height, 'formation': formation, 'runs': s['runs'],
+                        'success_rate': s['success_rate'],
+                        'err_h_mean_m': mean('final_distance_m'),
+                        'err_v_mean_m': mean('err_v_m'),
+                        'success_3d_rate': float(np.mean(ok3d)) if good else math.nan,
+                        'failed': s['failed'], 'eps_mean_m': mean('eps_m'),
+                        'flyer_z_mean_m': mean('flyer_z_m')})
+    return out
+
+
+def do_tracer_3d_full(args) -> None:
+    """Full-3D tracing with several flyers: ``tracer_3d_full.csv`` (module docstring)."""
+    if args.quick:
+        cells = tracer_3d_full_cells(args.runs or 2, (1.0, 0.5), args.overrides, {})
+    else:
+        cells = tracer_3d_full_cells(args.runs or 30, extra=args.overrides)
+    path = args.out / 'tracer_3d_full_runs.csv'
+    rows = _sweep(cells, path, args)
+    table = tracer_3d_full_rows(rows)
+    write_table(args.out / 'tracer_3d_full.csv', table, TRACER3D_FULL_COLUMNS)
+    print('[experiments] tracer_3d_full.csv', flush=True)
+    _show(table)
+    from plume_bringup import plots
+    for seed_height in (1.0, 0.5):
+        runs = {f: tracks_path(path, f'tracer_3d_full/h{seed_height:.2f}/{f}/s0')
+                for f in TRACER3D_FULL_MISSIONS}
+        if all(p.exists() for p in runs.values()):
+            written = plots.tracer_3d_views(
+                args.out / 'plots' / f'tracer_3d_full_h{seed_height:.2f}.png', runs,
+                seed_height)
+            print(f'  {written}')
+
+
+# ----------------------------------------------------------------------------- robot loss
+#: robot loss (beyond the thesis): scenario -> (mission, overrides). A robot is silenced by a
+#: mission event in the real-trial tunnel (``table18_1_*``, start recipe 'right' drawn per
+#: seed) during tracing; with ``loss_cycles`` 2 its team mates drop it and re-form
+#: (``Formation.without``); ``_thesis`` keeps only the stale-edge rule of 17.2.3 (the silent
+#: robot stays in the formation, its edges drop)
+ROBOT_LOSS_CYCLES = {'robots.*.params.tracer.loss_cycles': 2}
+ROBOT_LOSS_SCENARIOS = {
+    'rectangle5_corner': ('table18_1_rectangle5', {
+        'events': [{'t': 60.0, 'silence': 'k5'}], **ROBOT_LOSS_CYCLES}),
+    'rectangle5_centre': ('table18_1_rectangle5', {
+        'events': [{'t': 60.0, 'silence': 'k3'}], **ROBOT_LOSS_CYCLES}),
+    'rectangle5_two': ('table18_1_rectangle5', {
+        'events': [{'t': 50.0, 'silence': 'k5'}, {'t': 90.0, 'silence': 'k2'}],
+        **ROBOT_LOSS_CYCLES}),
+    'line3_side': ('table18_1_line3', {
+        'events': [{'t': 60.0, 'silence': 'k1'}], **ROBOT_LOSS_CYCLES}),
+    'line3_centre': ('table18_1_line3', {
+        'events': [{'t': 60.0, 'silence': 'k2'}], **ROBOT_LOSS_CYCLES}),
+    'rectangle5_corner_thesis': ('table18_1_rectangle5', {
+        'events': [{'t': 60.0, 'silence': 'k5'}], 'robots.*.params.tracer.loss_cycles': 0}),
+}
+ROBOT_LOSS_COLUMNS = ('scenario', 'runs', 'success_rate', 'time_to_drop_cycles_max',
+                      'dropped_rate', 'alpha_mean_pct', 'eps_mean_m', 'failed')
+
+
+def robot_loss_cells(seeds: Sequence[int], extra: Optional[Mapping[str, Any]] = None
+                     ) -> List[Cell]:
+    """Return the robot-loss cells (:data:`ROBOT_LOSS_SCENARIOS`), the same seeds each."""
+    return [Cell(f'robot_loss/{name}', mission, {**overrides, **(extra or {})}, tuple(seeds),
+                 {'loss_scenario': name})
+            for name, (mission, overrides) in ROBOT_LOSS_SCENARIOS.items()]
+
+
+def robot_loss_rows(cells: Sequence[Cell], rows: Mapping[str, Mapping[str, Any]]
+                    ) -> List[Dict[str, Any]]:
+    """Return ``robot_loss.csv``: per scenario success and the slowest drop of a robot.
+
+    ``time_to_drop_cycles_max``: over the runs and every (silenced robot, team mate) pair
+    that was dropped, the control cycle at or after the silence at which the team mate
+    dropped it (:func:`plume_bringup.runner.drop_delays`); ``dropped_rate``: the fraction of
+    runs in which every team mate dropped every silenced robot. Both empty (NaN) where the
+    tracers keep the thesis's rule, which never drops a robot.
+    """
+    table = []
+    for cell in cells:
+        cell_rows = [rows[r] for r in cell.run_ids() if r in rows]
+        summary = tracer_summary(cell_rows)
+        good = _ok(cell_rows)
+        drops = np.array([_float(r.get('drop_cycles_max')) for r in good], float)
+        dropped = [_flag(r.get('dropped_all')) for r in good
+                   if str(r.get('dropped_all', '')) not in ('', 'None', 'nan')]
+        table.append({'scenario': cell.labels['loss_scenario'], 'runs': summary['runs'],
+                      'success_rate': summary['success_rate'],
+                      'time_to_drop_cycles_max': (float(np.nanmax(drops))
+                                                  if np.isfinite(drops).any() else math.nan),
+                      'dropped_rate': float(np.mean(dropped)) if dropped else math.nan,
+                      'alpha_mean_pct': summary['alpha_mean_pct'],
+                      'eps_mean_m': summary['eps_mean_m'], 'failed': summary['failed']})
+    return table
+
+
+def do_robot_loss(args) -> None:
+    """Robot loss in the real-trial tunnel: ``robot_loss.csv`` (module docstring)."""
+    cells = robot_loss_cells(range(args.runs or (2 if args.quick else 30)), args.overrides)
+    path = args.out / 'robot_loss_runs.csv'
+    _sweep(cells, path, args)
+    table = robot_loss_rows(cells, latest_rows(path))
+    write_table(args.out / 'robot_loss.csv', table, ROBOT_LOSS_COLUMNS)
+    print('[experiments] robot_loss.csv', flush=True)
+    _show(table)
+
+
 COMMANDS = ('table18_1', 'table20_1', 'scenarios', 'follower', 'part_v', 'eval', 'compare',
-            'offset', 'table20', 'offset_sweep', 'all')
+            'offset', 'table20', 'offset_sweep', 'tracer_3d_full', 'robot_loss', 'all')
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
@@ -957,7 +1138,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
              'compare': lambda a: do_eval(a, ['compare']),
              'offset': lambda a: do_eval(a, ['offset']),
              'table20': lambda a: do_eval(a, ['table20']),
-             'offset_sweep': do_offset_sweep}
+             'offset_sweep': do_offset_sweep, 'tracer_3d_full': do_tracer_3d_full,
+             'robot_loss': do_robot_loss}
     for name in what:
         print(f'[experiments] {name}', flush=True)
         steps[name](args)

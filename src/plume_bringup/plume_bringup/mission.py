@@ -53,6 +53,7 @@ import re
 from typing import Any, Dict, List, Mapping, Optional, Tuple
 
 import yaml
+from plume_common import yaml_io
 
 from plume_bringup.end_rule import END_DEFAULTS, end_problem
 from plume_bringup.events import validate_events
@@ -127,7 +128,7 @@ class Mission:
         """Return the formation graph's edges as robot-name pairs (none without a formation)."""
         if self.formation is None:
             return []
-        body = yaml.safe_load(self.formation.read_text()) or {}
+        body = yaml_io.safe_load(self.formation.read_text()) or {}
         body = body.get('formation', body)
         names = body.get('robots', [])
         edges = []
@@ -216,7 +217,7 @@ def read_mission_document(path) -> Dict[str, Any]:
     """Read a mission file's YAML document (``{mission: {...}}``), naming the file on error."""
     path = pathlib.Path(path)
     try:
-        document = yaml.safe_load(path.read_text())
+        document = yaml_io.safe_load(path.read_text())
     except OSError as error:
         raise MissionError(f'{path}: cannot read mission file: {error.strerror}') from error
     except yaml.YAMLError as error:
@@ -422,7 +423,7 @@ def _resolve_file(path, field: str, value: Any, config_dir: pathlib.Path) -> pat
 
 def _check_param_file(path, field: str, param_file: pathlib.Path) -> None:
     try:
-        data = yaml.safe_load(param_file.read_text())
+        data = yaml_io.safe_load(param_file.read_text())
     except yaml.YAMLError as error:
         _fail(path, field, f'{param_file} is not valid YAML: {error}')
     if not isinstance(data, Mapping) or not all(
@@ -518,7 +519,7 @@ def _check_formation_model(path, formation: pathlib.Path, robot_names: List[str]
 
 def _check_formation(path, formation: pathlib.Path, robot_names: List[str]) -> None:
     try:
-        data = yaml.safe_load(formation.read_text())
+        data = yaml_io.safe_load(formation.read_text())
     except yaml.YAMLError as error:
         _fail(path, 'mission.formation', f'{formation} is not valid YAML: {error}')
     if not isinstance(data, Mapping):

@@ -16,6 +16,7 @@ import re
 from typing import Any, Dict, Iterable, Mapping, Union
 
 import yaml
+from plume_common import yaml_io
 
 Document = Mapping[str, Any]
 Source = Union[str, pathlib.Path, Document]
@@ -35,7 +36,7 @@ def read_document(source: Source) -> Dict[str, Any]:
     else:
         where = str(source)
         try:
-            document = yaml.safe_load(pathlib.Path(source).read_text()) or {}
+            document = yaml_io.safe_load(pathlib.Path(source).read_text()) or {}
         except (OSError, yaml.YAMLError) as error:
             raise ValueError(f'{where}: cannot read parameter file ({error})') from None
     if not isinstance(document, Mapping):

@@ -1029,6 +1029,41 @@ def fig_heights(runs: Sequence[tuple], path, flyer: str,
     return numbers
 
 
+def tracer_3d_views(path, runs: Mapping[str, pathlib.Path], height: float,
+                    every: float = 30.0) -> pathlib.Path:
+    """Fig 20.1-like top and side views of full-3D runs (beyond the thesis), one column each.
+
+    ``runs``: formation label -> tracks file (:func:`plume_bringup.sweep.save_tracks`) of the
+    same seed and source height ``height`` (m). Top: every robot in x-y with the formation's
+    crosswind line every ``every`` s; bottom: every flyer in x-z. Squares: the source.
+    """
+    plt = _pyplot()
+    fig, axes = plt.subplots(2, len(runs), figsize=(6.5 * len(runs), 6.5), squeeze=False)
+    for col, (label, tracks_file) in enumerate(runs.items()):
+        run = _load(tracks_file)
+        platforms = run['meta'].get('platforms', {})
+        robots = [r for r in sorted(run['tracks']) if run['meta']['roles'].get(r) == 'tracer']
+        flyers = [r for r in robots if platforms.get(r) == 'flyer']
+        top, side = axes[0][col], axes[1][col]
+        _tracks_axes(top, run, robots, every)
+        top.set_title(f'{label}: top view, h = {height:g} m', fontsize=9)
+        top.legend(loc='upper left', fontsize=6, ncol=3)
+        for r in flyers:
+            track = run['tracks'][r]
+            side.plot(track[:, 1], track[:, 3], lw=1.2, label=r)
+        source = run['source']
+        side.plot(source[0], source[2], 'ks', ms=6, label='source')
+        x0 = min(float(run['tracks'][r][0, 1]) for r in robots) - 0.5
+        top.set_xlim(x0, run['arena'][1][0])
+        side.set_xlim(x0, run['arena'][1][0])
+        side.set_ylim(run['arena'][0][2], run['arena'][1][2])
+        side.set_xlabel('x (upwind) [m]')
+        side.set_ylabel('z [m]')
+        side.set_title(f'{label}: side view of the flyers', fontsize=9)
+        side.legend(loc='upper left', fontsize=6, ncol=3)
+    return _save(fig, path)
+
+
 def fig_marine_odour(signals: Mapping[str, Any], path) -> Dict[str, Any]:
     """Fig 25.4-like: max-filtered readings of the follower (1) and the two leaders (2, 3).
 

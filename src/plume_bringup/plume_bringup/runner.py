@@ -211,19 +211,19 @@ class HeadlessMission:
     # -- the world node's outputs ----------------------------------------------------------
     def _publish_truth(self, t: float, world: World) -> None:
         names = [s.name for s in self.stacks]
-        points = np.array([world.pose(n)[:3] for n in names]).reshape(-1, 3)
+        poses = [world.pose(n) for n in names]
+        points = np.array([pose[:3] for pose in poses]).reshape(-1, 3)
         flows = world.flow(points)
-        salinity = world.salinity(points)
+        salinity = world.salinity(points).tolist()
         for i, name in enumerate(names):
-            pose = world.pose(name)
+            pose = poses[i]
             previous = self.inputs.get(name)
             self.inputs[name] = Inputs(pose=np.array(pose, dtype=float), flow=flows[i],
                                        salinity=float(salinity[i]),
                                        concentration=previous.concentration if previous else 0.0)
-            self.track.append((t, name, *(float(v) for v in pose)))
+            self.track.append((t, name, *pose.tolist()))
         # line of sight with the same world state as the poses (ground_truth/line_of_sight)
-        self.visible = {(a, b): world.line_of_sight(a, b) for a in names for b in names
-                        if a != b}
+        self.visible = world.lines_of_sight(names)
         for name in names:
             pose = self.inputs[name].pose
             stack = self.by_name[name]
@@ -337,12 +337,15 @@ class HeadlessMission:
         of the same tick, whatever the order the stacks are stepped in.
         """
         outbox, self._outbox = self._outbox, []
+        if not outbox:
+            return
+        receivers = [other for other in self.stacks
+                     if not other.silent and other.controller is not None and
+                     hasattr(other.controller, 'on_share')]
+        transmit = self.world.radio.transmit
         for stack, share, t_sent in outbox:
-            for other in self.stacks:
-                if other is stack or other.silent or other.controller is None or \
-                        not hasattr(other.controller, 'on_share'):
-                    continue
-                if self.world.radio.transmit(stack.name, other.name, t_sent):
+            for other in receivers:
+                if other is not stack and transmit(stack.name, other.name, t_sent):
                     other.controller.on_share(share, t)
 
     # -- events and end --------------------------------------------------------------------
@@ -395,6 +398,10 @@ class HeadlessMission:
                 result.setdefault('followers', {})[stack.name] = follower_entry(
                     self.by_name, stack.name, tracks, np.asarray(log, dtype=float),
                     quiet.get(stack.name, math.inf))
+        if quiet and tracers:
+            result.update(drop_delays(
+                quiet, {s.name: (_loss_log(s.controller), s.controller.period)
+                        for s in self.stacks if s.name in tracers and s.controller is not None}))
         return result
 
     def tracks(self) -> Dict[str, np.ndarray]:
@@ -403,6 +410,40 @@ class HeadlessMission:
         for t, name, *pose in self.track:
             out.setdefault(name, []).append((t, *pose))
         return {k: np.asarray(v, dtype=float) for k, v in out.items()}
+
+
+def drop_delays(silenced: Mapping[str, float],
+                team: Mapping[str, tuple]) -> Dict[str, Any]:
+    """Return how many control cycles the team took to drop each silenced robot.
+
+    ``silenced``: robot -> silence time (s); ``team``: the robots still running -> (their
+    tracer's ``loss_log`` of (t, dropped robot), or None when it does not run the robot-loss
+    rule (``loss_cycles`` 0, the thesis); their control period, s). A robot dropped at the
+    k-th control cycle at or after the silence counts k (t_drop - t_silence = (k - 1)
+    periods); one never dropped counts infinity. ``drop_cycles_max`` is the largest over the
+    (silenced robot, team mate) pairs that were dropped, ``dropped_all`` whether every pair
+    was (both None when no team mate runs the rule), ``drop_cycles`` the pairs themselves.
+    """
+    pairs: Dict[str, float] = {}
+    for lost, t_silence in sorted(silenced.items()):
+        for name, (log, period) in sorted(team.items()):
+            if log is None or name == lost:
+                continue
+            times = [t for t, rid in log if rid == lost and t >= t_silence - 1e-9]
+            pairs[f'{name}:{lost}'] = (math.floor((times[0] - t_silence) / period + 1e-6) + 1
+                                       if times else math.inf)
+    dropped = [v for v in pairs.values() if math.isfinite(v)]
+    return {'drop_cycles': pairs,
+            'drop_cycles_max': max(dropped) if dropped else None,
+            'dropped_all': len(dropped) == len(pairs) if pairs else None}
+
+
+def _loss_log(controller) -> Optional[list]:
+    """A tracer's log of dropped team mates, or None if it does not run the loss rule."""
+    core = getattr(controller, 'core', None)
+    if core is None or getattr(core.params, 'loss_cycles', 0) <= 0:
+        return None
+    return core.loss_log
 
 
 def _call(controller, method: str, *args) -> None:

@@ -68,7 +68,8 @@ METRIC_COLUMNS = (
     'scenario', 'reason', 'sim_time', 'success', 'reached', 'alpha_pct', 'eps_m',
     'time_to_source_s', 'final_distance_m', 'team_path_length_m', 'source_declared',
     'robots', 'success_tight', 'alpha_team_pct', 'spl', 'min_distance_m', 'path_m',
-    'team_path_m', 'shortest_m',
+    'team_path_m', 'shortest_m', 'flyer_z_m', 'err_v_m', 'drop_cycles_max',
+    'dropped_all',
     'follower', 'follower_eps_mean_m', 'follower_eps_sd_m', 'follower_delta_abs_p95_m',
     'follower_delta_straight_p95_m', 'follower_delta_turn_max_m',
     'follower_in_formation_fraction', 'follower_following_fraction',
@@ -285,6 +286,9 @@ def run_row(result: Mapping[str, Any], run=None,
         row.update({k: v for k, v in team.items() if k != 'eps_tight_ok'})
         row['success_tight'] = bool(result.get('reached')) and team['eps_tight_ok']
         row['spl'] = em.spl(success, team['shortest_m'], team['path_m'])
+        flyers = [s.name for s in run.stacks if s.spec.platform == 'flyer' and s.name in members]
+        row.update(em.vertical_error(tracks, members, flyers, run.world.source_position,
+                                     float(end.get('stop_distance', 0.1))))
     followers = [s for s in run.stacks if s.spec.role == 'follower']
     if followers:
         stack = sorted(followers, key=lambda s: s.name)[0]

@@ -121,3 +121,17 @@ def test_a_silenced_follower_is_measured_only_while_it_ran():
     assert 'statistics_until_s' not in whole
     assert part['statistics_until_s'] == 150.0
     assert part['est_samples'] < whole['est_samples']
+
+
+def test_vertical_error_at_the_final_coordinate():
+    t = np.arange(5.0)
+    ground = np.column_stack([t, t, np.zeros(5), np.zeros(5), np.zeros(5)])
+    flyer = np.column_stack([t, t, np.zeros(5), 0.2 * t, np.zeros(5)])
+    tracks = {'k1': ground, 'f1': flyer}
+    # source x 3.1, stop 0.1: the centroid reaches x = 3 at t = 3, flyer z 0.6 there
+    out = em.vertical_error(tracks, ['k1', 'f1'], ['f1'], [3.1, 0.0, 1.0], 0.1)
+    assert out['flyer_z_m'] == pytest.approx(0.6) and out['err_v_m'] == pytest.approx(0.4)
+    # never reached: the last sample
+    out = em.vertical_error(tracks, ['k1', 'f1'], ['f1'], [9.0, 0.0, 0.5], 0.1)
+    assert out['flyer_z_m'] == pytest.approx(0.8) and out['err_v_m'] == pytest.approx(0.3)
+    assert em.vertical_error(tracks, ['k1'], [], [3.1, 0.0, 1.0], 0.1) == {}

@@ -203,3 +203,28 @@ def test_thesis_table18_transcription_matches_the_thesis_overall_means():
     assert np.std(alpha, ddof=1) == pytest.approx(0.28, abs=0.01)    # 0.286, as printed
     assert np.mean(eps) == pytest.approx(0.04, abs=0.005)
     assert np.std(eps, ddof=1) == pytest.approx(0.03, abs=0.006)
+
+
+def test_tracer_3d_full_cells_and_table_by_hand():
+    cells = ex.tracer_3d_full_cells(30)
+    by_id = {c.cell: c for c in cells}
+    assert len(by_id) == len(cells) == 2 * len(ex.TRACER3D_FULL_HEIGHTS)
+    assert len(by_id['tracer_3d_full/h1.00/square5_flyers'].seeds) == 100
+    assert len(by_id['tracer_3d_full/h0.50/single_flyer'].seeds) == 30
+    for height in ex.TRACER3D_FULL_HEIGHTS:    # both formations on the same seeds
+        a, b = (by_id[f'tracer_3d_full/h{height:.2f}/{f}'] for f in ex.TRACER3D_FULL_MISSIONS)
+        assert a.seeds == b.seeds and a.overrides == b.overrides
+    load_mission(by_id['tracer_3d_full/h1.00/square5_flyers'].mission, check_ports=False,
+                 overrides=by_id['tracer_3d_full/h1.00/square5_flyers'].overrides)
+    rows = _rows(height_m=['1.0'] * 4, formation=['square5_flyers'] * 3 + ['single_flyer'],
+                 error=['', '', '', ''], reached=['True'] * 4,
+                 success=['True', 'True', 'False', 'False'], eps_m=['0.01', '0.02', '0.3', '0.5'],
+                 alpha_pct=['1'] * 4, final_distance_m=['0.1', '0.12', '0.32', '0.5'],
+                 err_v_m=['0.05', '0.4', '0.1', '0.8'], flyer_z_m=['1.05', '0.6', '0.9', '0.2'])
+    square, single = sorted(ex.tracer_3d_full_rows(rows), key=lambda r: r['formation'])[::-1]
+    assert square['formation'] == 'square5_flyers' and square['runs'] == 3
+    assert square['success_rate'] == pytest.approx(2 / 3)
+    assert square['success_3d_rate'] == pytest.approx(1 / 3)     # err_v 0.4 m is too high
+    assert square['err_h_mean_m'] == pytest.approx(0.18)
+    assert square['err_v_mean_m'] == pytest.approx(0.55 / 3)
+    assert single['success_rate'] == 0.0 and single['err_v_mean_m'] == pytest.approx(0.8)

@@ -1,6 +1,7 @@
 """plume-run: one mission file run headless on the graph's own parts, deterministic per seed."""
 
 import json
+import math
 import subprocess
 import sys
 
@@ -93,3 +94,17 @@ def test_headless_runner_never_imports_ros():
     code = ('import sys, plume_bringup.runner; '
             'sys.exit(1 if "rclpy" in sys.modules else 0)')
     assert subprocess.run([sys.executable, '-c', code], timeout=60).returncode == 0
+
+
+def test_drop_delays_count_cycles_from_the_silence():
+    """k5 silenced at 60 s: dropped at 60.2 s (3rd cycle of 0.1 s) by one mate, never by one."""
+    out = runner.drop_delays({'k5': 60.0}, {'k1': ([(12.0, 'k5'), (60.2, 'k5')], 0.1),
+                                            'k2': ([(60.4, 'k4')], 0.1),
+                                            'k3': (None, 0.1)})  # the thesis's rule: not counted
+    assert out['drop_cycles'] == {'k1:k5': 3, 'k2:k5': math.inf}
+    assert out['drop_cycles_max'] == 3 and out['dropped_all'] is False
+    both = runner.drop_delays({'k5': 60.0}, {'k1': ([(60.2, 'k5')], 0.1),
+                                             'k2': ([(60.05, 'k5')], 0.1)})
+    assert both['drop_cycles_max'] == 3 and both['dropped_all'] is True
+    none = runner.drop_delays({'k5': 60.0}, {'k1': (None, 0.1)})
+    assert none['drop_cycles_max'] is None and none['dropped_all'] is None

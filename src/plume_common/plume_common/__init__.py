@@ -11,9 +11,11 @@ module             what
 ``geodesy``        local tangent-plane ENU <-> latitude/longitude, compass <-> ENU yaw
 ``filters``        :class:`~plume_common.filters.SlidingMaxFilter` (17.1.1, 24.1)
 ``seeding``        the seeded random streams of the world, the drivers and the robots
+``yaml_io``        :func:`~plume_common.yaml_io.safe_load` with libyaml's parser
 =================  ====================================================================
 
-``angles``, ``geodesy``, ``filters``, ``payload`` and ``seeding`` are ROS-free (``seeding``
-needs numpy); ``stamps``, ``qos`` and ``node_main`` import rclpy or its message types. Nothing
-is imported here, so a ROS-free core importing ``plume_common.angles`` does not load rclpy.
+``angles``, ``geodesy``, ``filters``, ``payload``, ``seeding`` and ``yaml_io`` are ROS-free
+(``seeding`` needs numpy, ``yaml_io`` PyYAML); ``stamps``, ``qos`` and ``node_main`` import
+rclpy or its message types. Nothing is imported here, so a ROS-free core importing
+``plume_common.angles`` does not load rclpy.
 """

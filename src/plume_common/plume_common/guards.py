@@ -29,16 +29,21 @@ import numpy as np
 
 def finite(*values: Any) -> bool:
     """True when every value converts to a finite float (bools and ints included)."""
-    try:
-        return all(math.isfinite(float(v)) for v in values)
-    except (TypeError, ValueError, OverflowError):
-        return False
+    return finite_sequence(values)
 
 
 def finite_sequence(values: Iterable[Any]) -> bool:
     """True when every element of ``values`` is a finite number (an empty sequence is)."""
+    isfinite = math.isfinite
     try:
-        return all(math.isfinite(float(v)) for v in values)
+        for value in values:
+            try:
+                if not isfinite(value):         # a number: what float(value) would give
+                    return False
+            except TypeError:                   # not a number itself (a numeric string)
+                if not isfinite(float(value)):
+                    return False
+        return True
     except (TypeError, ValueError, OverflowError):
         return False
 

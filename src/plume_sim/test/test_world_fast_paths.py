@@ -1,14 +1,15 @@
 """The world's fast paths give what the plain computations give.
 
-The line-of-sight check skips bodies far from the segment before the cylinder test; the
-meandering flow's frozen series is interpolated by a compiled kernel. Both are compared
-with the plain computations (the cylinder test for every body; the numpy interpolation) on
-random configurations, to the bit.
+The line-of-sight check skips bodies far from the segment before the cylinder test and
+decides the clear cases in scalar arithmetic (:func:`segment_blocked_clear`), all pairs at
+once in :meth:`World.lines_of_sight`; the meandering flow's frozen series is interpolated by
+a compiled kernel. They are compared with the plain computations (the cylinder test for every
+body; the numpy interpolation) on random configurations, to the bit.
 """
 
 import numpy as np
 
-from plume_sim.core.channels import segment_blocked
+from plume_sim.core.channels import segment_blocked, segment_blocked_clear
 from plume_sim.core.flow import FrozenSeries, MeanderingFlow
 from plume_sim.core.world import World
 
@@ -33,13 +34,43 @@ def test_line_of_sight_matches_the_cylinder_test_for_every_body():
                    'start': {'x': 2.0 + rng.uniform(0, spread), 'y': 1.0 + rng.uniform(0, spread),
                              'z': 0.0, 'yaw': 0.0}} for i in range(n)]
         world = World.from_config({'scenario': 'wind_tunnel'}, robots, seed=trial)
+        if trial % 5 == 0:
+            world.silenced.add('k0')             # its IR board is off
+        every_pair = world.lines_of_sight(world.robot_names)
         for a in world.robot_names:
             for b in world.robot_names:
                 if a != b:
-                    expected = plain_line_of_sight(world, a, b)
+                    expected = plain_line_of_sight(world, a, b) and \
+                        not {a, b} & world.silenced
                     assert world.line_of_sight(a, b) == expected, (trial, a, b)
+                    assert every_pair[(a, b)] == expected, (trial, a, b)
                     blocked += not expected
     assert blocked > 50                      # the configurations do occlude
+
+
+def test_the_scalar_cylinder_test_answers_as_the_numpy_one_or_not_at_all():
+    """Near misses at the radius, the bottom and the top: a scalar answer is numpy's answer."""
+    rng = np.random.default_rng(11)
+    undecided = 0
+    for trial in range(20000):
+        a = rng.uniform(-3, 3, 3)
+        b = a + rng.uniform(-1, 1, 3) * (trial % 7 != 0)       # some zero-length segments
+        s = rng.uniform(-0.2, 1.2)
+        radius, height = rng.uniform(0.01, 0.5), rng.uniform(0.05, 0.5)
+        closest = a + min(max(s, 0.0), 1.0) * (b - a)
+        normal = np.array([-(b - a)[1], (b - a)[0]])
+        normal = normal / (np.linalg.norm(normal) or 1.0)
+        # the axis at (about) the radius from the closest point, its base near its z bounds
+        offset = radius * (1.0 + rng.choice([0.0, 1e-15, -1e-15, 1e-6, -1e-6, -0.5, 0.5]))
+        centre = np.r_[closest[:2] + offset * normal,
+                       closest[2] - rng.choice([0.0, height, 0.5 * height, 1e-15, -1e-15])]
+        expected = segment_blocked(a, b, centre, radius, height)
+        answer = segment_blocked_clear(*a, *b, *centre, radius, height)
+        if answer is None:
+            undecided += 1
+        else:
+            assert answer == expected, (trial, a, b, centre, radius, height)
+    assert 0 < undecided < 20000 * 0.7
 
 
 def plain_at_lag(series, lag):

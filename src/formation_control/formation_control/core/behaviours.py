@@ -14,7 +14,7 @@ none of them holds state, reads a clock or touches ROS. Frames:
 from __future__ import annotations
 
 import math
-from typing import Iterable, Tuple
+from typing import Iterable, Optional, Tuple
 
 import numpy as np
 from plume_common.angles import wrap_angle
@@ -47,7 +47,8 @@ def rotation(theta: float, dims: int = 2) -> np.ndarray:
 
 
 def dynamic_bias(theta: float, bias_difference: np.ndarray, upwind_scale: float,
-                 crosswind_scale: float, vertical_scale: float = 1.0) -> np.ndarray:
+                 crosswind_scale: float, vertical_scale: float = 1.0,
+                 rotation_matrix: Optional[np.ndarray] = None) -> np.ndarray:
     """Desired relative position beta_j of a neighbour, in the frame of ``theta``.
 
     Implements (17.6) ``beta_j = R(theta) diag(s_uw, s_cw) (p_j - p_i)`` in 2D and (20.4)
@@ -62,6 +63,9 @@ def dynamic_bias(theta: float, bias_difference: np.ndarray, upwind_scale: float,
         (uw, cw[, z]), m.
     upwind_scale, crosswind_scale, vertical_scale : float
         s_uw, s_cw, s_v, dimensionless.
+    rotation_matrix : numpy.ndarray, optional
+        ``rotation(theta, dims)`` when the caller has it already (one per control cycle for
+        all neighbours); built here otherwise.
 
     Returns
     -------
@@ -71,8 +75,10 @@ def dynamic_bias(theta: float, bias_difference: np.ndarray, upwind_scale: float,
     diff = np.asarray(bias_difference, dtype=float)
     dims = diff.shape[0]
     scales = [upwind_scale, crosswind_scale, vertical_scale][:dims]
+    if rotation_matrix is None:
+        rotation_matrix = rotation(theta, dims)
     # (17.6) / (20.4) rotated, scaled bias
-    return rotation(theta, dims) @ (np.asarray(scales) * diff)
+    return rotation_matrix @ (np.asarray(scales) * diff)
 
 
 def laplacian_feedback(relative_positions: Iterable[np.ndarray],
@@ -108,7 +114,8 @@ def laplacian_feedback(relative_positions: Iterable[np.ndarray],
 
 
 def upwind_urge(theta: float, dims: int = 2, current_speed: float = 0.0,
-                flow_weight: float = 1.0) -> np.ndarray:
+                flow_weight: float = 1.0,
+                rotation_matrix: Optional[np.ndarray] = None) -> np.ndarray:
     """Upwind (rheotaxis) urge u_w.
 
     (17.8) ``u_w = R(theta) [1, 0]``; (20.1) with a null z component; (24.9)
@@ -124,6 +131,8 @@ def upwind_urge(theta: float, dims: int = 2, current_speed: float = 0.0,
         |w|, flow speed added to the urge (24.9), m/s; 0 for (17.8).
     flow_weight : float
         k_w, the weight of this behaviour in (24.11); divides |w| in (24.9).
+    rotation_matrix : numpy.ndarray, optional
+        ``rotation(theta, dims)`` when the caller has it already; built here otherwise.
 
     Returns
     -------
@@ -132,7 +141,9 @@ def upwind_urge(theta: float, dims: int = 2, current_speed: float = 0.0,
     """
     base = np.zeros(dims)
     base[0] = 1.0 + (current_speed / flow_weight if current_speed else 0.0)  # (24.9)
-    return rotation(theta, dims) @ base  # (17.8) / (20.1)
+    if rotation_matrix is None:
+        rotation_matrix = rotation(theta, dims)
+    return rotation_matrix @ base  # (17.8) / (20.1)
 
 
 def centring_error(mean_left: float, mean_right: float, centring_gain: float,
@@ -165,7 +176,8 @@ def centring_error(mean_left: float, mean_right: float, centring_gain: float,
 
 
 def centring_urge(theta: float, mean_left: float, mean_right: float, centring_gain: float,
-                  centring_max: float = DEFAULT_CENTRING_MAX, dims: int = 2) -> np.ndarray:
+                  centring_max: float = DEFAULT_CENTRING_MAX, dims: int = 2,
+                  rotation_matrix: Optional[np.ndarray] = None) -> np.ndarray:
     """Plume-centring urge u_c = R(theta) [0, logistic(c_l - c_r)] of (17.9), (20.2), (24.10).
 
     Parameters
@@ -180,6 +192,8 @@ def centring_urge(theta: float, mean_left: float, mean_right: float, centring_ga
         u_c^max.
     dims : int
         2 or 3 (null z component, (20.2)).
+    rotation_matrix : numpy.ndarray, optional
+        ``rotation(theta, dims)`` when the caller has it already; built here otherwise.
 
     Returns
     -------
@@ -188,7 +202,9 @@ def centring_urge(theta: float, mean_left: float, mean_right: float, centring_ga
     """
     base = np.zeros(dims)
     base[1] = centring_error(mean_left, mean_right, centring_gain, centring_max)
-    return rotation(theta, dims) @ base
+    if rotation_matrix is None:
+        rotation_matrix = rotation(theta, dims)
+    return rotation_matrix @ base  # (17.9)
 
 
 def aggregate(upwind: np.ndarray, centring: np.ndarray, formation: np.ndarray,
@@ -339,6 +355,48 @@ def integral_vertical_scale(scale: float, mean_top: float, mean_bottom: float,
     """
     rate = vertical_gain * (0.66 * mean_top - mean_bottom)  # (20.6)
     return min(max(scale + rate * dt, lower), upper)
+
+
+def vertical_centring_urge(mean_upper: float, mean_lower: float, centring_gain: float,
+                           centring_max: float = DEFAULT_CENTRING_MAX,
+                           vertical_centring_gain: float = 1.0) -> np.ndarray:
+    """Vertical plume-centring urge u_v = [0, 0, u_z] (beyond the thesis; 20.2 names the need).
+
+    The analogue of (17.9) on the vertical axis: where (17.9) moves the formation crosswind
+    by the logistic of (c_l - c_r) / k_l, this moves it up or down by the same logistic of
+    (c_t - c_b) / k_l, times k_z and kept within u_c^max like (17.9)::
+
+        u_z = clip(k_z (-u_c^max + 2 u_c^max / (1 + exp(-(c_t - c_b) / k_l))), -u_c^max, u_c^max)
+
+    c_t and c_b are the means of the robots above and below the formation's vertical centre
+    (the pair of (20.6)'s c_t and c_b, but about the centre so that a formation of flyers
+    only is balanced). The urge is in every frame of R_z(theta) (20.1)-(20.4) the same, as
+    R_z leaves the vertical axis alone. Only flying robots can follow it (ground robots have
+    no vertical velocity), so it moves a formation whose robots all fly towards the plume's
+    height; with ground robots it is opposed by their formation urge (20.3).
+
+    Parameters
+    ----------
+    mean_upper, mean_lower : float
+        c_t, c_b: mean max-filtered odour above / below the formation's vertical centre.
+    centring_gain : float
+        k_l of (17.9), sensor units (normalises the difference).
+    centring_max : float
+        u_c^max of (17.9): the bound of |u_z|.
+    vertical_centring_gain : float
+        k_z, dimensionless (0: no urge; 1: exactly (17.9) on the vertical axis).
+
+    Returns
+    -------
+    numpy.ndarray
+        (0, 0, u_z), dimensionless; positive moves up.
+    """
+    if vertical_centring_gain <= 0.0:
+        return np.zeros(3)
+    # (17.9) logistic of (c_t - c_b) instead of (c_l - c_r)
+    logistic = centring_error(mean_upper, mean_lower, centring_gain, centring_max)
+    u_z = min(max(vertical_centring_gain * logistic, -centring_max), centring_max)
+    return np.array([0.0, 0.0, u_z])
 
 
 def finding_scales(wind_speed: float) -> Tuple[float, float]:

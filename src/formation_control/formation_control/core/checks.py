@@ -57,6 +57,10 @@ def message_stamp_problem(stamp: float, now: float, expiry: Optional[float] = SE
 
 def wind_problem(direction: Any, speed: Any = math.nan, variance: Any = 0.0) -> Optional[str]:
     """Check an anemometer reading: direction (rad), speed (m/s, NaN = not measured)."""
+    if isinstance(direction, float) and isinstance(speed, float) and \
+            isinstance(variance, float) and abs(direction) <= ANGLE_BOUND and \
+            (speed != speed or 0.0 <= speed <= SPEED_BOUND) and 0.0 <= variance < math.inf:
+        return None                 # the common reading (NaN fails every bound) at once
     if not finite(direction):
         return 'wind_not_finite'
     if abs(float(direction)) > ANGLE_BOUND:
@@ -81,6 +85,8 @@ def _is_nan(value: Any) -> bool:
 
 def odour_problem(value: Any, name: str = 'odour') -> Optional[str]:
     """Check an odour (or freshness) sample, sensor units."""
+    if isinstance(value, float) and abs(value) <= ODOUR_BOUND:
+        return None                 # the common sample (NaN and inf fail the bound) at once
     if not finite(value):
         return f'{name}_not_finite'
     if abs(float(value)) > ODOUR_BOUND:
@@ -99,6 +105,9 @@ def salinity_problem(salinity: Any) -> Optional[str]:
 
 def wheels_problem(left: Any, right: Any) -> Optional[str]:
     """Check the wheel travel (m) of one encoder message."""
+    if isinstance(left, float) and isinstance(right, float) and \
+            abs(left) <= WHEEL_INCREMENT_BOUND and abs(right) <= WHEEL_INCREMENT_BOUND:
+        return None                 # the common message (NaN and inf fail the bound) at once
     if not finite(left, right):
         return 'wheels_not_finite'
     if max(abs(float(left)), abs(float(right))) > WHEEL_INCREMENT_BOUND:
@@ -108,6 +117,10 @@ def wheels_problem(left: Any, right: Any) -> Optional[str]:
 
 def range_problem(range_m: Any, bearing: Any, elevation: Any = 0.0) -> Optional[str]:
     """Check one range (m), bearing and elevation (rad) of the IR board."""
+    if isinstance(range_m, float) and isinstance(bearing, float) and \
+            isinstance(elevation, float) and 0.0 <= range_m <= RANGE_BOUND and \
+            abs(bearing) <= ANGLE_BOUND and abs(elevation) <= ELEVATION_BOUND:
+        return None                 # the common reading (NaN and inf fail the bounds) at once
     if not finite(range_m, bearing, elevation):
         return 'range_not_finite'
     if not (0.0 <= float(range_m) <= RANGE_BOUND and abs(float(bearing)) <= ANGLE_BOUND
@@ -152,6 +165,30 @@ def _optional_odour(value: Any) -> bool:
     return math.isnan(value) or (math.isfinite(value) and abs(value) <= ODOUR_BOUND)
 
 
+def _plain_share_ok(share: Any) -> bool:
+    """True for the common share, floats within every bound of :func:`share_problem`.
+
+    A quick pass over the value checks of :func:`share_problem` for floats only (a float
+    within closed bounds is finite; NaN fails every comparison); False sends the share
+    through the full checks, which name the problem (or accept an unusual but valid share).
+    """
+    for r in share.neighbour_ranges:
+        if not (isinstance(r, float) and 0.0 <= r <= RANGE_BOUND):
+            return False
+    for value in (share.max_filtered_odour, share.relayed_odour):   # NaN: no value
+        if not (isinstance(value, float) and (value != value or abs(value) <= ODOUR_BOUND)):
+            return False
+    position = share.position
+    if not (isinstance(position, tuple) and len(position) == 3):
+        return False
+    for c in position:
+        if not (isinstance(c, float) and abs(c) <= POSITION_BOUND):
+            return False
+    heading, scale = share.heading, share.crosswind_scale
+    return isinstance(heading, float) and abs(heading) <= ANGLE_BOUND and \
+        isinstance(scale, float) and 0.0 <= scale <= SCALE_BOUND
+
+
 def share_problem(share: Any, members: Optional[AbstractSet[str]] = None) -> Optional[str]:
     """Check a team mate's share (a :class:`~formation_control.core.records.Share`).
 
@@ -177,6 +214,8 @@ def share_problem(share: Any, members: Optional[AbstractSet[str]] = None) -> Opt
         return 'share_length_mismatch'
     if len(ids) > MAX_SHARE_ENTRIES:
         return 'share_too_long'
+    if _plain_share_ok(share):
+        return None
     if not finite_sequence(ranges):
         return 'share_not_finite'
     if any(not 0.0 <= float(r) <= RANGE_BOUND for r in ranges):

@@ -238,6 +238,35 @@ class Formation:
                     out['top_centre'].append(ids[i])
         return out
 
+    def full_3d_classes(self) -> Dict[str, List[str]]:
+        """Robot ids per class for full-3D centring (beyond the thesis; cached).
+
+        ``left`` / ``centre`` / ``right`` by the sign of b_cw over every layer (not only the
+        ground robots of :meth:`classes`), so flyers carry the crosswind information when the
+        plume does not reach the ground; ``upper`` / ``lower``: b_z above / below the
+        formation's mean b_z (its vertical centre, as front / back use the mean b_uw of 19.2),
+        the c_t and c_b of the vertical centring urge
+        (:func:`formation_control.core.behaviours.vertical_centring_urge`). Empty ``upper`` and
+        ``lower`` in 2D.
+        """
+        return self._full_3d_table
+
+    @functools.cached_property
+    def _full_3d_table(self) -> Dict[str, List[str]]:
+        out: Dict[str, List[str]] = {k: [] for k in ('left', 'centre', 'right', 'upper',
+                                                     'lower')}
+        mean_z = float(np.mean(self.vertical_bias))
+        for i, rid in enumerate(self.robot_ids):
+            cw = self.crosswind_bias[i]
+            out['left' if cw > CENTRE_TOLERANCE else
+                'right' if cw < -CENTRE_TOLERANCE else 'centre'].append(rid)
+            z = self.vertical_bias[i]
+            if z > mean_z + CENTRE_TOLERANCE:
+                out['upper'].append(rid)
+            elif z < mean_z - CENTRE_TOLERANCE:
+                out['lower'].append(rid)
+        return out
+
     # ------------------------------------------------------------------ derived formations
     # Beyond the thesis: the supervisor's finding arrangement when no finding formation file is
     # given, and the re-formed formation of the robots left after a robot loss.
@@ -267,8 +296,11 @@ class Formation:
         the middle of the remaining robots' crosswind extent, so the left / right classes of
         (17.9) stay balanced about the formation's centre (a line of three that loses its
         right robot becomes a line of two, one each side); upwind and vertical biases are
-        kept. If the remaining static graph falls apart, it is repaired: the components are
-        joined, one edge at a time, by the pair of robots closest in bias space.
+        kept. If no centre robot is left (b_cw = 0 on the ground layer) and three or more
+        ground robots are, the one nearest the middle takes the centre slot (its crosswind
+        bias becomes 0): the crosswind scaling of (17.7)/(17.14) needs a c_c. If the remaining
+        static graph falls apart, it is repaired: the components are joined, one edge at a
+        time, by the pair of robots closest in bias space.
 
         Parameters
         ----------
@@ -298,6 +330,18 @@ class Formation:
         middle = 0.5 * (max(cws) + min(cws))
         crosswind = tuple(self.crosswind_bias[i] - middle for i in keep)
         crosswind = tuple(0.0 if abs(c) <= CENTRE_TOLERANCE else c for c in crosswind)
+        centre = [k for k, i in enumerate(keep) if i in ground and crosswind[k] == 0.0]
+        if not centre and len(ground) >= 3:
+            # the centre robots are lost: the ground robot nearest the crosswind middle (then
+            # nearest the lost centre's upwind bias, then by id) takes the centre slot, so the
+            # scaling law (17.7)/(17.14) keeps a c_c to balance c_l + c_r against
+            lost_centre = [i for i, r in enumerate(self.robot_ids) if r in gone and
+                           abs(self.crosswind_bias[i] - middle) <= CENTRE_TOLERANCE]
+            upwind = (float(np.mean([self.upwind_bias[i] for i in lost_centre]))
+                      if lost_centre else 0.0)
+            k = min((abs(crosswind[k]), abs(self.upwind_bias[i] - upwind), self.robot_ids[i], k)
+                    for k, i in enumerate(keep) if i in ground)[3]
+            crosswind = tuple(0.0 if j == k else c for j, c in enumerate(crosswind))
         edges = {e for e in self.edges if not (set(e) & gone)}
         bias = {self.robot_ids[i]: np.array([self.upwind_bias[i], crosswind[k],
                                              self.vertical_bias[i]])

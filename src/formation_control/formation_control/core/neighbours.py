@@ -136,6 +136,13 @@ class Neighbourhood:
         expiry = self.params.share_expiry
         return {rid: share for rid, (ts, share) in self.shares.items() if t - ts <= expiry}
 
+    def _fresh_share(self, robot_id: str, t: float) -> Optional[Share]:
+        """The share of ``robot_id`` if :meth:`fresh_shares` holds it at ``t``, else None."""
+        entry = self.shares.get(robot_id)
+        if entry is None or not t - entry[0] <= self.params.share_expiry:
+            return None
+        return entry[1]
+
     def odour_values(self, t: float, own: float) -> Dict[str, float]:
         """Latest non-expired max-filtered odour per robot, ``own`` for this one.
 
@@ -145,9 +152,10 @@ class Neighbourhood:
         values = {}
         if _finite(own):
             values[self.robot_id] = own
-        for rid, share in self.fresh_shares(t).items():
+        expiry = self.params.share_expiry
+        for rid, (ts, share) in self.shares.items():       # the fresh shares
             value = share.max_filtered_odour
-            if _finite(value):
+            if t - ts <= expiry and _finite(value):
                 values[rid] = float(value)
         follower = self.formation.follower_id
         if follower and self.follower_odour is not None:
@@ -201,16 +209,20 @@ class Neighbourhood:
         (``own_position``, m, map; the origin while unknown).
         """
         if self.params.marine_leader:
-            share = self.fresh_shares(t)[neighbour_id]
+            share = self._fresh_share(neighbour_id, t)
+            if share is None:
+                raise KeyError(neighbour_id)
             pos = share.position
             own = own_position if own_position is not None else np.zeros(2)
             return np.array([float(pos[0]) - own[0], float(pos[1]) - own[1]])
         m = self.measurements[neighbour_id]
         rng = m.range
         if self.params.pairwise_mean_ranges:
-            share = self.fresh_shares(t).get(neighbour_id)
+            share = self._fresh_share(neighbour_id, t)
             if share is not None:
-                ids = list(share.neighbour_ids)
+                ids = share.neighbour_ids
+                if not isinstance(ids, (tuple, list)):
+                    ids = list(ids)
                 if self.robot_id in ids:
                     theirs = float(share.neighbour_ranges[ids.index(self.robot_id)])
                     if math.isfinite(theirs) and theirs > 0.0:

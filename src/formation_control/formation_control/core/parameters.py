@@ -74,6 +74,9 @@ class TracerParams:
     max_vertical_speed: float = 0.1             #: m/s
     altitude_min: float = 0.0                   #: m, lowest altitude of the flying robot
     altitude_max: float = 1.0                   #: m, highest altitude (traversing system)
+    #: k_z, vertical plume centring (beyond the thesis): > 0 adds the (17.9)-like urge on the
+    #: vertical axis from c_t - c_b and takes c_l, c_c, c_r over every layer; 0 = thesis
+    vertical_centring_gain: float = 0.0
     # --- modes (19.1-19.7)
     initial_mode: str = 'tracing'               #: 'tracing', 'finding' or 'windless'
     park_until_odour: bool = True               #: parked until the first non-zero odour
@@ -126,7 +129,8 @@ class TracerParams:
                   'linear_gain', 'angular_gain', 'max_linear_speed', 'max_angular_speed',
                   'crosswind_gain', 'max_filter_window', 'vertical_gain', 'max_vertical_speed',
                   'vertical_speed_gain', 'current_speed', 'speed_gain', 'max_speed',
-                  'follower_depth', 'upwind_weight', 'centring_weight', 'formation_weight')
+                  'follower_depth', 'upwind_weight', 'centring_weight', 'formation_weight',
+                  'vertical_centring_gain')
         for name in nonneg:
             if not getattr(self, name) >= 0.0:
                 raise ValueError(f'{name}: must be >= 0, got {getattr(self, name)}')

@@ -91,7 +91,10 @@ class TracerCore:
         self._heard: set = set()
         #: robots dropped as lost (not heard for loss_cycles cycles); re-formed around
         self.lost: frozenset = frozenset()
+        #: (t s, robot id) each time a team mate is dropped as lost (the loss sweep's delay)
+        self.loss_log: List[Tuple[float, str]] = []
         self._reformed_cache: Dict[Tuple[str, int, frozenset], Formation] = {}
+        self._bias_differences: Tuple[Optional[Formation], Dict[str, np.ndarray]] = (None, {})
         self.wind_filter = WindKalmanFilter(params.axle_length, params.wind_process_variance,
                                             params.wind_measurement_variance)
         self.max_filter = SlidingMaxFilter(params.max_filter_samples, params.max_filter_window)
@@ -109,6 +112,8 @@ class TracerCore:
         self.windless_heading = params.windless_heading
         self.crosswind_scale = params.crosswind_scale_initial
         self.vertical_scale = params.vertical_scale_initial
+        #: u_z of the last vertical centring urge (beyond the thesis; 0 while off)
+        self.vertical_urge = 0.0
         self.last_t: Optional[float] = None
         self._pid_integral = 0.0
         self._pid_previous: Optional[float] = None
@@ -257,10 +262,15 @@ class TracerCore:
         """Latest non-expired max-filtered odour per robot (own, shared, relayed; 17.1.1)."""
         return self.neighbours.odour_values(t, self.max_filter.value(t))
 
-    def class_means(self, t: float, formation: Optional[Formation] = None) -> Dict[str, float]:
-        """c_l, c_c, c_r, c_f, c_b, c_t, c_b(ottom) of 17.1.1, 19.2, 20.6 (NaN when empty)."""
+    def class_means(self, t: float, formation: Optional[Formation] = None,
+                    values: Optional[Mapping[str, float]] = None) -> Dict[str, float]:
+        """c_l, c_c, c_r, c_f, c_b, c_t, c_b(ottom) of 17.1.1, 19.2, 20.6 (NaN when empty).
+
+        ``values``: :meth:`odour_values` at ``t`` when the caller has them already.
+        """
         formation = formation or self.formation
-        values = self.odour_values(t)
+        if values is None:
+            values = self.odour_values(t)
         means = {}
         for key, members in formation.classes().items():
             vals = [values[r] for r in members if r in values]
@@ -269,6 +279,12 @@ class TracerCore:
         if self.params.scale_centre_includes_flyer and classes['top_centre']:
             vals = [values[r] for r in classes['centre'] + classes['top_centre'] if r in values]
             means['centre_with_flyer'] = sum(vals) / len(vals) if vals else math.nan
+        if self.params.vertical_centring_gain > 0.0 and formation.is_3d:
+            # beyond the thesis (full-3D centring): c_l, c_c, c_r over every layer, and the
+            # c_t, c_b about the vertical centre of the vertical centring urge
+            for key, members in formation.full_3d_classes().items():
+                vals = [values[r] for r in members if r in values]
+                means[key] = sum(vals) / len(vals) if vals else math.nan
         return means
 
     def active_neighbours(self, t: float, formation: Optional[Formation] = None) -> List[str]:
@@ -283,7 +299,7 @@ class TracerCore:
         return self.neighbours.relative_position(neighbour_id, t, self.position)
 
     # ---------------------------------------------------------------- robot loss
-    def _update_lost(self) -> None:
+    def _update_lost(self, t: float) -> None:
         """Count the cycles each team mate went unheard; drop those at ``loss_cycles``.
 
         Beyond the thesis (whose stale-edge rule of 17.2.3 drops an edge after
@@ -302,7 +318,9 @@ class TracerCore:
             if rid not in self._heard:
                 self._missed[rid] += 1
         self._heard = set()
-        self.lost = frozenset(r for r, n in self._missed.items() if n >= cycles)
+        lost = frozenset(r for r, n in self._missed.items() if n >= cycles)
+        self.loss_log.extend((t, r) for r in sorted(lost - self.lost))
+        self.lost = lost
 
     def reformed(self, formation: Formation, kind: str = 'file') -> Formation:
         """Return ``formation`` re-formed without the lost robots (cached per lost set).
@@ -356,16 +374,28 @@ class TracerCore:
         return self.wind_filter.estimate
 
     def _formation_urge(self, t: float, theta: float, formation: Formation,
-                        scales: Tuple[float, float, float], active: List[str]) -> np.ndarray:
-        own_bias = formation.bias(self.robot_id)[:self.dims]
+                        scales: Tuple[float, float, float], active: List[str],
+                        rotation: Optional[np.ndarray] = None) -> np.ndarray:
+        # p_j - p_i of (17.6)/(20.4) per neighbour: fixed for a (frozen) formation, so kept
+        # for the last formation used
+        if self._bias_differences[0] is not formation:
+            self._bias_differences = (formation, {})
+        differences = self._bias_differences[1]
         positions, biases = [], []
+        if rotation is None and active:
+            rotation = bh.rotation(theta, self.dims)    # R(theta), once for every neighbour
         for rid in active:
-            diff = formation.bias(rid)[:self.dims] - own_bias
+            diff = differences.get(rid)
+            if diff is None:
+                diff = differences[rid] = (formation.bias(rid)[:self.dims]
+                                           - formation.bias(self.robot_id)[:self.dims])
             positions.append(self.relative_position(rid, t))
-            biases.append(bh.dynamic_bias(theta, diff, *scales[:self.dims]))  # (17.6)/(20.4)
+            biases.append(bh.dynamic_bias(theta, diff, *scales[:self.dims],  # (17.6)/(20.4)
+                                          rotation_matrix=rotation))
         return bh.laplacian_feedback(positions, biases, self.dims)  # (17.5)/(20.3)/(24.6)
 
-    def _update_scales(self, means: Dict[str, float], dt: float) -> None:
+    def _update_scales(self, means: Dict[str, float], dt: float,
+                       has_centre: bool = True) -> None:
         p = self.params
         c_l = means['left'] if _finite(means['left']) else 0.0
         c_c = means['centre'] if _finite(means['centre']) else 0.0
@@ -377,7 +407,14 @@ class TracerCore:
             # strongly than the ground robots, narrows the formation. Measured on Table 20.1:
             # formation_control README, results/tracer_table20_1_flyer_centre*.csv.
             c_c = means['centre_with_flyer']
-        if p.crosswind_scaling == 'integral':
+        if not has_centre:
+            # beyond the thesis: a formation re-formed without its centre robots (robot
+            # loss) has no c_c to balance c_l + c_r against in (17.7)/(17.14), which would
+            # read c_c = 0 and widen s_cw to its bound until the sides leave the plume; s_cw
+            # is held instead (every formation file has a centre robot, so the thesis's
+            # runs are unchanged)
+            pass
+        elif p.crosswind_scaling == 'integral':
             self.crosswind_scale = bh.integral_crosswind_scale(  # (17.14)/(20.5)/(24.8)
                 self.crosswind_scale, c_l, c_c, c_r, p.crosswind_gain, dt,
                 p.crosswind_scale_min, self._crosswind_upper)
@@ -403,7 +440,7 @@ class TracerCore:
         p = self.params
         dt = 0.0 if self.last_t is None else max(t - self.last_t, 0.0)
         self.last_t = t
-        self._update_lost()
+        self._update_lost(t)
         values = self.odour_values(t)
         peak = max((v for r, v in values.items() if r not in self.lost),
                    default=-math.inf)   # -inf: no value yet
@@ -423,13 +460,15 @@ class TracerCore:
                 formation = self.reformed(self.formation, 'diagonal')
         elif self.mode == MODE_FINDING and self.finding_formation is not None:
             formation = self.reformed(self.finding_formation)
-        means = self.class_means(t, formation)
+        means = self.class_means(t, formation, values)
         active = self.active_neighbours(t, formation)
         theta = self._theta()
         u = np.zeros(self.dims)
         moving = self.modes.moving
         if self.mode == MODE_TRACING:
-            self._update_scales(means, dt)
+            centre = (formation.full_3d_classes() if p.vertical_centring_gain > 0.0  # full 3D
+                      and formation.is_3d else formation.classes())['centre']
+            self._update_scales(means, dt, has_centre=bool(centre))
             if p.source_declaration:  # 19.2
                 if self.modes.check_declaration(t, means['front'], means['back'],
                                                 p.declaration_window, p.declaration_ratio,
@@ -440,6 +479,7 @@ class TracerCore:
         if moving and self.mode == MODE_WINDLESS and self.heading is not None:
             u = self._windless_urge(t, dt, means, active, formation)
         elif moving and self.mode != MODE_WINDLESS and theta is not None:
+            rotation = bh.rotation(theta, self.dims)      # R(theta) of (17.6)-(17.9), (19.1)
             if self.mode == MODE_FINDING and directive is not None:
                 # beyond the thesis: the supervisor's search (zig-zag, backtrack), no centring
                 if directive.finding_arrangement:
@@ -447,28 +487,35 @@ class TracerCore:
                                                  else 1.0), self.vertical_scale)
                 else:
                     scales = (self.upwind_scale, self.crosswind_scale, self.vertical_scale)
-                u_w = bh.rotation(theta, self.dims) @ np.r_[directive.motion,
-                                                            [0.0] * (self.dims - 2)]
+                u_w = rotation @ np.r_[directive.motion, [0.0] * (self.dims - 2)]
                 u_c = np.zeros(self.dims)
             elif self.mode == MODE_FINDING:
                 upwind_scale, crosswind_scale = bh.finding_scales(
                     self.wind_speed if _finite(self.wind_speed) else 1.0)  # (19.2)-(19.3)
                 scales = (upwind_scale, crosswind_scale, self.vertical_scale)
                 # 19.1: crosswind motion u_w = R(theta) [0, 1], no centring
-                u_w = bh.rotation(theta, self.dims) @ np.r_[0.0, p.finding_direction,
-                                                            [0.0] * (self.dims - 2)]
+                u_w = rotation @ np.r_[0.0, p.finding_direction, [0.0] * (self.dims - 2)]
                 u_c = np.zeros(self.dims)
             else:
                 scales = (self.upwind_scale, self.crosswind_scale, self.vertical_scale)
                 u_w = bh.upwind_urge(theta, self.dims, self.current_speed if p.marine_leader
-                                     else 0.0, max(p.upwind_weight, 1e-12))  # (17.8)/(24.9)
+                                     else 0.0, max(p.upwind_weight, 1e-12),
+                                     rotation_matrix=rotation)  # (17.8)/(24.9)
                 c_l = means['left'] if _finite(means['left']) else 0.0
                 c_r = means['right'] if _finite(means['right']) else 0.0
                 u_c = bh.centring_urge(theta, c_l, c_r, p.centring_gain, p.centring_max,
-                                       self.dims)  # (17.9)
+                                       self.dims, rotation_matrix=rotation)  # (17.9)
+                if p.vertical_centring_gain > 0.0 and self.dims == 3:
+                    # beyond the thesis: (17.9) on the vertical axis from c_t - c_b
+                    c_t, c_b = means.get('upper', math.nan), means.get('lower', math.nan)
+                    u_v = bh.vertical_centring_urge(
+                        c_t if _finite(c_t) else 0.0, c_b if _finite(c_b) else 0.0,
+                        p.centring_gain, p.centring_max, p.vertical_centring_gain)
+                    self.vertical_urge = float(u_v[2])
+                    u_c = u_c + u_v
             if p.marine_leader:
                 scales = (1.0, scales[1], 1.0)  # (24.7): no up-flow scaling
-            u_f = self._formation_urge(t, theta, formation, scales, active)
+            u_f = self._formation_urge(t, theta, formation, scales, active, rotation)
             u = bh.aggregate(u_w, u_c, u_f, p.upwind_weight, p.centring_weight,
                              p.formation_weight)  # (17.10)/(24.11)
         return self._output(t, u, moving, means, active)
@@ -518,9 +565,10 @@ class TracerCore:
                     if self.altitude <= p.altitude_min and vz < 0.0:
                         vz = 0.0
         measured = self.neighbours.measured(t)
+        own_odour = self.max_filter.value(t)
         share = Share(
             robot_id=self.robot_id,
-            max_filtered_odour=self.max_filter.value(t),
+            max_filtered_odour=own_odour,
             neighbour_ids=tuple(rid for rid, _ in measured),
             neighbour_ranges=tuple(r for _, r in measured),
             has_position=self.position is not None,
@@ -552,7 +600,7 @@ class TracerCore:
                             else math.nan),
             wind_direction_map=wind_map,
             wind_speed=self.wind_speed if not p.marine_leader else self.current_speed,
-            max_filtered_odour=self.max_filter.value(t),
+            max_filtered_odour=own_odour,
             linear_velocity=v if not p.marine_leader else speed,
             angular_velocity=omega,
             # marine: (24.13) heading; windless Kheperas: the formation heading psi_f (19.5)

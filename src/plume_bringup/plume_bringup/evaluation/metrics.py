@@ -208,6 +208,35 @@ def resample(times: np.ndarray, track: np.ndarray, columns: Sequence[int] = (1, 
     return np.column_stack([np.interp(times, track[:, 0], track[:, k]) for k in columns])
 
 
+def vertical_error(tracks: Mapping[str, np.ndarray], members: Sequence[str],
+                   flyers: Sequence[str], source: Sequence[float],
+                   stop_distance: float) -> Dict[str, float]:
+    """Return the flyers' mean height and its error at the end of a 3D tracer run.
+
+    The end is the sample of :func:`team_metrics`: the first at which the centroid of
+    ``members`` reaches ``x >= x_s - stop_distance``, else the last. Beyond the thesis
+    (whose 3D runs of 20.2 report the crosswind error only): the vertical counterpart of
+    epsilon for formations whose flyers should reach the plume's height.
+
+    Returns
+    -------
+    dict
+        ``flyer_z_m`` (mean flyer height at the end, m) and ``err_v_m`` (|flyer_z_m - z_s|,
+        m); empty without flyers.
+    """
+    members = [m for m in members if m in tracks and len(tracks[m])]
+    flyers = [f for f in flyers if f in tracks and len(tracks[f])]
+    if not members or not flyers:
+        return {}
+    source = np.asarray(source, float)
+    base = np.asarray(tracks[members[0]], float)[:, 0]
+    centroid = np.mean([resample(base, tracks[m], (1,)) for m in members], axis=0)[:, 0]
+    hits = np.nonzero(centroid >= float(source[0]) - float(stop_distance))[0]
+    k = int(hits[0]) if hits.size else len(base) - 1
+    z = float(np.mean([resample(base[k:k + 1], tracks[f], (3,))[0, 0] for f in flyers]))
+    return {'flyer_z_m': z, 'err_v_m': abs(z - float(source[2]))}
+
+
 def team_metrics(tracks: Mapping[str, np.ndarray], members: Sequence[str],
                  source: Sequence[float], stop_distance: float,
                  tight_tolerance: float = 0.10) -> Dict[str, float]:

@@ -83,6 +83,47 @@ def segment_blocked(a: np.ndarray, b: np.ndarray, centre: np.ndarray, radius: fl
     return c[2] <= closest[2] <= c[2] + height
 
 
+#: relative margin (of the coordinates' magnitude) within which
+#: :func:`segment_blocked_clear` leaves the decision to :func:`segment_blocked`
+_CLEAR_MARGIN = 1e-9
+
+
+def segment_blocked_clear(ax: float, ay: float, az: float, bx: float, by: float, bz: float,
+                          cx: float, cy: float, cz: float, radius: float,
+                          height: float) -> Optional[bool]:
+    """:func:`segment_blocked` in scalar arithmetic where the answer is clear, else None.
+
+    The same closest point and distance, on floats; the sums may round differently from
+    numpy's dot products in the last bits, so a case within ``_CLEAR_MARGIN`` of a decision
+    bound (the radius, the cylinder's bottom or top), for either direction of the segment,
+    returns None: the caller then runs :func:`segment_blocked` (the answer is always its).
+    """
+    dx, dy = bx - ax, by - ay
+    denom = dx * dx + dy * dy
+    scale = max(abs(ax), abs(ay), abs(az), abs(bx), abs(by), abs(bz), abs(cx), abs(cy),
+                abs(cz), radius, height, 1.0)
+    tol = _CLEAR_MARGIN * scale
+    if denom == 0.0:
+        if dx != 0.0 or dy != 0.0:
+            return None                         # an underflow: numpy's sum may differ
+        s = 0.0
+    elif denom < 1e-200:
+        return None
+    else:
+        s = min(max(((cx - ax) * dx + (cy - ay) * dy) / denom, 0.0), 1.0)
+    px, py, pz = ax + s * dx - cx, ay + s * dy - cy, az + s * (bz - az)
+    distance = math.sqrt(px * px + py * py)
+    if distance >= radius + tol:
+        return False
+    if distance > radius - tol:
+        return None
+    if cz + tol < pz < cz + height - tol:
+        return True
+    if pz < cz - tol or pz > cz + height + tol:
+        return False
+    return None
+
+
 def _probability(name: str, value: float) -> float:
     """Return ``value`` as a float in [0, 1] or raise ``ValueError`` naming ``name``."""
     if isinstance(value, bool) or not isinstance(value, (int, float)) or \
@@ -541,12 +582,17 @@ class RadioLinks:
     def transmit(self, src: str, dst: str, t: float) -> bool:
         """Return True if a message from ``src`` reaches ``dst`` at time ``t`` (s)."""
         self.stats['sent'] += 1
-        distance = float(np.linalg.norm(np.asarray(self.positions(src), float) -
-                                        np.asarray(self.positions(dst), float)))
-        ok = distance <= self.max_range and self.rng.random() >= self.loss_probability
+        # without a range limit every link is in range: no distance needed
+        ok = self.max_range == math.inf or self._distance(src, dst) <= self.max_range
+        ok = ok and self.rng.random() >= self.loss_probability
         # after the loss draw, so an outage or a silenced robot leaves the stream unchanged
         ok = ok and src not in self.muted and dst not in self.muted and \
-            not any(start <= t < end for start, end in self._outages)
+            not (self._outages and any(start <= t < end for start, end in self._outages))
         if not ok:
             self.stats['lost'] += 1
         return ok
+
+    def _distance(self, src: str, dst: str) -> float:
+        """Distance (m) between ``src`` and ``dst``: np.linalg.norm's sqrt of the dot product."""
+        diff = np.asarray(self.positions(src), float) - np.asarray(self.positions(dst), float)
+        return math.sqrt(float(diff.dot(diff)))

@@ -279,14 +279,14 @@ def _from_file(path: str, overrides: dict) -> dict:
     """Build a scenario from a YAML file (see the module docstring)."""
     import pathlib
 
-    import yaml
+    from plume_common import yaml_io
     candidates = [pathlib.Path(path), pathlib.Path('config/scenarios') / path]
     found = next((p for p in candidates if p.is_file()), None)
     if found is None:
         tried = [str(c) for c in candidates]
         raise ValueError(f'scenario file {path!r} not found (tried {tried})')
     with open(found) as f:
-        data = yaml.safe_load(f) or {}
+        data = yaml_io.safe_load(f.read()) or {}
     if not isinstance(data, dict):
         raise ValueError(f'scenario file {found}: expected a mapping')
     data = dict(data)

@@ -36,13 +36,17 @@ class Schedule:
             raise ValueError(f'Schedule: period and start must be finite, got {period!r}, '
                              f'{start!r}')
         self._k = 0                       # index of the next due time on the grid
+        self._next = self._due_time()     # s, start + k period (inf: never fires)
+
+    def _due_time(self) -> float:
+        if self.period <= 0:
+            return math.inf
+        return self.start + self._k * self.period
 
     @property
     def next(self) -> float:
         """s, the next due time (``inf`` for a schedule that never fires)."""
-        if self.period <= 0:
-            return math.inf
-        return self.start + self._k * self.period
+        return self._next
 
     def due(self, t: float) -> bool:
         """Return True (and move to the first due time after ``t``) if one is reached at ``t``.
@@ -52,11 +56,12 @@ class Schedule:
         t : float
             s, the current step's time.
         """
-        if self.period <= 0 or t + EPSILON < self.next:
+        if t + EPSILON < self._next or self.period <= 0:
             return False
         # the first grid index strictly after t (within the tolerance)
         self._k = max(self._k + 1,
                       math.floor((t + EPSILON - self.start) / self.period) + 1)
+        self._next = self._due_time()
         return True
 
 

@@ -17,7 +17,8 @@ import numpy as np
 from plume_common.seeding import stream as child_rng
 
 from plume_sim.core.arena import confine
-from plume_sim.core.channels import AcousticMedium, AcousticParams, RadioLinks, segment_blocked
+from plume_sim.core.channels import (AcousticMedium, AcousticParams, RadioLinks, segment_blocked,
+                                     segment_blocked_clear)
 from plume_sim.core.flow import make_flow
 from plume_sim.core.freshwater import make_salinity_field
 from plume_sim.core.plume import FilamentPlume, FilamentPlumeParams
@@ -338,14 +339,19 @@ class World:
         that decides where a robot smells (the sim odour driver and the headless runner both
         sample :meth:`odour_concentration`, which evaluates here).
         """
-        return self._vehicle(name).pose()[:3] + (0.0, 0.0, self.odour_sensor_heights[name])
+        return np.array(self._odour_sensor_xyz(name))
+
+    def _odour_sensor_xyz(self, name: str) -> Tuple[float, float, float]:
+        vehicle = self._vehicle(name)
+        # pose[:3] + (0, 0, height), as numpy adds them (x + 0.0 makes a -0.0 a 0.0)
+        return (vehicle.x + 0.0, vehicle.y + 0.0, vehicle.z + self.odour_sensor_heights[name])
 
     def odour_concentration(self, names: Sequence[str]) -> np.ndarray:
         """Return the true odour (N,) at the odour sensors of robots ``names``.
 
         :meth:`concentration` ((7.17) with a filament plume) at :meth:`odour_sensor_point`.
         """
-        points = np.array([self.odour_sensor_point(n) for n in names], float).reshape(-1, 3)
+        points = np.array([self._odour_sensor_xyz(n) for n in names], float).reshape(-1, 3)
         return self.concentration(points)
 
     def flow(self, points: np.ndarray) -> np.ndarray:
@@ -372,13 +378,48 @@ class World:
         va, vb = self._vehicle(a_name), self._vehicle(b_name)
         if a_name in self.silenced or b_name in self.silenced:
             return False
-        # IR boards sit on top of the stack: use the top of each body as the end points.
-        a = va.pose()[:3] + (0.0, 0.0, 0.9 * va.height)
-        b = vb.pose()[:3] + (0.0, 0.0, 0.9 * vb.height)
-        x_lo, x_hi = min(a[0], b[0]), max(a[0], b[0])
-        y_lo, y_hi = min(a[1], b[1]), max(a[1], b[1])
+        a, b = self._sight_end(va), self._sight_end(vb)
+        return not any(self._blocked_both_ways(a_name, b_name, a, b)[0])
+
+    def lines_of_sight(self, names: Sequence[str]) -> Dict[Tuple[str, str], bool]:
+        """Return :meth:`line_of_sight` for every ordered pair of distinct ``names``.
+
+        The same answers as one call per pair, with each pair's geometry computed once for
+        both directions.
+        """
+        for name in names:
+            self._vehicle(name)
+        out: Dict[Tuple[str, str], bool] = {}
+        ends = {name: self._sight_end(self.vehicles[name]) for name in names}
+        for i, a_name in enumerate(names):
+            for b_name in names[i + 1:]:
+                if a_name == b_name:
+                    continue
+                if a_name in self.silenced or b_name in self.silenced:
+                    out[(a_name, b_name)] = out[(b_name, a_name)] = False
+                    continue
+                ab, ba = self._blocked_both_ways(a_name, b_name, ends[a_name], ends[b_name])
+                out[(a_name, b_name)] = not any(ab)
+                out[(b_name, a_name)] = not any(ba)
+        return out
+
+    @staticmethod
+    def _sight_end(vehicle) -> Tuple[float, float, float]:
+        # IR boards sit on top of the stack: use the top of each body as the end points
+        # (pose[:3] + (0, 0, 0.9 height), as numpy adds them: x + 0.0 makes a -0.0 a 0.0)
+        return vehicle.x + 0.0, vehicle.y + 0.0, vehicle.z + 0.9 * vehicle.height
+
+    def _blocked_both_ways(self, a_name: str, b_name: str, a: Tuple[float, float, float],
+                           b: Tuple[float, float, float]) -> Tuple[List[bool], List[bool]]:
+        """Return (blocked a->b, blocked b->a) per third body that may block the segment."""
+        ax, ay, az = a
+        bx, by, bz = b
+        x_lo, x_hi = min(ax, bx), max(ax, bx)
+        y_lo, y_hi = min(ay, by), max(ay, by)
+        ab: List[bool] = []
+        ba: List[bool] = []
         for name, other in self.vehicles.items():
-            if name in (a_name, b_name):
+            if name == a_name or name == b_name:
                 continue
             # a body farther than its radius from the segment's x-y box cannot block it (the
             # closest point of the segment is in the box); a hair of margin for rounding
@@ -386,9 +427,19 @@ class World:
             if other.x < x_lo - reach or other.x > x_hi + reach or \
                     other.y < y_lo - reach or other.y > y_hi + reach:
                 continue
-            if segment_blocked(a, b, other.pose()[:3], other.radius, other.height):
-                return False
-        return True
+            blocked = segment_blocked_clear(ax, ay, az, bx, by, bz, other.x, other.y, other.z,
+                                            other.radius, other.height)
+            if blocked is None:             # too close to call in floats: the cylinder test
+                centre = other.pose()[:3]
+                pa, pb = np.array(a), np.array(b)
+                ab.append(segment_blocked(pa, pb, centre, other.radius, other.height))
+                ba.append(segment_blocked(pb, pa, centre, other.radius, other.height))
+            else:
+                ab.append(blocked)
+                ba.append(blocked)
+            if ab[-1] and ba[-1]:
+                break
+        return ab, ba
 
     def filaments(self) -> Tuple[np.ndarray, np.ndarray]:
         """Return (positions (M, 3) m, widths (M,) m) of the plume filaments."""

@@ -107,7 +107,7 @@ class WindSensorModel:
         flow = np.asarray(flow_world_xy, dtype=float).ravel()
         # (7.14) a_s = w + N(0, sigma_a^2) on each axis
         measured = flow + self.rng.normal(0.0, self.sigma_axis, size=flow.shape)
-        speed = float(np.linalg.norm(measured))
+        speed = math.sqrt(float(measured.dot(measured)))      # np.linalg.norm's value
         # direction the flow comes from = direction of -a_s, then into the robot frame
         direction = math.atan2(-measured[1], -measured[0]) - yaw
         if self.sigma_direction > 0.0:
@@ -227,24 +227,29 @@ class OdourSensorModel:
         """
         c = max(float(c_true), 0.0)
         target = self.gain * (c if self.exponent == 1.0 else c ** self.exponent)
-        step = self.dt if self.last_t is None else float(t) - self.last_t
+        t = float(t)
+        step = self.dt if self.last_t is None else t - self.last_t
         if step <= 0.0:
             step = 0.0
-        self.last_t = float(t)
-        tau = self.tau_rise if target > self.state else self.tau_decay
+        self.last_t = t
+        state = self.state
+        tau = self.tau_rise if target > state else self.tau_decay
         if tau <= 0.0:
-            self.state = target
+            state = target
         else:
             # exact discretisation of y' = (target - y) / tau over ``step``
-            self.state += (target - self.state) * (1.0 - math.exp(-step / tau))
-        self.drift += self.drift_rate * step
+            state += (target - state) * (1.0 - math.exp(-step / tau))
+        self.state = state
+        drift = self.drift + self.drift_rate * step
         if self.drift_std > 0.0 and step > 0.0:
-            self.drift += self.rng.normal(0.0, self.drift_std * math.sqrt(step))
-        raw = self.baseline + self.drift + self.state
+            drift += self.rng.normal(0.0, self.drift_std * math.sqrt(step))
+        self.drift = drift
+        raw = self.baseline + drift + state
         if self.noise > 0.0:
             raw += self.rng.normal(0.0, self.noise)
-        if self.quantum > 0.0 and math.isfinite(raw):   # round() raises on NaN and inf
-            raw = self.quantum * round(raw / self.quantum)
+        quantum = self.quantum
+        if quantum > 0.0 and math.isfinite(raw):   # round() raises on NaN and inf
+            raw = quantum * round(raw / quantum)
         if self.saturation > 0.0:
             raw = min(max(raw, 0.0), self.saturation)
         return raw
@@ -362,7 +367,7 @@ class RangeBearingModel:
         obs = np.asarray(observer_pose, dtype=float)
         nbr = np.asarray(neighbour_pose, dtype=float)
         delta = nbr[:3] - obs[:3]
-        true_range = float(np.linalg.norm(delta))
+        true_range = math.sqrt(float(delta.dot(delta)))        # np.linalg.norm's value
         if true_range > self.max_range or true_range == 0.0:
             return None
         factor = self.emitter_bias.get(str(emitter_id), 1.0) if emitter_id is not None else 1.0
