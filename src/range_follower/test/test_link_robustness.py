@@ -179,3 +179,106 @@ def test_thesis_estimator_without_timeout_is_the_thesis_layer():
     core.step(0.0, own_heading=0.0)
     core.step(1000.0, own_heading=0.0)
     assert core.link_state == LINK_BOTH
+
+
+# ------------------------------------------------------------------ turns
+def _simulate_turn(params, seed=0, silent=lambda t, i: False, turn_terms=True, radius=20.0,
+                   dt=0.1):
+    """Leaders 100 s along +x at 0.5 m/s, a left U-turn of ``radius`` m, then along -x.
+
+    The formation turns rigidly about the turn centre (the leaders' midpoint on the centre
+    path, A on the right at v_f + omega d/2, B at v_f - omega d/2); unicycle follower, 2 s
+    alternating ranges with the 0.5 s latency, the formation heading piggybacked. Returns
+    rows (t, delta true, in turn) and the core.
+    """
+    rng = np.random.default_rng(seed)
+    core = FollowerCore(params)
+    core.turn_terms = turn_terms and core.turn_terms
+    d, v_f = params.leader_separation, 0.5
+    arc = math.pi * radius
+
+    def centre(s):
+        if s <= 50.0:
+            return np.array([s, 0.0]), 0.0
+        if s <= 50.0 + arc:
+            a = (s - 50.0) / radius
+            return np.array([50.0 + radius * math.sin(a), radius * (1 - math.cos(a))]), a
+        return np.array([50.0 - (s - 50.0 - arc), 2.0 * radius]), math.pi
+
+    def leaders(s):
+        c, psi_f = centre(s)
+        right = np.array([math.sin(psi_f), -math.cos(psi_f)])
+        return np.array([c + 0.5 * d * right, c - 0.5 * d * right]), psi_f
+
+    follower = np.array([-d * math.sqrt(3) / 2, 0.0])
+    psi, v, t = 0.0, 0.0, 0.0
+    pending, rows = [], []
+    while t < 400.0:
+        s = v_f * t
+        pos, psi_f = leaders(s)
+        ranges = np.linalg.norm(pos - follower, axis=1)
+        request = core.poll_request(t)
+        if request is not None:
+            i = params.leader_ids.index(request[0])
+            if not silent(t, i):
+                pending.append((t + 0.5, i, ranges[i] + rng.normal(0.0, 0.2), psi_f))
+        for item in [p for p in pending if p[0] <= t + 1e-9]:
+            core.on_range(item[1], item[2], t, payload=pl.encode_reply(item[1], item[3]))
+            pending.remove(item)
+        command = core.step(t, own_heading=psi, own_speed=v)
+        v, psi = command.speed, command.heading
+        follower = follower + v * np.array([math.cos(psi), math.sin(psi)]) * dt
+        in_turn = 50.0 < s <= 50.0 + arc + 10.0
+        rows.append((t, ranges[1] - ranges[0], in_turn))
+        t += dt
+    return np.array(rows), core
+
+
+def test_turn_terms_keep_delta_small_in_a_turn():
+    """(11.20) alone needs delta ~ -3 m to turn with the formation; the feed-forward not."""
+    turn_max = {}
+    for terms in (True, False):
+        rows, core = _simulate_turn(FollowerParams(), turn_terms=terms)
+        assert core.turn_terms is terms
+        turn = rows[(rows[:, 2] > 0) & (rows[:, 0] > 60.0)]
+        turn_max[terms] = np.max(np.abs(turn[:, 1]))
+    assert turn_max[False] > 3.0
+    assert turn_max[True] < 2.0
+
+
+def test_turn_terms_predict_a_leader_silent_in_a_turn():
+    """Leader B silent for 40 s in the turn: with the turn terms the follower stays close."""
+    turn_max = {}
+
+    def silent(t, i):
+        return i == 1 and 150.0 <= t < 190.0
+
+    for terms in (True, False):
+        rows, _ = _simulate_turn(FollowerParams(), silent=silent, turn_terms=terms)
+        turn = rows[(rows[:, 2] > 0) & (rows[:, 0] > 60.0)]
+        turn_max[terms] = np.max(np.abs(turn[:, 1]))
+    assert turn_max[True] < 2.5
+    assert turn_max[True] < turn_max[False] - 1.0
+
+
+def test_a_range_shorter_than_predicted_is_not_gated_by_the_covariance(rng):
+    """After a 40 s gap the prediction is 5 m too long: a multipath range is never shorter."""
+    est = _estimator()
+    t = _settle(est, rng) + 40.0
+    assert est.gate_width(t) == est.gate_max                  # the cap binds after the gap
+    assert est.gate_width(t, -5.0) == math.inf                # not on the short side
+    predicted = est.kf.estimate(t)[0]
+    longer = _estimator()
+    _settle(longer, np.random.default_rng(1))
+    assert longer.offer(longer.kf.estimate(t)[0] + 5.0, t) is GateDecision.DISCARDED
+    assert est.offer(predicted - 5.0, t) is GateDecision.ACCEPTED
+    assert est.kf.estimate(t)[0] == pytest.approx(predicted - 5.0, abs=0.5)
+
+
+def test_thesis_estimator_has_no_turn_terms():
+    """estimator thesis (also with own-motion compensation): (11.5) and (11.20) as printed."""
+    for extra in ({}, {'own_motion_compensation': True}):
+        core = FollowerCore(FollowerParams(estimator='thesis', **extra))
+        assert not core.turn_terms
+    assert FollowerCore(FollowerParams()).turn_terms
+    assert not FollowerCore(FollowerParams(heading_source='range_rates')).turn_terms

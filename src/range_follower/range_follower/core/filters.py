@@ -241,7 +241,9 @@ class RobustRangeEstimator:
     * the innovation gate: ``|m - z_hat(t)| <= min(k sqrt(P_11(t) + R), gate_max)``, with the
       filter predicted to the reception time (own-motion input included). The thesis gate of
       (11.42) only bounds the change by ``v_sup (t - t_l)``, which lets every multipath
-      outlier shorter than that through (6 m for a leader asked every 4 s);
+      outlier shorter than that through (6 m for a leader asked every 4 s). The gate is
+      one-sided (:meth:`gate_width`): multipath only lengthens a range, so a range shorter
+      than predicted (``m < z_hat``) passes to the thesis gate whatever its innovation;
     * the thesis gate (11.42)-(11.43) (:class:`OutlierGate`), tested only when the first
       accepts, so an outlier never moves ``z_bar``.
 
@@ -296,9 +298,18 @@ class RobustRangeEstimator:
         self.reinitialisations = 0
         self.accepted_since_init = 0
 
-    def gate_width(self, t: float) -> float:
-        """Return the innovation gate (m) at ``t`` (s): min(k sqrt(P_11 + R), gate_max)."""
+    def gate_width(self, t: float, innovation: float = 0.0) -> float:
+        """Return the innovation gate (m) at ``t`` (s): min(k sqrt(P_11 + R), gate_max).
+
+        A multipath path is longer than the direct one, so an outlier makes a range longer;
+        a range shorter than predicted (``innovation < 0``) says that the prediction ran
+        long (a rate error, a gap in a turn) and is not bounded here (infinite width): only
+        the thesis gate (11.42) that follows bounds it, by v_sup (t - t_l). The true range is
+        then taken as soon as it is heard instead of waiting for re-acquisition.
+        """
         self.kf.predict(t)
+        if innovation < 0.0:
+            return math.inf
         sigma = math.sqrt(self.kf.variance + self.kf._kf.R[0, 0])
         return min(self.k * sigma, self.gate_max)
 
@@ -313,7 +324,7 @@ class RobustRangeEstimator:
         if not stale:
             innovation = measurement - self.kf.estimate(t)[0]
             young = self.accepted_since_init < self.consistent - 1
-            if young or abs(innovation) <= self.gate_width(t):
+            if young or abs(innovation) <= self.gate_width(t, innovation):
                 # (11.42)-(11.43) on what the covariance gate let through
                 decision = self.gate.test(measurement, t)
                 if decision.accepted:

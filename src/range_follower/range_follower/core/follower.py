@@ -16,9 +16,10 @@ heading (11.20) laws with psi_f from the circular heading filter (11.2.3) or fro
 
 Beyond the thesis (README "Link robustness"): ``estimator='robust'`` (the default) puts
 :class:`~range_follower.core.filters.RobustRangeEstimator` between the gate and the filter and
-compensates the follower's own motion; ``estimator='thesis'`` is the 11.2 practical layer as
-printed. ``leader_timeout`` makes the follower hold on the leader it still hears when the
-other falls silent, and stop (and surface) when both do.
+compensates the follower's own motion and the formation's turn (the turn rate of psi_f in
+the range KFs' input and as a heading feed-forward beside 11.20); ``estimator='thesis'`` is
+the 11.2 practical layer as printed. ``leader_timeout`` makes the follower hold on the
+leader it still hears when the other falls silent, and stop (and surface) when both do.
 """
 
 from __future__ import annotations
@@ -79,8 +80,8 @@ PARAMETER_DOCS: Dict[str, Tuple[str, str]] = {
     'own_motion_compensation': ('-', 'feed -v cos(alpha_i - psi) (11.5) to the range KFs '
                                 '(deviation, off = thesis; always on with estimator robust in the '
                                 'triangle formation)'),
-    'estimator': ('-', "'robust' (innovation gate, re-acquisition, own-motion compensation; "
-                  "beyond the thesis) or 'thesis' (11.39-11.43 as printed)"),
+    'estimator': ('-', "'robust' (innovation gate, re-acquisition, own-motion compensation, "
+                  "turn terms; beyond the thesis) or 'thesis' (11.39-11.43 as printed)"),
     'robust_process_noise': ('m^2/s^3', 'robust: spectral density of w in (11.40) (the '
                              'compensated model leaves only the leaders\' part)'),
     'innovation_gate_sigmas': ('-', 'robust: k of the gate |m - z_hat| <= k sqrt(P + R)'),
@@ -282,6 +283,9 @@ class FollowerCore:
         # (11.5)-(11.7) are the triangle's geometry: robust compensates only in that formation
         robust_triangle = p.estimator == 'robust' and p.formation == 'triangle'
         self.compensate = p.own_motion_compensation or robust_triangle
+        #: robust, triangle, piggybacked psi_f: the formation's turn rate omega (heading filter)
+        #: enters the compensation and the heading reference (README "Turns")
+        self.turn_terms = robust_triangle and p.heading_source == 'piggyback'
         #: s, when each leader's last accepted range arrived (a leader whose ranges are all
         #: rejected is as silent as one not heard: its estimate is not steered on)
         self.t_heard = [math.nan, math.nan]
@@ -496,6 +500,8 @@ class FollowerCore:
                 return self._silent_leader_step(t, dt, depth, psi_f)
             speed = self.speed_law.step(epsilon, dt)
             heading = heading_law(psi_f, delta, p.kp_heading, p.gamma_limit)
+            if self.turn_terms:
+                heading = wrap_angle(heading + self._turn_heading_offset())
         self._command = FollowerCommand(speed, heading, depth, True)
         return self._command
 
@@ -526,7 +532,12 @@ class FollowerCore:
             self._command = FollowerCommand(0.0, self._command.heading, depth, True)
             return self._command
         speed = min(max(self.speed_law.leader_speed_estimate, p.speed_min), p.speed_max)
-        heading = wrap_angle(psi_f) if math.isfinite(psi_f) else self._command.heading
+        if not math.isfinite(psi_f):
+            heading = self._command.heading
+        elif self.turn_terms:
+            heading = wrap_angle(psi_f + self._turn_heading_offset())
+        else:
+            heading = wrap_angle(psi_f)
         self._command = FollowerCommand(speed, heading, depth, True)
         return self._command
 
@@ -551,8 +562,45 @@ class FollowerCore:
                                            self.params.leader_separation * self.crosswind_scale)
         alpha_a = theta_a + psi_f - 0.5 * math.pi      # (11.6)
         alpha_b = -theta_b + psi_f + 0.5 * math.pi     # (11.7)
-        self.range_filters[0].rate_input = -speed * math.cos(alpha_a - own_heading)
-        self.range_filters[1].rate_input = -speed * math.cos(alpha_b - own_heading)
+        input_a = -speed * math.cos(alpha_a - own_heading)
+        input_b = -speed * math.cos(alpha_b - own_heading)
+        if self.turn_terms:
+            # beyond (11.5): in a turn at rate omega = dpsi_f/dt the formation rotates rigidly,
+            # leader A (right) moves at v_f + omega d/2 and B at v_f - omega d/2 along psi_f;
+            # the difference from v_f is known, and left to zeta_2 it drifts in a gap
+            half = 0.5 * self.params.leader_separation * self.crosswind_scale
+            omega = self._formation_rate()
+            input_a += omega * half * math.cos(alpha_a - psi_f)
+            input_b -= omega * half * math.cos(alpha_b - psi_f)
+        self.range_filters[0].rate_input = input_a
+        self.range_filters[1].rate_input = input_b
+
+    def _formation_rate(self) -> float:
+        """Return omega (rad/s), the heading filter's rate of psi_f (0 if not finite)."""
+        omega = self.heading_filter.estimate()[1]
+        return float(omega) if math.isfinite(omega) else 0.0
+
+    def _turn_heading_offset(self) -> float:
+        """Return the heading feed-forward (rad) of the follower behind a turning formation.
+
+        Beyond (11.20): the formation turning at omega about a centre at distance h ahead of
+        the follower (h = sqrt(d^2 - (d_l/2)^2), the triangle's height) moves the follower's
+        place at v_f along psi_f plus omega h sideways, outwards. Without this term (11.20)
+        needs delta = -atan(omega h / v_f) / (gamma_limit K_p^h) to steer there (~3.3 m in
+        the lawnmower's 20 m turns at 0.5 m/s), on top of the transient. v_f is the leader
+        speed estimate xi of (11.15), floored at a tenth of speed_max (xi starts at
+        ``integral_initial``, 0 by default). Weighted by 1 / (1 + (epsilon / h)^2): 1 in
+        formation, fading out far from the place (a follower rejoining after an outage).
+        """
+        half = 0.5 * self.params.leader_separation * self.crosswind_scale
+        height = math.sqrt(max(self._desired ** 2 - half ** 2, 0.0))
+        speed = max(self.speed_law.leader_speed_estimate, 0.1 * self.params.speed_max)
+        # the term is the velocity of the follower's place: far from it (|epsilon| ~ h and
+        # more, e.g. rejoining after an outage) it would only steer the chase sideways
+        epsilon = self._errors[0]
+        weight = 1.0 / (1.0 + (epsilon / height) ** 2) if math.isfinite(epsilon) \
+            and height > 0.0 else 0.0
+        return -weight * math.atan2(self._formation_rate() * height, speed)
 
     def _estimate_formation_heading(self, t: float, range_a: float, range_b: float,
                                     rate_a: float, rate_b: float,
