@@ -23,7 +23,11 @@ def test_square5_flyers_reach_a_source_at_one_metre_with_vertical_centring():
     start_z = np.mean([tracks[f][0, 3] for f in flyers])
     end_z = np.mean([tracks[f][-1, 3] for f in flyers])
     assert start_z < 0.35 and abs(end_z - 1.0) < 0.15, (start_z, end_z)
-    for stack in run.stacks:
-        core = stack.controller.core
-        assert core.params.vertical_centring_gain > 0.0
-        assert core.vertical_urge != 0.0          # the new term was computed and applied
+    # the same mission without the vertical centring term does not climb to the plume
+    off = run_mission('tracer3d_full_square5', seed=1, keep=True, overrides={
+        'world.overrides.source_height': 1.0,
+        'robots.*.params.tracer.vertical_centring_gain': 0.0})
+    off_run = off.pop('_run')
+    off_tracks = off_run.tracks()
+    off_z = np.mean([off_tracks[f][-1, 3] for f in flyers])
+    assert off_z < start_z + 0.1 < end_z - 0.5, (off_z, start_z, end_z)

@@ -121,3 +121,17 @@ def test_crosswind_scale_uses_the_centre_flyer_as_c_c():
     # off: the thesis's classes find no centre robot on the bottom layer: s_cw is held
     core, _ = _square_core(0.0, 0.0, 0.0, readings)
     assert core.crosswind_scale == 1.0
+
+
+def test_all_flyer_formation_re_forms_over_every_layer():
+    """Losing a bottom flyer of the square: the biases stay centred over all five flyers."""
+    square = load_formation('square5_flyers')
+    lowest_only = square.without(['f4'])
+    every_layer = square.without(['f4'], all_layers=True)
+    assert every_layer.crosswind_bias == tuple(c for r, c in zip(square.robot_ids,
+                                                                 square.crosswind_bias)
+                                               if r != 'f4')
+    classes = every_layer.full_3d_classes()
+    assert classes['left'] and classes['right'] and classes['centre'], classes
+    # re-centred on the one flyer left in the lowest layer, the square would lose a side
+    assert lowest_only.crosswind_bias != every_layer.crosswind_bias

@@ -110,3 +110,12 @@ def test_meandering_velocity_is_the_lagged_direction_and_speed():
         speed[:, None]
     expected[:, 2] = flow.mean_velocity[2]
     np.testing.assert_array_equal(flow.velocity(pts, 3.2), expected)
+
+
+def test_vertical_segments_are_left_to_numpy():
+    """A vertical sight line: numpy's answer depends on the direction, so no scalar answer."""
+    a, b, centre = (1.0, 1.0, 0.1), (1.0, 1.0, 1.0), (1.05, 1.0, 0.0)
+    assert segment_blocked(np.array(a), np.array(b), np.array(centre), 0.1, 0.3)
+    assert not segment_blocked(np.array(b), np.array(a), np.array(centre), 0.1, 0.3)
+    assert segment_blocked_clear(*a, *b, *centre, 0.1, 0.3) is None
+    assert segment_blocked_clear(*b, *a, *centre, 0.1, 0.3) is None

@@ -289,7 +289,7 @@ class Formation:
                          vertical_bias=self.vertical_bias, edges=edges,
                          follower_id=self.follower_id)
 
-    def without(self, lost: Sequence[str]) -> 'Formation':
+    def without(self, lost: Sequence[str], all_layers: bool = False) -> 'Formation':
         """Return the formation re-formed for the robots left when ``lost`` drop out.
 
         The lost robots and their edges are removed; the crosswind biases are re-centred on
@@ -306,6 +306,10 @@ class Formation:
         ----------
         lost : sequence of str
             Robots to remove (unknown ids are ignored).
+        all_layers : bool
+            Re-centre and refill the centre over every robot, not the lowest layer only (the
+            full-3D formations, whose left / centre / right span every layer:
+            :meth:`full_3d_classes`).
 
         Returns
         -------
@@ -325,7 +329,8 @@ class Formation:
             raise ValueError(f'formation {self.name!r}: every robot lost')
         ids = tuple(self.robot_ids[i] for i in keep)
         ground = [i for i in keep if self.vertical_bias[i] <= min(
-            self.vertical_bias[j] for j in keep) + CENTRE_TOLERANCE] if self.is_3d else keep
+            self.vertical_bias[j] for j in keep) + CENTRE_TOLERANCE] \
+            if self.is_3d and not all_layers else keep
         cws = [self.crosswind_bias[i] for i in ground]
         middle = 0.5 * (max(cws) + min(cws))
         crosswind = tuple(self.crosswind_bias[i] - middle for i in keep)

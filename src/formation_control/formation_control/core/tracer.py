@@ -330,7 +330,9 @@ class TracerCore:
         key = (kind, id(formation), self.lost)
         cached = self._reformed_cache.get(key)
         if cached is None:
-            cached = formation.without(self.lost) if self.lost else formation
+            full_3d = self.params.vertical_centring_gain > 0.0 and formation.is_3d
+            cached = formation.without(self.lost, all_layers=full_3d) if self.lost \
+                else formation
             if kind == 'diagonal':
                 cached = cached.diagonal()
             self._reformed_cache = {k: v for k, v in self._reformed_cache.items()
@@ -440,6 +442,7 @@ class TracerCore:
         p = self.params
         dt = 0.0 if self.last_t is None else max(t - self.last_t, 0.0)
         self.last_t = t
+        self.vertical_urge = 0.0
         self._update_lost(t)
         values = self.odour_values(t)
         peak = max((v for r, v in values.items() if r not in self.lost),

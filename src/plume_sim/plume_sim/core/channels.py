@@ -104,8 +104,10 @@ def segment_blocked_clear(ax: float, ay: float, az: float, bx: float, by: float,
                 abs(cz), radius, height, 1.0)
     tol = _CLEAR_MARGIN * scale
     if denom == 0.0:
-        if dx != 0.0 or dy != 0.0:
-            return None                         # an underflow: numpy's sum may differ
+        if dx != 0.0 or dy != 0.0 or az != bz:
+            # an underflow (numpy's sum may differ), or a vertical segment, whose answer in
+            # segment_blocked depends on its direction (it tests the start point's height)
+            return None
         s = 0.0
     elif denom < 1e-200:
         return None
