@@ -655,6 +655,8 @@ def do_follower(args) -> None:
     path = args.out / 'follower_runs.csv'
     runs = args.runs or (3 if args.quick else 5)
     cells = follower_cells(range(runs), args.quick)
+    if args.only:
+        cells = [c for c in cells if c.labels['row'] in args.only]
     if args.overrides:
         cells = [Cell(c.cell, c.mission, {**c.overrides, **args.overrides}, c.seeds, c.labels,
                       c.keep_tracks) for c in cells]
@@ -1121,6 +1123,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                         help='mission override for every cell (table18_1, table20_1, '
                              'follower), repeatable')
     parser.add_argument('--tag', default='', help='suffix of the table20_1 output files')
+    parser.add_argument('--only', action='append', default=[], metavar='ROW',
+                        help='follower: run only the rows of this scenario label (e.g. full, '
+                             'sideways), repeatable; the table keeps every row measured')
     parser.add_argument('--retry-failed', action='store_true', help='rerun failed runs')
     parser.add_argument('--max-runs', type=int, default=None,
                         help='run at most this many new runs per sweep, then report')
