@@ -146,18 +146,24 @@ def test_sim_odour_response_and_recovery_in_sim_time(rclpy_context):
         world.close()
 
 
-def test_sim_range_bearing_occlusion_and_noise(rclpy_context):
+def _range_bearing_world(rclpy_context, robots, **params):
+    """k1's simulated IR board in a stand-in world: (world, line-of-sight publisher, arrays)."""
     from sensor_drivers.nodes.sim_range_bearing_node import SimRangeBearingNode
     driver = SimRangeBearingNode(context=rclpy_context, namespace='k1',
-                                 parameter_overrides=_sim_params(rate=10.0))
-    robots = {'k1': (0.0, 0.0, 0.0), 'k2': (1.0, 0.0, 0.0), 'k3': (0.0, 2.0, 0.0),
-              'k4': (3.0, 0.0, 0.0)}  # k4 hides behind k2
+                                 parameter_overrides=_sim_params(rate=10.0, **params))
     world = _SimWorld(rclpy_context, robots, driver)
     sight = world.node.create_publisher(LineOfSight, '/k1/ground_truth/line_of_sight',
                                         RELIABLE_QOS)
     arrays = []
     world.node.create_subscription(RangeBearingArray, '/k1/range_bearing', arrays.append,
                                    SENSOR_QOS)
+    return world, sight, arrays
+
+
+def test_sim_range_bearing_occlusion_and_noise(rclpy_context):
+    robots = {'k1': (0.0, 0.0, 0.0), 'k2': (1.0, 0.0, 0.0), 'k3': (0.0, 2.0, 0.0),
+              'k4': (3.0, 0.0, 0.0)}  # k4 hides behind k2
+    world, sight, arrays = _range_bearing_world(rclpy_context, robots)
 
     def line_of_sight(t):
         # the world's occlusion (its vehicle cylinders): k4 hides behind k2
@@ -185,15 +191,9 @@ def test_sim_range_bearing_occlusion_and_noise(rclpy_context):
 def test_sim_range_bearing_takes_every_pose_from_the_same_tick(rclpy_context):
     """Two robots 1 m apart driving +x at 2 m/s: each reading measures 1 m, not the
     neighbour's pose of a later tick (0.04 m further per 0.02 s step)."""
-    from sensor_drivers.nodes.sim_range_bearing_node import SimRangeBearingNode
-    driver = SimRangeBearingNode(context=rclpy_context, namespace='k1', parameter_overrides=(
-        _sim_params(rate=10.0, range_rel_sigma=0.0, bearing_sigma=0.0)))
-    world = _SimWorld(rclpy_context, {'k1': (0.0, 0.0, 0.0), 'k2': (1.0, 0.0, 0.0)}, driver)
-    sight = world.node.create_publisher(LineOfSight, '/k1/ground_truth/line_of_sight',
-                                        RELIABLE_QOS)
-    arrays = []
-    world.node.create_subscription(RangeBearingArray, '/k1/range_bearing', arrays.append,
-                                   SENSOR_QOS)
+    world, sight, arrays = _range_bearing_world(
+        rclpy_context, {'k1': (0.0, 0.0, 0.0), 'k2': (1.0, 0.0, 0.0)},
+        range_rel_sigma=0.0, bearing_sigma=0.0)
 
     def move(t):
         # the world's step: k1 and k2 at x = 2 t and 1 + 2 t, their truths stamped t
